@@ -1,0 +1,69 @@
+"""One table of FMU variables per component: the single source of the FMU interface.
+
+Each component module declares ``VARIABLES``, a tuple of :class:`Variable`, next to the physics
+it describes (after PythonFMU's ``register_variable``).  ``fmus`` turns a table into
+modelDescription.xml, the C slot header and the orchestrator's name lookup; nothing here
+imports FMI tooling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, Sequence
+
+Causality = Literal["parameter", "input", "output", "local"]
+VarType = Literal["Real", "Integer", "Boolean", "String"]
+
+#: Points of the transverse wheel profile handed between contact and wear FMUs (y_k, k = 0..M-1,
+#: evenly spaced over the tread width; 1 mm apart on the default 60 mm tread).
+TREAD_POINTS = 61
+#: Largest number of lateral FASTSIM strips that the contact FMU publishes (n_strips <= this).
+MAX_STRIPS = 20
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One scalar FMU variable; arrays are consecutive scalars named ``base[i]``."""
+
+    name: str
+    causality: Causality
+    type: VarType = "Real"
+    unit: str = ""
+    start: float | int | bool | str | None = None
+    description: str = ""
+    #: Names of the inputs this output depends on directly (direct feedthrough at a
+    #: communication point).  ``None`` means: all inputs (the FMI default, conservative).
+    depends_on: tuple[str, ...] | None = None
+
+    @property
+    def base(self) -> str:
+        """Array base name (``wheel_dr`` for ``wheel_dr[3]``), or the name itself."""
+        return self.name.split("[", 1)[0]
+
+    @property
+    def variability(self) -> str:
+        if self.causality == "parameter":
+            return "fixed"
+        return "continuous" if self.type == "Real" else "discrete"
+
+
+def array(base: str, n: int, causality: Causality, **kw) -> tuple[Variable, ...]:
+    """``n`` scalars ``base[0] .. base[n-1]`` sharing type, unit and description."""
+    return tuple(Variable(f"{base}[{i}]", causality, **kw) for i in range(n))
+
+
+def table(*items: Variable | Sequence[Variable]) -> tuple[Variable, ...]:
+    """Flatten scalars and arrays into one table and reject duplicate names."""
+    out: list[Variable] = []
+    for item in items:
+        out.extend([item] if isinstance(item, Variable) else item)
+    names = [v.name for v in out]
+    dup = {n for n in names if names.count(n) > 1}
+    if dup:
+        raise ValueError(f"duplicate variable names: {sorted(dup)}")
+    for v in out:
+        if v.causality in ("parameter", "input") and v.start is None:
+            raise ValueError(f"{v.name}: {v.causality} needs a start value")
+        if v.causality == "output" and v.start is not None:
+            raise ValueError(f"{v.name}: outputs are calculated and take no start value")
+    return tuple(out)
