@@ -1,0 +1,101 @@
+"""Wheel-rail contact of one stacker-crane wheel: the FMU ``contact`` (one instance per wheel).
+
+Geometry (60E1 rail head, worn wheel, contact table over the lateral offset) and Hertz normal
+contact live in ``rail``, ``geometry`` and ``hertz``; the tangential problem (Kalker's linear
+theory, FASTSIM, the inverse creep problem) in ``kalker``, ``fastsim`` and ``creep``; ``model``
+evaluates one communication step and is the oracle of ``components/native/contact.c``.
+
+Sign conventions (DESIGN 4.3): x is the rolling direction (+V), y lateral from the rail centre
+line.  Forces are those the rail applies on the wheel.  The longitudinal creepage is
+xi = (V - omega r) / V, so a driven wheel (omega r > V) has xi < 0 and gets the forward force
+Fx_c = -f11 xi > 0 in the linear limit (Kalker: Fx = -G c^2 C11 xi).
+"""
+
+from __future__ import annotations
+
+from components.variables import MAX_STRIPS, TREAD_POINTS, Variable, array, table
+
+#: Inputs that fix the contact patch (position, size, pressure): the normal force and the offset.
+_PATCH_INPUTS = ("N", "dy")
+#: Inputs that fix the tangential solution as well.
+_CREEP_INPUTS = ("N", "V", "dy", "Fx", "eta")
+
+
+def nominal_creep_coefficients(normal_force: float, R0: float = 0.25, E: float = 2.1e11,
+                               nu: float = 0.3) -> tuple[float, float]:
+    """(f11, f22) in N of a new cylindrical wheel on the R300 crown: f11 = G a b C11,
+    f22 = G a b C22 (Kalker 1990 linear theory, Hertz patch of DESIGN 4.3), G = E / (2 (1 + nu));
+    the start values of the crane's creep-coefficient inputs."""
+    from components.contact.hertz import nominal_patch
+    from components.contact.kalker import kalker_coefficients
+
+    a, b, _ = nominal_patch(normal_force, R0, E, nu)
+    if a <= 0.0 or b <= 0.0:
+        return 0.0, 0.0
+    shear_modulus = 0.5 * E / (1.0 + nu)
+    c11, c22, _ = kalker_coefficients(a / b, nu)
+    return shear_modulus * a * b * c11, shear_modulus * a * b * c22
+
+
+VARIABLES = table(
+    Variable("R0", "parameter", unit="m", start=0.25, description="nominal wheel radius"),
+    Variable("tread_width", "parameter", unit="m", start=0.060, description="width of the rimless tread"),
+    Variable("rail_offset", "parameter", unit="m", start=0.030,
+             description="tread position over the rail centre line at dy = 0"),
+    Variable("E", "parameter", unit="Pa", start=2.1e11, description="Young's modulus of wheel and rail"),
+    Variable("nu", "parameter", start=0.3, description="Poisson's ratio of wheel and rail"),
+    Variable("mu", "parameter", start=0.2, description="coefficient of friction"),
+    Variable("v_slip_drive", "parameter", unit="m/s", start=0.1,
+             description="sliding velocity of a wheel in gross slip, set by the drive's slip control (assumption)"),
+    Variable("n_strips", "parameter", type="Integer", start=12,
+             description=f"lateral FASTSIM strips across the patch (1..{MAX_STRIPS})"),
+    Variable("n_elem", "parameter", type="Integer", start=12,
+             description="FASTSIM elements per strip in the rolling direction (>= 2)"),
+    array("wheel_dr", TREAD_POINTS, "parameter", unit="m", start=0.0,
+          description="radius loss of the worn tread at y_k = k tread_width / (TREAD_POINTS - 1)"),
+    Variable("N", "input", unit="N", start=0.0, description="normal force on the wheel"),
+    Variable("V", "input", unit="m/s", start=0.0, description="rolling speed of the wheel"),
+    Variable("dy", "input", unit="m", start=0.0,
+             description="lateral displacement of the wheel from the rail centre line"),
+    Variable("yaw", "input", unit="rad", start=0.0,
+             description="yaw angle of the wheel (its effect is in eta; not used otherwise)"),
+    Variable("Fx", "input", unit="N", start=0.0,
+             description="demanded tangential force of the rail on the wheel in the rolling direction"),
+    Variable("eta", "input", start=0.0, description="lateral creepage (from the crane, yaw included)"),
+    Variable("yc", "output", unit="m", depends_on=_PATCH_INPUTS,
+             description="tread position of the contact (patch centre)"),
+    Variable("a", "output", unit="m", depends_on=_PATCH_INPUTS, description="semi-axis in the rolling direction"),
+    Variable("b", "output", unit="m", depends_on=_PATCH_INPUTS, description="lateral semi-axis"),
+    Variable("p0", "output", unit="Pa", depends_on=_PATCH_INPUTS, description="peak Hertz pressure"),
+    Variable("area", "output", unit="m2", depends_on=_PATCH_INPUTS, description="patch area pi a b"),
+    Variable("xi", "output", depends_on=_CREEP_INPUTS,
+             description="longitudinal creepage (V - omega r)/V that carries the demand Fx"),
+    Variable("eta_c", "output", depends_on=("V", "eta"), description="lateral creepage used"),
+    Variable("phi", "output", unit="1/m", depends_on=("V", "dy"), description="spin creepage sin(gamma)/r"),
+    Variable("Fx_c", "output", unit="N", depends_on=_CREEP_INPUTS,
+             description="longitudinal force of the rail on the wheel (FASTSIM)"),
+    Variable("Fy_c", "output", unit="N", depends_on=_CREEP_INPUTS,
+             description="lateral force of the rail on the wheel (FASTSIM)"),
+    Variable("Mz", "output", unit="N.m", depends_on=_CREEP_INPUTS, description="spin moment about the patch normal"),
+    Variable("slip_fraction", "output", depends_on=_CREEP_INPUTS, description="sliding share of the patch area"),
+    Variable("P_fric", "output", unit="W", depends_on=_CREEP_INPUTS,
+             description="friction power: traction times sliding velocity over the patch"),
+    Variable("v_slide", "output", unit="m/s", depends_on=_CREEP_INPUTS,
+             description="mean sliding velocity P_fric / |F_t|"),
+    Variable("gross_slip", "output", type="Boolean", depends_on=_CREEP_INPUTS,
+             description="demand above what the patch can carry: the wheel slips"),
+    Variable("in_range", "output", type="Boolean", depends_on=("dy",),
+             description="false when dy is beyond the rail head (contact table)"),
+    Variable("f11", "output", unit="N", depends_on=_PATCH_INPUTS, description="creep coefficient G a b C11"),
+    Variable("f22", "output", unit="N", depends_on=_PATCH_INPUTS, description="creep coefficient G a b C22"),
+    array("strip_y", MAX_STRIPS, "output", unit="m", depends_on=_PATCH_INPUTS,
+          description="tread position of the FASTSIM strip centre (0 beyond n_strips)"),
+    array("strip_work", MAX_STRIPS, "output", unit="N/m", depends_on=_CREEP_INPUTS,
+          description="integral over the strip of p |s| dx, FASTSIM pressure (0 beyond n_strips)"),
+    array("strip_p", MAX_STRIPS, "output", unit="Pa", depends_on=_PATCH_INPUTS,
+          description="largest Hertz pressure in the strip (0 beyond n_strips)"),
+    array("strip_vs", MAX_STRIPS, "output", unit="m/s", depends_on=_CREEP_INPUTS,
+          description="traction-weighted mean sliding velocity in the strip (0 beyond n_strips)"),
+)
+
+__all__ = ["VARIABLES", "nominal_creep_coefficients"]
