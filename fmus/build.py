@@ -108,10 +108,15 @@ def build_fmu(which: str | NativeSpec | CasadiSpec, out_dir: str | Path | None =
     out_dir = Path(out_dir) if out_dir is not None else DEFAULT_OUT
     out_dir.mkdir(parents=True, exist_ok=True)
     fmu_path = out_dir / f"{sp.name}.fmu"
-    build_dir = out_dir / sp.name
-    if build_dir.exists():
-        shutil.rmtree(build_dir)
-    build_dir.mkdir(parents=True)
+    # a private folder per build: parallel test processes may build the same FMU at once
+    build_dir = Path(tempfile.mkdtemp(prefix=f".{sp.name}-", dir=out_dir))
+    try:
+        return _build_in(sp, out_dir, fmu_path, build_dir, force)
+    finally:
+        shutil.rmtree(build_dir, ignore_errors=True)
+
+
+def _build_in(sp, out_dir: Path, fmu_path: Path, build_dir: Path, force: bool) -> Path:
 
     if isinstance(sp, CasadiSpec):
         variables, model_sources, extra = _casadi_parts(sp.model(), build_dir)
@@ -137,7 +142,6 @@ def build_fmu(which: str | NativeSpec | CasadiSpec, out_dir: str | Path | None =
         " ".join(CFLAGS + tuple(defines)),
     )
     if not force and fmu_path.exists() and _guid_of(fmu_path) == guid:
-        shutil.rmtree(build_dir, ignore_errors=True)
         return fmu_path
 
     (build_dir / "cw_vars.h").write_text(vars_header(sp.name, layout, guid, extra))
@@ -149,7 +153,7 @@ def build_fmu(which: str | NativeSpec | CasadiSpec, out_dir: str | Path | None =
     if proc.returncode != 0:
         raise BuildError(f"compiling {sp.name} failed:\n{' '.join(cmd)}\n{proc.stderr}")
 
-    tmp = fmu_path.with_suffix(".fmu.tmp")
+    tmp = build_dir / f"{sp.name}.fmu" 
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
         for arcname, data in (
             ("modelDescription.xml", xml.encode()),

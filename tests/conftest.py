@@ -1,0 +1,21 @@
+"""Shared fixtures: FMUs are built once (cached by their content GUID) into fmus/build."""
+
+from __future__ import annotations
+
+import pytest
+
+from fmus.build import build_fmu
+
+
+@pytest.fixture(scope="session")
+def fmu_path():
+    """``fmu_path("motion")`` -> path of the built FMU (built on first use, then cached)."""
+    cache: dict[str, str] = {}
+
+    def get(name) -> str:
+        key = name if isinstance(name, str) else name.name
+        if key not in cache:
+            cache[key] = str(build_fmu(name))
+        return cache[key]
+
+    return get
