@@ -1,0 +1,110 @@
+"""Hertz normal contact (DESIGN 4.3) against closed forms and the classical coefficient tables."""
+
+import math
+
+import numpy as np
+import pytest
+
+from components.contact import hertz
+
+E, NU = 2.1e11, 0.3
+
+#: Timoshenko & Goodier, "Theory of Elasticity" (1951), art. 140: a = m c, b = n c with
+#: c = [3 N / (4 (A+B) E*)]^(1/3), against theta, cos(theta) = |B-A| / (A+B).
+TIMOSHENKO = {
+    30: (2.731, 0.493),
+    35: (2.397, 0.530),
+    40: (2.136, 0.567),
+    45: (1.926, 0.604),
+    50: (1.754, 0.641),
+    55: (1.611, 0.678),
+    60: (1.486, 0.717),
+    65: (1.378, 0.759),
+    70: (1.284, 0.802),
+    75: (1.202, 0.846),
+    80: (1.128, 0.893),
+    85: (1.061, 0.944),
+    90: (1.000, 1.000),
+}
+
+
+@pytest.mark.parametrize("radius, force", [(0.01, 100.0), (0.25, 5e4), (0.5, 1e3)])
+def test_sphere_on_flat_gives_the_classical_radius(radius, force):
+    a, b, p0 = hertz.hertz_patch(force, 0.5 / radius, 0.5 / radius, E, NU)
+    e_star = E / (2 * (1 - NU**2))
+    assert a == pytest.approx(b, rel=1e-12)
+    assert a**3 == pytest.approx(3 * force * radius / (4 * e_star), rel=1e-10)
+    assert p0 == pytest.approx(3 * force / (2 * math.pi * a * a), rel=1e-12)
+
+
+@pytest.mark.parametrize("theta_deg", sorted(TIMOSHENKO))
+def test_semi_axes_match_timoshenkos_table(theta_deg):
+    m, n = hertz.hertz_coefficients(math.radians(theta_deg))
+    m_ref, n_ref = TIMOSHENKO[theta_deg]
+    assert m == pytest.approx(m_ref, rel=3e-3)
+    assert n == pytest.approx(n_ref, rel=3e-3)
+
+
+@pytest.mark.parametrize("theta_deg", [30, 50, 70])
+def test_peak_pressure_follows_from_the_table_coefficients(theta_deg):
+    c = math.cos(math.radians(theta_deg))
+    A, B, force = 2.0 * (1 + c), 2.0 * (1 - c), 4e4
+    a, b, p0 = hertz.hertz_patch(force, A, B, E, NU)
+    m_ref, n_ref = TIMOSHENKO[theta_deg]
+    scale = (3 * force / (4 * (A + B) * hertz.effective_modulus(E, NU))) ** (1 / 3)
+    assert p0 == pytest.approx(3 * force / (2 * math.pi * m_ref * n_ref * scale**2), rel=5e-3)
+
+
+def test_major_axis_lies_along_the_smaller_curvature():
+    a, b, _ = hertz.hertz_patch(1e4, 2.0, 1.0, E, NU)
+    assert b > a
+    a2, b2, _ = hertz.hertz_patch(1e4, 1.0, 2.0, E, NU)
+    assert a2 == pytest.approx(b) and b2 == pytest.approx(a)
+
+
+def test_semi_axis_ratio_solves_the_elliptic_integral_equation():
+    for ratio in [1.0 + 1e-6, 1.5, 10.0, 1e3, 1e6]:
+        k = hertz.semi_axis_ratio(ratio)
+        assert hertz.curvature_ratio_function(k) == pytest.approx(ratio, rel=1e-10)
+
+
+def test_patch_scales_with_force_to_the_one_third():
+    a1, b1, p1 = hertz.hertz_patch(1e4, 2.0, 1.6, E, NU)
+    a8, b8, p8 = hertz.hertz_patch(8e4, 2.0, 1.6, E, NU)
+    assert (a8 / a1, b8 / b1, p8 / p1) == pytest.approx((2.0, 2.0, 2.0), rel=1e-12)
+
+
+def test_nominal_patch_is_the_new_wheel_on_the_crown():
+    a, b, p0 = hertz.nominal_patch(6e4)
+    assert (a, b, p0) == hertz.hertz_from_radii(6e4, 0.25, math.inf, 0.3, E, NU)
+    assert b > a  # the wheel (R 0.25 m) is more curved along x than the crown (R 0.3 m) along y
+    assert 3 * 6e4 / (2 * math.pi * a * b) == pytest.approx(p0)
+
+
+@pytest.mark.parametrize("B", [1e-9, 0.0, -0.5])
+def test_conformal_contact_is_clipped_not_nan(B):
+    patch = hertz.hertz_contact(6e4, 2.0, B, E, NU)
+    assert patch.clipped
+    widest = hertz.hertz_contact(6e4, 2.0, 2.0 * hertz.MIN_CURVATURE_RATIO, E, NU)
+    assert (patch.a, patch.b, patch.p0) == pytest.approx((widest.a, widest.b, widest.p0))
+    assert all(np.isfinite([patch.a, patch.b, patch.p0]))
+
+
+@pytest.mark.parametrize("force", [0.0, -10.0])
+def test_no_load_gives_no_patch(force):
+    assert hertz.hertz_patch(force, 2.0, 1.6, E, NU) == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        ((1e4, 2.0, 1.0, -1.0, 0.3), "E"),
+        ((1e4, 2.0, 1.0, E, 0.5), "nu"),
+        ((1e4, math.nan, 1.0, E, 0.3), "A"),
+        ((math.inf, 2.0, 1.0, E, 0.3), "normal_force"),
+        ((1e4, -1.0, -1.0, E, 0.3), "A, B"),
+    ],
+)
+def test_bad_input_names_the_field(args, field):
+    with pytest.raises(ValueError, match=field):
+        hertz.hertz_patch(*args)
