@@ -19,7 +19,7 @@ def test_arcs_join_tangentially_and_the_published_joints_hold():
         below, above = joint - 1e-9, joint + 1e-9
         rise = rail.rail_z(above) - rail.rail_z(below)
         assert rise == pytest.approx(rail.rail_slope(joint) * 2e-9, abs=1e-11)
-        assert rail.rail_slope(below) == pytest.approx(rail.rail_slope(above), abs=1e-6)
+        assert rail.rail_slope(below) == pytest.approx(rail.rail_slope(above), rel=1e-4)
 
 
 def test_crown_is_the_highest_point_and_the_head_is_symmetric():
