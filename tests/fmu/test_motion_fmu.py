@@ -1,0 +1,147 @@
+"""Motion FMU round trip: the C kernel gives the outputs of components.motion at every step."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+
+from components.motion import MotionParameters, schedule
+from fmus.build import build_fmu
+
+H = 0.005  # s, the default communication step (DESIGN section 5)
+REALS = ("x_ref", "v_ref", "a_ref", "z_ref", "vz_ref", "az_ref", "m_payload")
+
+
+@pytest.fixture(scope="module")
+def motion_fmu(tmp_path_factory):
+    fmu = build_fmu("motion", tmp_path_factory.mktemp("motion"))
+    md = read_model_description(str(fmu))
+    return fmu, md, extract(str(fmu), unzipdir=str(tmp_path_factory.mktemp("motion_unzipped")))
+
+
+class Slave:
+    """One instance driven step by step through fmpy's thin FMI layer."""
+
+    def __init__(self, motion_fmu, name="motion", **parameters):
+        _, md, unzipped = motion_fmu
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName=name)  # fmt: skip
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=0.0)
+        for key, value in parameters.items():
+            (self.fmu.setInteger if isinstance(value, int) else self.fmu.setReal)([self.vr[key]], [value])
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        self.time = 0.0
+        self.rows = []
+        self.record()
+
+    def record(self):
+        reals = self.fmu.getReal([self.vr[n] for n in REALS])
+        cycle = self.fmu.getInteger([self.vr["cycle"]])[0]
+        done = self.fmu.getBoolean([self.vr["done"]])[0]
+        self.rows.append((self.time, *reals, cycle, bool(done)))
+
+    def step(self):
+        self.fmu.doStep(self.time, H)
+        self.time = self.time + H
+        self.record()
+
+    def outputs(self):
+        cols = list(zip(*self.rows))
+        return np.array(cols[0]), {n: np.array(c) for n, c in zip((*REALS, "cycle", "done"), cols[1:])}
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def assert_matches_python(times, out, params):
+    ref = schedule(params).evaluate(times)
+    for name in REALS:
+        scale = max(1.0, float(np.max(np.abs(ref[name]))))
+        assert np.max(np.abs(out[name] - ref[name])) <= 1e-12 * scale, name
+    assert np.array_equal(out["cycle"], ref["cycle"])
+    assert np.array_equal(out["done"], ref["done"])
+
+
+@pytest.mark.parametrize(
+    "parameters",
+    [
+        {},  # the paper's double cycle at the FEM points
+        dict(mode=4, placement=1, seed=-7, first_cycle=11, n_cycles=2, io_x=1.5, io_z=0.7),
+        dict(mode=1, placement=1, seed=99, first_cycle=3, n_cycles=3, n_bins_x=7, n_bins_z=4, t_handling=0.0),
+    ],
+)
+def test_round_trip_against_python(motion_fmu, parameters):
+    params = MotionParameters(**parameters)
+    duration = schedule(params).duration
+    slave = Slave(motion_fmu, **parameters)
+    while slave.time < duration + 1.0:
+        slave.step()
+    slave.close()
+    times, out = slave.outputs()
+    assert_matches_python(times, out, params)
+    assert out["done"][-1] and out["cycle"][-1] == params.first_cycle + params.n_cycles
+    assert np.ptp(out["m_payload"]) > 0.0 and np.max(np.abs(out["v_ref"])) > 1.0
+
+
+def test_simulate_fmu_double_cycle(motion_fmu):
+    fmu, _, _ = motion_fmu
+    params = MotionParameters()
+    stop = schedule(params).duration
+    result = simulate_fmu(str(fmu), stop_time=stop, step_size=H, output_interval=H, output=[*REALS, "cycle", "done"])
+    ref = schedule(params).evaluate(result["time"])
+    for name in REALS:
+        assert np.allclose(result[name], ref[name], rtol=0, atol=1e-9), name
+    assert np.array_equal(result["cycle"], ref["cycle"])
+
+
+def test_two_instances_are_independent_and_reset_restarts(motion_fmu):
+    a = Slave(motion_fmu, "a")
+    b = Slave(motion_fmu, "b", mode=4, placement=1, seed=3)
+    for _ in range(4000):
+        a.step()
+        b.step()
+    _, out_a = a.outputs()
+    _, out_b = b.outputs()
+    a.fmu.reset()
+    a.fmu.setupExperiment(startTime=0.0)
+    a.fmu.enterInitializationMode()
+    a.fmu.exitInitializationMode()
+    a.time, a.rows = 0.0, []
+    a.record()
+    for _ in range(4000):
+        a.step()
+    times, again = a.outputs()
+    a.close()
+    b.close()
+    assert_matches_python(times, out_a, MotionParameters())
+    assert_matches_python(times, out_b, MotionParameters(mode=4, placement=1, seed=3))
+    assert all(np.array_equal(again[n], out_a[n]) for n in out_a)
+
+
+@pytest.mark.parametrize(
+    "start_values, expected",
+    [
+        (dict(v_travel=-1.0), "v_travel"),
+        (dict(rack_length=0.0), "rack_length"),
+        (dict(mode=3), "mode = 3"),
+        (dict(n_cycles=0), "n_cycles"),
+        (dict(placement=5), "placement"),
+    ],
+)
+def test_invalid_parameter_fails_initialization_with_a_message(motion_fmu, start_values, expected):
+    fmu, _, _ = motion_fmu
+    messages = []
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, message.decode()))
+
+    with pytest.raises(Exception, match="failed with status 3"):
+        simulate_fmu(str(fmu), stop_time=1.0, step_size=H, start_values=start_values, logger=logger)
+    errors = [m for status, m in messages if status == 3]  # fmi2Error
+    assert any(expected in m for m in errors), messages
