@@ -205,8 +205,8 @@ class SCurve:
 def s_curve(distance: float, v_max: float, a_max: float, j_max: float) -> SCurve:
     """Time-optimal 7-segment profile for ``distance`` >= 0 m within the limits, in closed form.
 
-    Three cases: v and a are reached (cruise); a is reached but not v; a is not reached
-    (Biagiotti & Melchiorri 2008, eqs. 3.30-3.33 for zero boundary velocities).  A zero
+    Cases (Biagiotti & Melchiorri 2008, section 3.4, zero boundary velocities): v and a are
+    reached (cruise); a is reached but not v; v but not a (when v j < a^2); neither.  A zero
     distance takes zero time.
     """
     for name, value in (("v_max", v_max), ("a_max", a_max), ("j_max", j_max)):
