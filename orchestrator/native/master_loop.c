@@ -1,0 +1,98 @@
+/* Native inner loop of the fixed-step master: steps FMI 2.0 co-simulation FMUs through their
+ * own exported C functions (fmi2DoStep, fmi2GetReal, fmi2SetReal), passed in as pointers, so
+ * it drives any FMI 2.0 CS FMU, not only ours.  Gauss-Seidel or Jacobi, values exchanged
+ * through preallocated arrays, every exchanged value checked for NaN/Inf, recorded rows
+ * written into a caller-owned block.  Returns when done, when the block is full, or at the
+ * first failure (instance, status, kind).  No global state. */
+#include <math.h>
+#include <stddef.h>
+
+typedef int (*do_step_fn)(void *, double, double, int);
+typedef int (*get_real_fn)(void *, const unsigned int *, size_t, double *);
+typedef int (*set_real_fn)(void *, const unsigned int *, size_t, const double *);
+
+typedef struct {
+    void *comp;
+    do_step_fn do_step;
+    int first_pair;   /* this instance's outgoing connection groups: pairs[first_pair .. +n_pairs) */
+    int n_pairs;
+} ml_inst;
+
+typedef struct {
+    void *src;
+    get_real_fn get;
+    void *dst;
+    set_real_fn set;
+    const unsigned int *src_vr;
+    const unsigned int *dst_vr;
+    double *buf;
+    int n;
+    int src_inst;
+    int dst_inst;
+} ml_pair;
+
+typedef struct {
+    void *comp;
+    get_real_fn get;
+    const unsigned int *vr;
+    double *buf;   /* slice of the row */
+    int n;
+    int inst;
+} ml_rec;
+
+enum { ML_DONE = 0, ML_BLOCK_FULL = 1, ML_FAILED = 2 };
+enum { FAIL_DOSTEP = 1, FAIL_GET = 2, FAIL_SET = 3, FAIL_NAN = 4, FAIL_RECORD = 5 };
+
+static int exchange(ml_pair *p, int *fail_inst, int *fail_status, int *fail_kind) {
+    int st = p->get(p->src, p->src_vr, (size_t)p->n, p->buf);
+    int k;
+    if (st > 1) { *fail_inst = p->src_inst; *fail_status = st; *fail_kind = FAIL_GET; return 0; }
+    for (k = 0; k < p->n; k++)
+        if (!isfinite(p->buf[k])) { *fail_inst = p->src_inst; *fail_status = k; *fail_kind = FAIL_NAN; return 0; }
+    st = p->set(p->dst, p->dst_vr, (size_t)p->n, p->buf);
+    if (st > 1) { *fail_inst = p->dst_inst; *fail_status = st; *fail_kind = FAIL_SET; return 0; }
+    return 1;
+}
+
+int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, double *row,
+           int row_len, double t0, double h, long k0, long n_steps, long every, int jacobi,
+           double *block, long block_rows, long *rows_written, long *steps_done, int *fail_inst,
+           int *fail_status, int *fail_kind) {
+    long k;
+    long rows = 0;
+    int i, j, r, st;
+    *steps_done = 0;
+    for (k = 0; k < n_steps; k++) {
+        double t = t0 + (double)(k0 + k) * h;
+        for (i = 0; i < n_inst; i++) {
+            st = inst[i].do_step(inst[i].comp, t, h, 1);
+            if (st > 1) { *fail_inst = i; *fail_status = st; *fail_kind = FAIL_DOSTEP; goto failed; }
+            if (!jacobi)
+                for (j = inst[i].first_pair; j < inst[i].first_pair + inst[i].n_pairs; j++)
+                    if (!exchange(&pairs[j], fail_inst, fail_status, fail_kind)) goto failed;
+        }
+        if (jacobi)
+            for (i = 0; i < n_inst; i++)
+                for (j = inst[i].first_pair; j < inst[i].first_pair + inst[i].n_pairs; j++)
+                    if (!exchange(&pairs[j], fail_inst, fail_status, fail_kind)) goto failed;
+        *steps_done = k + 1;
+        if ((k0 + k + 1) % every == 0) {
+            for (r = 0; r < n_recs; r++) {
+                st = recs[r].get(recs[r].comp, recs[r].vr, (size_t)recs[r].n, recs[r].buf);
+                if (st > 1) { *fail_inst = recs[r].inst; *fail_status = st; *fail_kind = FAIL_RECORD; goto failed; }
+            }
+            row[0] = t0 + (double)(k0 + k + 1) * h;
+            for (j = 0; j < row_len; j++) block[rows * row_len + j] = row[j];
+            rows++;
+            if (rows == block_rows) {
+                *rows_written = rows;
+                return (k + 1 == n_steps) ? ML_DONE : ML_BLOCK_FULL;
+            }
+        }
+    }
+    *rows_written = rows;
+    return ML_DONE;
+failed:
+    *rows_written = rows;
+    return ML_FAILED;
+}
