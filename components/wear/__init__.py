@@ -1,0 +1,86 @@
+"""Wheel tread wear of one stacker-crane wheel: the FMU ``wear`` (one instance per wheel).
+
+The tread is unrolled into a grid of cells (``grid``); Archard's law with Jendel's wear map
+(``archard``) gives the worn volume, distributed onto the grid either by the paper's parabolic
+stamp (``paper``, Yu, Zhang and Fottner 2025, eq. (1)-(6)) or by local Archard integration over
+the contact FMU's FASTSIM strips (``strip``).  After a run the grid is amplified (``amplify``,
+paper eq. (7)) and turned into the next wheel profile (``profile``).  ``model`` steps all of it
+like the FMU does and is the oracle of ``components/native/wear.c``; ``analysis`` evaluates the
+accumulated depth over iterations (fit, stage wear rates, cycles to a wear limit).
+"""
+
+from __future__ import annotations
+
+from components.variables import MAX_STRIPS, TREAD_POINTS, Variable, array, table
+
+#: Outputs are functions of the accumulated grid only: no direct feedthrough from the inputs.
+_STATE_ONLY: tuple[str, ...] = ()
+
+VARIABLES = table(
+    Variable("method", "parameter", type="Integer", start=0,
+             description="wear distribution: 0 paper (eq. 1-6 parabolic stamp), 1 strip (local Archard over FASTSIM strips)"),
+    Variable("hardness", "parameter", unit="Pa", start=2.55e9,
+             description="hardness H of the softer material (R260 rail, 260 HB)"),
+    Variable("k1", "parameter", start=5e-4, description="Jendel wear coefficient, region 1 (mild, low sliding velocity)"),
+    Variable("k2", "parameter", start=35e-4, description="Jendel wear coefficient, region 2 (severe)"),
+    Variable("k3", "parameter", start=5e-4, description="Jendel wear coefficient, region 3 (mild, high sliding velocity)"),
+    Variable("k4", "parameter", start=350e-4, description="Jendel wear coefficient, region 4 (catastrophic, high pressure)"),
+    Variable("vs_12", "parameter", unit="m/s", start=0.2, description="sliding velocity bounding Jendel regions 1 and 2"),
+    Variable("vs_23", "parameter", unit="m/s", start=0.7, description="sliding velocity bounding Jendel regions 2 and 3"),
+    Variable("p_ratio", "parameter", start=0.8,
+             description="pressure over hardness from which Jendel region 4 applies"),
+    Variable("cell", "parameter", unit="m", start=1e-3, description="edge length of the tread grid cells"),
+    Variable("R0", "parameter", unit="m", start=0.25, description="nominal wheel radius (grid circumference 2 pi R0)"),
+    Variable("tread_width", "parameter", unit="m", start=0.060, description="width of the rimless tread"),
+    Variable("amplification", "parameter", type="Integer", start=2,
+             description="amplification of the run's wear: 0 none, 1 linear, 2 normal (paper eq. 7), 3 gaussian"),
+    Variable("N_amp", "parameter", type="Integer", start=100, description="amplification factor N"),
+    Variable("sigma", "parameter", unit="m", start=1e-3,
+             description="standard deviation of the lateral shift of the amplification (paper eq. 7)"),
+    Variable("seed", "parameter", type="Integer", start=0,
+             description="seed of the lateral shifts of the normal amplification (splitmix64)"),
+    Variable("smoothing", "parameter", unit="m", start=0.0,
+             description="lateral moving-average window of the profile update (volume kept); 0 off"),
+    Variable("volume_conserving", "parameter", type="Boolean", start=False,
+             description="paper method: rescale each stamp to carry exactly the Archard volume"),
+    array("wheel_dr", TREAD_POINTS, "parameter", unit="m", start=0.0,
+          description="radius loss of the profile this run started from, at tread position y_k"),
+    Variable("output_path", "parameter", type="String", start="",
+             description="if set, the run's unamplified grid is written here as .npy at terminate"),
+    Variable("s_roll", "input", unit="m", start=0.0, description="rolled distance of the wheel (signed)"),
+    Variable("V", "input", unit="m/s", start=0.0, description="rolling speed of the wheel (not needed: s_roll gives the path)"),
+    Variable("N", "input", unit="N", start=0.0, description="normal force of the contact"),
+    Variable("yc", "input", unit="m", start=0.030, description="tread position of the contact patch centre"),
+    Variable("a", "input", unit="m", start=0.0, description="semi-axis of the contact ellipse in rolling direction"),
+    Variable("b", "input", unit="m", start=0.0, description="lateral semi-axis of the contact ellipse"),
+    Variable("p0", "input", unit="Pa", start=0.0, description="maximum contact pressure"),
+    Variable("v_slide", "input", unit="m/s", start=0.0, description="mean sliding velocity P_fric / |F_t|"),
+    array("strip_y", MAX_STRIPS, "input", unit="m", start=0.0, description="tread position of the FASTSIM strip centre"),
+    array("strip_work", MAX_STRIPS, "input", unit="N/m", start=0.0,
+          description="integral over the strip of p |s| dx (one passage)"),
+    array("strip_p", MAX_STRIPS, "input", unit="Pa", start=0.0, description="largest pressure in the strip"),
+    array("strip_vs", MAX_STRIPS, "input", unit="m/s", start=0.0,
+          description="traction-weighted mean sliding velocity in the strip"),
+    Variable("volume_archard", "output", unit="m3", depends_on=_STATE_ONLY,
+             description="Archard volume of the run, V = k F_N s / H summed"),
+    Variable("volume", "output", unit="m3", depends_on=_STATE_ONLY,
+             description="volume the grid received (paper method: 80 % of volume_archard unless volume_conserving)"),
+    Variable("volume_lost", "output", unit="m3", depends_on=_STATE_ONLY,
+             description="amplified volume that left the tread laterally"),
+    Variable("depth_max", "output", unit="m", depends_on=_STATE_ONLY,
+             description="largest circumferential-mean wear depth of the run (the transverse profile's maximum)"),
+    Variable("depth_max_y", "output", unit="m", depends_on=_STATE_ONLY,
+             description="tread position (lower-left node) of depth_max"),
+    Variable("depth_max_cell", "output", unit="m", depends_on=_STATE_ONLY,
+             description="largest wear depth of one cell in the run"),
+    array("depth_profile", TREAD_POINTS, "output", unit="m", depends_on=_STATE_ONLY,
+          description="circumferential mean of the run's unamplified wear at y_k"),
+    array("depth_profile_max", TREAD_POINTS, "output", unit="m", depends_on=_STATE_ONLY,
+          description="circumferential maximum of the run's unamplified wear at y_k"),
+    array("wheel_dr_new", TREAD_POINTS, "output", unit="m", depends_on=_STATE_ONLY,
+          description="wheel_dr plus the run's amplified, smoothed circumferential-mean wear at y_k"),
+    Variable("out_of_roundness", "output", unit="m", depends_on=_STATE_ONLY,
+             description="largest circumferential max minus mean of the amplified wear"),
+    Variable("update_exceeds_limit", "output", type="Boolean", depends_on=_STATE_ONLY,
+             description="one profile update deepens the profile by more than 0.1 mm (Braghin et al. 2006)"),
+)

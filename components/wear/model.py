@@ -1,0 +1,165 @@
+"""One wear FMU instance in Python: the oracle of components/native/wear.c.
+
+It accumulates the run's wear grid step by step (method "paper" or "strip") and computes the
+outputs of DESIGN section 3 from it: unamplified depths and profiles, the amplified and smoothed
+profile update, out-of-roundness and the volumes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from components.variables import MAX_STRIPS, TREAD_POINTS
+from components.wear.amplify import GAUSSIAN, amplify
+from components.wear.archard import JendelMap
+from components.wear.grid import TreadGrid
+from components.wear.paper import stamp, stamp_positions
+from components.wear.profile import profile_update, smoothing_half_width
+from components.wear.strip import strip_step
+
+PAPER, STRIP = 0, 1
+_SCALAR_INPUTS = ("s_roll", "V", "N", "yc", "a", "b", "p0", "v_slide")
+_STRIP_INPUTS = ("strip_y", "strip_work", "strip_p", "strip_vs")
+
+
+@dataclass(frozen=True)
+class WearParameters:
+    """Parameters of the wear FMU (names and defaults of its variable table)."""
+
+    method: int = PAPER
+    hardness: float = 2.55e9
+    k1: float = 5e-4
+    k2: float = 35e-4
+    k3: float = 5e-4
+    k4: float = 350e-4
+    vs_12: float = 0.2
+    vs_23: float = 0.7
+    p_ratio: float = 0.8
+    cell: float = 1e-3
+    R0: float = 0.25
+    tread_width: float = 0.060
+    amplification: int = 2
+    N_amp: int = 100
+    sigma: float = 1e-3
+    seed: int = 0
+    smoothing: float = 0.0
+    volume_conserving: bool = False
+    wheel_dr: tuple[float, ...] = field(default=(0.0,) * TREAD_POINTS)
+    output_path: str = ""
+
+    def __post_init__(self) -> None:
+        problems = []
+        if self.method not in (PAPER, STRIP):
+            problems.append(f"method = {self.method!r}: must be 0 (paper) or 1 (strip)")
+        if self.amplification not in (0, 1, 2, 3):
+            problems.append(f"amplification = {self.amplification!r}: must be 0 none, 1 linear, 2 normal or 3 gaussian")
+        if self.N_amp < 1:
+            problems.append(f"N_amp = {self.N_amp!r}: the amplification factor must be >= 1")
+        if not (self.sigma >= 0.0 and math.isfinite(self.sigma)):
+            problems.append(f"sigma = {self.sigma!r}: must be >= 0 and finite (m)")
+        if len(self.wheel_dr) != TREAD_POINTS or not all(math.isfinite(v) for v in self.wheel_dr):
+            problems.append(f"wheel_dr: needs {TREAD_POINTS} finite values")
+        for make in (self.grid, self.jendel):
+            try:
+                make()
+            except ValueError as err:
+                problems.append(str(err))
+        if not problems:
+            try:
+                smoothing_half_width(self.grid(), self.smoothing)
+            except ValueError as err:
+                problems.append(str(err))
+        if problems:
+            raise ValueError("invalid wear parameters: " + "; ".join(problems))
+
+    def grid(self) -> TreadGrid:
+        return TreadGrid(self.R0, self.tread_width, self.cell)
+
+    def jendel(self) -> JendelMap:
+        return JendelMap(self.hardness, self.k1, self.k2, self.k3, self.k4, self.vs_12, self.vs_23, self.p_ratio)
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+
+def zero_inputs() -> dict[str, float | np.ndarray]:
+    """The wear FMU's inputs at their start values."""
+    inputs: dict[str, float | np.ndarray] = {name: 0.0 for name in _SCALAR_INPUTS}
+    inputs["yc"] = 0.030
+    for name in _STRIP_INPUTS:
+        inputs[name] = np.zeros(MAX_STRIPS)
+    return inputs
+
+
+class WearModel:
+    """Accumulates one wheel's wear over a run, as the wear FMU does."""
+
+    def __init__(self, params: WearParameters | None = None, s_roll: float = 0.0) -> None:
+        self.params = params or WearParameters()
+        self.grid = self.params.grid()
+        self.jendel = self.params.jendel()
+        self.depth = self.grid.zeros()
+        self.s_roll = float(s_roll)
+        self.volume_archard = 0.0
+        self.volume = 0.0
+
+    def step(self, inputs: dict, h: float) -> None:
+        """Advance one communication step of length h (s) with the inputs at its end."""
+        for name in _SCALAR_INPUTS + _STRIP_INPUTS:
+            if not np.all(np.isfinite(inputs[name])):
+                raise ValueError(f"input {name} is not finite: {inputs[name]!r}")
+        s_start, s_end = self.s_roll, float(inputs["s_roll"])
+        self.s_roll = s_end
+        if self.params.method == STRIP:
+            archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end, inputs["b"],
+                                      inputs["strip_y"], inputs["strip_work"], inputs["strip_p"], inputs["strip_vs"])
+        else:
+            archard, got = self._paper_step(inputs, h, s_start, s_end)
+        self.volume_archard += archard
+        self.volume += got
+
+    def _paper_step(self, inputs: dict, h: float, s_start: float, s_end: float) -> tuple[float, float]:
+        """V = k F_N v_slide h / H stamped by eq. (6) along the rolled path (paper eq. (2), (6))."""
+        a, b, normal_force = inputs["a"], inputs["b"], inputs["N"]
+        sliding = abs(inputs["v_slide"]) * h
+        if not (a > 0.0 and b > 0.0 and normal_force > 0.0 and sliding > 0.0):
+            return 0.0, 0.0
+        volume = self.jendel.volume(normal_force, sliding, inputs["p0"], inputs["v_slide"])
+        if volume == 0.0:
+            return 0.0, 0.0
+        positions = stamp_positions(s_start, s_end, a)
+        share = volume / positions.size
+        got = 0.0
+        for s in positions:
+            got += stamp(self.depth, self.grid, s, inputs["yc"], a, b, share, self.params.volume_conserving)
+        return volume, got
+
+    def outputs(self) -> dict[str, float | np.ndarray | bool]:
+        """All outputs of the FMU at the current state."""
+        p, grid = self.params, self.grid
+        cols = grid.profile_columns()
+        mean = self.depth.mean(axis=0)
+        colmax = self.depth.max(axis=0)
+        j_max = int(np.argmax(mean))
+        amplified, lost = amplify(self.depth, grid, p.amplification, p.N_amp, p.sigma, p.seed)
+        update = profile_update(grid, amplified, np.array(p.wheel_dr), p.smoothing)
+        return {
+            "volume_archard": self.volume_archard,
+            "volume": self.volume,
+            "volume_lost": lost,
+            "depth_max": float(mean[j_max]),
+            "depth_max_y": j_max * grid.dy,
+            "depth_max_cell": float(colmax.max()),
+            "depth_profile": mean[cols],
+            "depth_profile_max": colmax[cols],
+            "wheel_dr_new": update.wheel_dr_new,
+            "out_of_roundness": update.out_of_roundness,
+            "update_exceeds_limit": update.exceeds_limit,
+        }
+
+
+__all__ = ["PAPER", "STRIP", "GAUSSIAN", "WearModel", "WearParameters", "zero_inputs"]

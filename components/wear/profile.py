@@ -1,0 +1,66 @@
+"""Worn-profile update (paper section 3.5; DESIGN 4.4).
+
+Wear is taken as uniform around the circumference for the profile (Braghin et al. 2006): the new
+radius loss is the old one plus the circumferential mean of the amplified wear, optionally
+smoothed laterally by a moving average that keeps the volume.  The circumferential maximum
+minus the mean is kept as the out-of-roundness.  Braghin et al. recommend updates of at most
+0.1 mm; a larger one is flagged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from components.wear.grid import TreadGrid
+
+#: Largest recommended deepening of the profile in one update, m (Braghin et al. 2006).
+UPDATE_LIMIT = 1e-4
+
+
+def smoothing_half_width(grid: TreadGrid, window: float) -> int:
+    """Half width h (columns) of the moving average of length ``window`` (m): 2h + 1 columns."""
+    if window < 0.0:
+        raise ValueError(f"smoothing = {window!r}: the window length must be >= 0 (m)")
+    h = int(round(window / (2.0 * grid.dy)))
+    if h > grid.n_y - 1:
+        raise ValueError(f"smoothing = {window!r}: the window is wider than the tread ({grid.tread_width} m)")
+    return h
+
+
+def smooth(profile: np.ndarray, half_width: int) -> np.ndarray:
+    """Moving average over 2h + 1 columns, mirrored at the tread edges (half-sample symmetric).
+
+    The operator is symmetric and its rows sum to one, so its columns do too: the volume is kept.
+    """
+    if half_width == 0:
+        return np.array(profile, dtype=float)
+    n = profile.size
+    out = np.zeros(n)
+    idx = np.arange(n)
+    for o in range(-half_width, half_width + 1):
+        j = idx + o
+        j = np.where(j < 0, -1 - j, np.where(j >= n, 2 * n - 1 - j, j))
+        out += profile[j]
+    return out / (2 * half_width + 1)
+
+
+@dataclass(frozen=True)
+class ProfileUpdate:
+    """Result of one profile update."""
+
+    wheel_dr_new: np.ndarray
+    out_of_roundness: float
+    exceeds_limit: bool
+
+
+def profile_update(grid: TreadGrid, amplified: np.ndarray, wheel_dr: np.ndarray,
+                   smoothing: float = 0.0) -> ProfileUpdate:
+    """New radius loss at the profile points y_k from an amplified wear grid (DESIGN 4.4)."""
+    wheel_dr = np.asarray(wheel_dr, dtype=float)
+    mean = amplified.mean(axis=0)
+    out_of_roundness = float(np.max(amplified.max(axis=0) - mean))
+    smoothed = smooth(mean, smoothing_half_width(grid, smoothing))
+    new = wheel_dr + smoothed[grid.profile_columns()]
+    return ProfileUpdate(new, out_of_roundness, bool(np.max(new - wheel_dr) > UPDATE_LIMIT))
