@@ -71,12 +71,8 @@ class FmuInstance:
             cb.logger = fmi2CallbackLoggerTYPE(log2)
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            try:
-                from fmpy.logging import addLoggerProxy
-
-                addLoggerProxy(ctypes.byref(cb))  # formats printf-style messages of third-party FMUs
-            except Exception:
-                pass
+            # no fmpy.logging.addLoggerProxy: it keeps one global target, so the messages of all
+            # instances would reach the last one's log; third-party printf arguments stay unexpanded
             self._callbacks = cb
             self.fmu.instantiate(callbacks=cb, loggingOn=logging_on)
             f = self.fmu._functions
@@ -435,6 +431,11 @@ class _FastLoop:
     def _fail(self, name: str, t: float, status: int, what: str):
         raise SimulationError(name, t, status, self.m.instances[name].log, what=what)
 
+    def _check_pair(self, si: str, buf, t: float) -> None:
+        for j in range(len(buf)):
+            if not math.isfinite(buf[j]):
+                self._nan_source(t)
+
     def _nan_source(self, t: float):
         for si, names, offset in self.pair_info:
             for j, n in enumerate(names):
@@ -469,8 +470,12 @@ class _FastLoop:
                         if st > 1:
                             self._fail(name, t, st, "fmi2DoStep")
                         for get, cs, vs, n, buf, put, cd, vd, dname in outs:
-                            if get(cs, vs, n, buf) > 1 or put(cd, vd, n, buf) > 1:
-                                self._fail(name, t + h, 3, "fmi2GetReal/fmi2SetReal")
+                            if get(cs, vs, n, buf) > 1:
+                                self._fail(name, t + h, 3, "fmi2GetReal")
+                            if reduce(buf) != reduce(buf):
+                                self._nan_source(t + h)
+                            if put(cd, vd, n, buf) > 1:
+                                self._fail(dname, t + h, 3, "fmi2SetReal")
                 s = reduce(ex)
                 if s != s:
                     self._nan_source(t + h)

@@ -21,7 +21,12 @@ int cw_step(cw_instance *inst, double h) {
         cw_log(inst, CW_ERROR, "input u is NaN at t = %g", inst->time);
         return CW_ERROR;
     }
+    if (inst->r[CW_R_fail_at] >= 0.0 && inst->time + h > inst->r[CW_R_fail_at]) {
+        cw_log(inst, CW_ERROR, "failing on purpose in the step from t = %g (fail_at = %g)", inst->time, inst->r[CW_R_fail_at]);
+        return CW_ERROR;
+    }
     inst->r[CW_R_y] = u + (inst->r[CW_R_y] - u) * exp(-h / inst->r[CW_R_tau]);
+    if (inst->r[CW_R_nan_at] >= 0.0 && inst->time + h > inst->r[CW_R_nan_at]) inst->r[CW_R_y] = NAN;
     return CW_OK;
 }
 

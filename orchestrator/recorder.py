@@ -1,0 +1,71 @@
+"""Recorded signals streamed into a Parquet file as pyarrow record batches.
+
+Memory stays bounded for long runs: rows arrive in blocks from the master and are written as
+they come.  The resolved configuration goes into the file's key-value metadata when the file
+is opened; whether the run completed (and its error) is added when it is closed, so the rows of
+a failed run are kept and marked incomplete.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+
+class ParquetRecorder:
+    """``open(columns)``, ``write(rows)`` any number of times, ``close(complete, error)``."""
+
+    def __init__(self, path: str | Path, metadata: dict | None = None, batch_rows: int = 65536):
+        self.path = Path(path)
+        self.metadata = dict(metadata or {})
+        self.batch_rows = batch_rows
+        self._writer: pq.ParquetWriter | None = None
+        self._pending: list[np.ndarray] = []
+        self._n_pending = 0
+        self.rows = 0
+
+    def open(self, columns: list[str]) -> None:
+        self.columns = list(columns)
+        meta = {b"cranewear.config": json.dumps(self.metadata, default=str).encode()}
+        self.schema = pa.schema([pa.field(c, pa.float64()) for c in columns], metadata=meta)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._writer = pq.ParquetWriter(str(self.path), self.schema, compression="zstd")
+
+    def write(self, rows: np.ndarray) -> None:
+        rows = np.asarray(rows, dtype=float)
+        if rows.ndim == 1:
+            rows = rows[None, :]
+        self._pending.append(rows)
+        self._n_pending += len(rows)
+        if self._n_pending >= self.batch_rows:
+            self._flush()
+
+    def _flush(self) -> None:
+        if not self._pending:
+            return
+        block = np.concatenate(self._pending)
+        self._pending, self._n_pending = [], 0
+        batch = pa.RecordBatch.from_arrays([pa.array(block[:, k]) for k in range(block.shape[1])], schema=self.schema)
+        self._writer.write_batch(batch)
+        self.rows += len(block)
+
+    def close(self, complete: bool = True, error: str | None = None) -> None:
+        if self._writer is None:
+            return
+        self._flush()
+        status = {"cranewear.complete": "true" if complete else "false"}
+        if error:
+            status["cranewear.error"] = error
+        self._writer.add_key_value_metadata(status)
+        self._writer.close()
+        self._writer = None
+
+
+def read_metadata(path: str | Path) -> dict[str, str]:
+    """The cranewear key-value metadata of a Parquet file (config JSON, complete flag, error)."""
+    md = pq.read_metadata(str(path)).metadata or {}
+    return {k.decode(): v.decode() for k, v in md.items() if k.startswith(b"cranewear.")}
