@@ -1,0 +1,576 @@
+/* Contact FMU kernel: Kalker's linear-theory coefficients, FASTSIM and the inverse creep problem
+ * on the patch that contact_geometry.c finds (contact table lookup by dy, Hertz).
+ *
+ * The C twin of components/contact/model.py (with kalker.py, fastsim.py, creep.py), which is
+ * its test oracle and documents the conventions: creepages normalised by |V|, xi = (V - omega
+ * r)/|V| at the primary point, Fx_c = -f11 xi in the linear limit, spin phi = sign(V)
+ * sin(gamma)/r, the patch solved in the frame of the rolling direction, two-point contact as
+ * two patches sharing N and the wheel's angular velocity, patch outputs and strips of the
+ * primary point.  At standstill nothing slides and no FASTSIM runs; each rolling step solves
+ * the inverse problem warm-started from the previous step's xi.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cw_model.h"
+#include "cw_vars.h"
+#include "contact_geometry.h"
+
+#define MAX_STRIPS CW_N_strip_y
+#define MAX_ELEMENTS 1000
+#define MAX_POINTS 2
+#define MIN_SHARE 1.0e-9
+#define FORCE_TOLERANCE 1.0e-6
+#define MAX_EVALUATIONS 60
+
+/* ---- Kalker's coefficients (components.contact.kalker) -------------------------------------
+ * J.J. Kalker, Three-Dimensional Elastic Bodies in Rolling Contact, Kluwer 1990, Table E.3
+ * (nu = 0, 0.25, 0.5), copied from components/contact/data/kalker_linear_coefficients.csv
+ * (tests/unit/contact/test_kalker.py checks that the numbers agree).  Outside 0.1 <= a/b <= 10
+ * Kalker's asymptotes (appendix E, as in Vollebregt's CONTACT), joined continuously. */
+#define KALKER_ROWS 19
+#define KALKER_TABLE_END 0.1
+static const double KALKER_A_OVER_B[KALKER_ROWS] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1111, 1.25, 1.4286, 1.6667, 2.0, 2.5, 3.3333, 5.0, 10.0};
+/* KALKER_C[row][nu = 0, 0.25, 0.5][C11, C22, C23] */
+static const double KALKER_C[KALKER_ROWS][3][3] = {
+    {{2.51, 2.51, 0.334}, {3.31, 2.52, 0.473}, {4.85, 2.53, 0.731}}, /* a/b = 0.1 */
+    {{2.59, 2.59, 0.483}, {3.37, 2.63, 0.603}, {4.81, 2.66, 0.809}}, /* a/b = 0.2 */
+    {{2.68, 2.68, 0.607}, {3.44, 2.75, 0.715}, {4.8, 2.81, 0.889}}, /* a/b = 0.3 */
+    {{2.78, 2.78, 0.72}, {3.53, 2.88, 0.823}, {4.82, 2.98, 0.977}}, /* a/b = 0.4 */
+    {{2.88, 2.88, 0.827}, {3.62, 3.01, 0.929}, {4.83, 3.14, 1.07}}, /* a/b = 0.5 */
+    {{2.98, 2.98, 0.93}, {3.72, 3.14, 1.03}, {4.91, 3.31, 1.18}}, /* a/b = 0.6 */
+    {{3.09, 3.09, 1.03}, {3.81, 3.28, 1.14}, {4.97, 3.48, 1.29}}, /* a/b = 0.7 */
+    {{3.19, 3.19, 1.13}, {3.91, 3.41, 1.25}, {5.05, 3.65, 1.4}}, /* a/b = 0.8 */
+    {{3.29, 3.29, 1.23}, {4.01, 3.54, 1.36}, {5.12, 3.82, 1.51}}, /* a/b = 0.9 */
+    {{3.4, 3.4, 1.33}, {4.12, 3.67, 1.47}, {5.2, 3.98, 1.63}}, /* a/b = 1.0 */
+    {{3.51, 3.51, 1.44}, {4.22, 3.81, 1.59}, {5.3, 4.16, 1.77}}, /* a/b = 1.1111 */
+    {{3.65, 3.65, 1.58}, {4.36, 3.99, 1.75}, {5.42, 4.39, 1.94}}, /* a/b = 1.25 */
+    {{3.82, 3.82, 1.76}, {4.54, 4.21, 1.95}, {5.58, 4.67, 2.18}}, /* a/b = 1.4286 */
+    {{4.06, 4.06, 2.01}, {4.78, 4.5, 2.23}, {5.8, 5.04, 2.5}}, /* a/b = 1.6667 */
+    {{4.37, 4.37, 2.35}, {5.1, 4.9, 2.62}, {6.11, 5.56, 2.96}}, /* a/b = 2.0 */
+    {{4.84, 4.84, 2.88}, {5.57, 5.48, 3.24}, {6.57, 6.31, 3.7}}, /* a/b = 2.5 */
+    {{5.57, 5.57, 3.79}, {6.34, 6.4, 4.32}, {7.34, 7.51, 5.01}}, /* a/b = 3.3333 */
+    {{6.96, 6.96, 5.72}, {7.78, 8.14, 6.63}, {8.82, 9.79, 7.89}}, /* a/b = 5.0 */
+    {{10.7, 10.7, 12.2}, {11.7, 12.8, 14.6}, {12.9, 16.0, 18.0}}, /* a/b = 10.0 */
+};
+
+/* 1/C quadratic through nu = 0, 0.25, 0.5 (Lagrange weights). */
+static double kalker_nu(const double c[3], double nu) {
+    const double w0 = (nu - 0.25) * (nu - 0.5) / ((0.0 - 0.25) * (0.0 - 0.5));
+    const double w1 = (nu - 0.0) * (nu - 0.5) / ((0.25 - 0.0) * (0.25 - 0.5));
+    const double w2 = (nu - 0.0) * (nu - 0.25) / ((0.5 - 0.0) * (0.5 - 0.25));
+    return 1.0 / (w0 / c[0] + w1 / c[1] + w2 / c[2]);
+}
+
+/* Table E.3 inside 0.1 <= a/b <= 10: linear in min(a/b, b/a) within each half, then in nu. */
+static void kalker_table(double a_over_b, double nu, double out[3]) {
+    const int upper = a_over_b > 1.0;
+    const double x = upper ? 1.0 / a_over_b : a_over_b;
+    double xs[10], c_nu[3], c_lo, c_hi, t;
+    int rows[10], n = 0, i, j, k, lo;
+    for (i = 0; i < KALKER_ROWS; i++) {
+        const double g = KALKER_A_OVER_B[i];
+        if (upper ? g >= 1.0 : g <= 1.0) {
+            rows[n] = i;
+            xs[n] = upper ? 1.0 / g : g;
+            n++;
+        }
+    }
+    if (upper) { /* ascending in b/a */
+        for (i = 0; i < n / 2; i++) {
+            double tx = xs[i];
+            int tr = rows[i];
+            xs[i] = xs[n - 1 - i];
+            rows[i] = rows[n - 1 - i];
+            xs[n - 1 - i] = tx;
+            rows[n - 1 - i] = tr;
+        }
+    }
+    lo = 0;
+    while (lo < n - 2 && x > xs[lo + 1]) lo++;
+    t = (x - xs[lo]) / (xs[lo + 1] - xs[lo]);
+    if (x <= xs[0]) t = 0.0;
+    if (x >= xs[n - 1]) {
+        lo = n - 2;
+        t = 1.0;
+    }
+    for (j = 0; j < 3; j++) {
+        for (k = 0; k < 3; k++) {
+            c_lo = KALKER_C[rows[lo]][k][j];
+            c_hi = KALKER_C[rows[lo + 1]][k][j];
+            c_nu[k] = c_lo + t * (c_hi - c_lo);
+        }
+        out[j] = kalker_nu(c_nu, nu);
+    }
+}
+
+/* Kalker's slender-ellipse asymptotes (Kalker 1990 appendix E). */
+static void kalker_asymptotes(double a_over_b, double nu, double out[3]) {
+    const double pi = M_PI;
+    if (a_over_b <= 1.0) {
+        const double g = a_over_b;
+        out[0] = pi * pi / (4.0 * (1.0 - nu));
+        out[1] = pi * pi / 4.0;
+        out[2] = pi * sqrt(g) / (3.0 * (1.0 - nu)) * (1.0 + nu * (log(16.0 / g) - 5.0));
+    } else {
+        const double g = 1.0 / a_over_b;
+        const double lam = log(16.0 / (g * g));
+        const double s = lam - 2.0 * nu, w = (1.0 - nu) * lam + 2.0 * nu;
+        out[0] = 2.0 * pi / (s * g) * (1.0 + (3.0 - log(4.0)) / s);
+        out[1] = 2.0 * pi / (g * w) * (1.0 + (1.0 - nu) * (3.0 - log(4.0)) / w);
+        out[2] = 2.0 * pi / (3.0 * pow(g, 1.5) * ((1.0 - nu) * lam - 2.0 + 4.0 * nu));
+    }
+}
+
+/* (C11, C22, C23): the table, or the asymptotes times 1 + (r - 1) g / 0.1 outside it. */
+static void kalker_coefficients(double a_over_b, double nu, double out[3]) {
+    const double g = a_over_b < 1.0 ? a_over_b : 1.0 / a_over_b;
+    int j;
+    if (g >= KALKER_TABLE_END) {
+        kalker_table(a_over_b, nu, out);
+    } else {
+        const double end = a_over_b < 1.0 ? KALKER_TABLE_END : 1.0 / KALKER_TABLE_END;
+        double at_end[3], asym_end[3];
+        kalker_table(end, nu, at_end);
+        kalker_asymptotes(end, nu, asym_end);
+        kalker_asymptotes(a_over_b, nu, out);
+        for (j = 0; j < 3; j++) out[j] *= 1.0 + (at_end[j] / asym_end[j] - 1.0) * g / KALKER_TABLE_END;
+    }
+}
+
+/* ---- FASTSIM (components.contact.fastsim, Kalker 1982) ------------------------------------ */
+
+typedef struct {
+    double Fx, Fy, Mz, slip_fraction, P_fric, v_slide;
+    double strip_work[MAX_STRIPS], strip_vs[MAX_STRIPS];
+} tangential;
+
+typedef struct {
+    double normal_force, a, b, p0, c11, c22, c23;
+    double r_roll, gamma, yc;
+} patch;
+
+typedef struct {
+    cg_table table;
+    int table_built;
+    double shear_modulus;
+    int n_strips, n_elem;
+    double u_shape[MAX_ELEMENTS]; /* 1 - u_k^2 at the element centres, u_k = 1 - (2k+1)/n */
+    double shape_sum;             /* sum over k of 1 - u_k^2 */
+    double xi_previous;
+    int have_previous;
+} contact_model;
+
+static void fastsim(const contact_model *m, const patch *q, double mu, double xi, double eta,
+                    double phi, double speed, tangential *out) {
+    const int ns = m->n_strips, ne = m->n_elem;
+    const int forward = speed >= 0.0;
+    const double a = q->a, b = q->b, N = q->normal_force, G = m->shear_modulus;
+    const double v_abs = fabs(speed);
+    const double dys = 2.0 * b / ns;
+    double L1, L2, L3, pressure_scale, total_area = 0.0, slip_area = 0.0, total_shape = 0.0;
+    double work[MAX_STRIPS], vs[MAX_STRIPS];
+    int j, k;
+    memset(out, 0, sizeof *out);
+    if (!(N > 0.0 && a > 0.0 && b > 0.0)) return;
+    if (!forward) {
+        xi = -xi;
+        eta = -eta;
+    }
+    L1 = 8.0 * a / (3.0 * q->c11 * G);
+    L2 = 8.0 * a / (3.0 * q->c22 * G);
+    L3 = M_PI * a * sqrt(a / b) / (4.0 * q->c23 * G);
+    for (j = 0; j < ns; j++) {
+        const double y = b * (-1.0 + (2.0 * j + 1.0) / ns);
+        const double lateral = 1.0 - (y / b) * (y / b);
+        const double half = a * sqrt(lateral > 0.0 ? lateral : 0.0);
+        total_shape += lateral * m->shape_sum * (2.0 * half / ne);
+    }
+    pressure_scale = N / (total_shape * dys);
+    for (j = 0; j < ns; j++) {
+        const double y = b * (-1.0 + (2.0 * j + 1.0) / ns);
+        const double lateral = 1.0 - (y / b) * (y / b);
+        const double half = a * sqrt(lateral > 0.0 ? lateral : 0.0);
+        const double dx = 2.0 * half / ne;
+        const double rate_x = xi / L1 - phi * y / L3;
+        const double area = dx * dys;
+        double px = 0.0, py = 0.0, x_prev = half, traction_sum = 0.0, power_sum = 0.0, w = 0.0;
+        for (k = 0; k < ne; k++) {
+            const double x = half - (k + 0.5) * dx;
+            const double step = x_prev - x;
+            const double x_mid = 0.5 * (x_prev + x);
+            const double pxt = px - rate_x * step;
+            const double pyt = py - (eta / L2 + phi * x_mid / L3) * step;
+            const double pressure = pressure_scale * lateral * m->u_shape[k];
+            const double bound = mu * pressure;
+            const double magnitude = sqrt(pxt * pxt + pyt * pyt);
+            double slip = 0.0, traction;
+            if (magnitude > bound) {
+                const double scale = bound / magnitude;
+                const double ex = L1 * (pxt - pxt * scale), ey = L2 * (pyt - pyt * scale);
+                px = pxt * scale;
+                py = pyt * scale;
+                slip = sqrt(ex * ex + ey * ey) / step;
+                slip_area += area;
+            } else {
+                px = pxt;
+                py = pyt;
+            }
+            out->Fx += px * area;
+            out->Fy += py * area;
+            out->Mz += (x * py - y * px) * area;
+            traction = sqrt(px * px + py * py);
+            w += pressure * slip * dx;
+            traction_sum += traction * dx;
+            power_sum += traction * v_abs * slip * dx;
+            x_prev = x;
+        }
+        total_area += 2.0 * half * dys;
+        work[j] = w;
+        vs[j] = traction_sum > 0.0 ? power_sum / traction_sum : 0.0;
+        out->P_fric += power_sum * dys;
+    }
+    out->slip_fraction = slip_area / total_area;
+    {
+        const double ft = sqrt(out->Fx * out->Fx + out->Fy * out->Fy);
+        out->v_slide = ft > 0.0 ? out->P_fric / ft : 0.0;
+    }
+    for (j = 0; j < ns; j++) {
+        const int src = forward ? j : ns - 1 - j;
+        out->strip_work[j] = work[src];
+        out->strip_vs[j] = vs[src];
+    }
+    if (!forward) {
+        out->Fx = -out->Fx;
+        out->Fy = -out->Fy;
+    }
+}
+
+/* FASTSIM on every patch at the primary point's creepage xi, summed (strips: primary). */
+static void tangential_sum(const contact_model *m, const patch *patches, int n_patches, double mu,
+                           double xi, double eta, double speed, tangential *out) {
+    const double sign = speed >= 0.0 ? 1.0 : -1.0;
+    const double r1 = patches[0].r_roll;
+    double slip_weighted = 0.0, area_sum = 0.0, ft;
+    int i;
+    for (i = 0; i < n_patches; i++) {
+        const patch *q = &patches[i];
+        const double ratio = q->r_roll / r1;
+        const double area = M_PI * q->a * q->b;
+        tangential t;
+        fastsim(m, q, mu, sign * (1.0 - ratio) + xi * ratio, eta, sign * sin(q->gamma) / q->r_roll,
+                speed, i == 0 ? out : &t);
+        if (i > 0) {
+            out->Fx += t.Fx;
+            out->Fy += t.Fy;
+            out->Mz += t.Mz;
+            out->P_fric += t.P_fric;
+            slip_weighted += t.slip_fraction * area;
+        } else {
+            slip_weighted += out->slip_fraction * area;
+        }
+        area_sum += area;
+    }
+    if (n_patches == 1) return;
+    out->slip_fraction = slip_weighted / area_sum;
+    ft = sqrt(out->Fx * out->Fx + out->Fy * out->Fy);
+    out->v_slide = ft > 0.0 ? out->P_fric / ft : 0.0;
+}
+
+/* ---- Inverse creep problem (components.contact.creep) ------------------------------------- */
+
+typedef struct {
+    const contact_model *m;
+    const patch *patches;
+    int n_patches;
+    double mu, eta, speed, direction;
+    int evaluations;
+} creep_problem;
+
+static double creep_force(creep_problem *cp, double t, tangential *out) {
+    cp->evaluations++;
+    tangential_sum(cp->m, cp->patches, cp->n_patches, cp->mu, cp->direction * t, cp->eta, cp->speed, out);
+    return -cp->direction * out->Fx;
+}
+
+/* xi with Fx(xi) = demand: warm-started expansion, then Illinois; returns 1 on gross slip. */
+static int solve_creepage(creep_problem *cp, double demand, double f11, double normal_force,
+                          double v_slip_drive, const double *xi_start, double *xi, tangential *out) {
+    const double target = fabs(demand);
+    const double tolerance = FORCE_TOLERANCE * cp->mu * normal_force;
+    const double xi_sat = 32.0 * cp->mu * normal_force / (3.0 * M_PI * f11);
+    const double t_cap = fmax(2.0 * xi_sat, v_slip_drive / fabs(cp->speed));
+    double t, t_lo = 0.0, f_lo = 0.0, t_hi = 0.0, f_hi = 0.0, best_t, prev_t = 0.0, prev_f = 0.0;
+    int have_hi = 0, side = 0;
+    cp->direction = demand > 0.0 ? -1.0 : 1.0;
+    cp->evaluations = 0;
+    if (target == 0.0) {
+        creep_force(cp, 0.0, out);
+        *xi = 0.0;
+        return 0;
+    }
+    if (xi_start && *xi_start * cp->direction > 0.0)
+        t = fmin(fabs(*xi_start), t_cap);
+    else
+        t = fmin(target / f11, t_cap);
+    best_t = t;
+    while (cp->evaluations < MAX_EVALUATIONS) {
+        const double f = creep_force(cp, t, out);
+        best_t = t;
+        if (fabs(f - target) <= tolerance) break;
+        if (f < target) {
+            if (t >= t_cap) {
+                *xi = cp->direction * t;
+                return 1;
+            }
+            prev_t = t_lo;
+            prev_f = f_lo;
+            t_lo = t;
+            f_lo = f;
+            if (side == -1 && have_hi) f_hi = target + 0.5 * (f_hi - target);
+            side = -1;
+        } else {
+            t_hi = t;
+            f_hi = f;
+            have_hi = 1;
+            if (side == 1) f_lo = target + 0.5 * (f_lo - target);
+            side = 1;
+        }
+        if (!have_hi) {
+            const double slope = t > prev_t ? (f - prev_f) / (t - prev_t) : 0.0;
+            const double factor = (t_lo == 0.0 || prev_t == 0.0) ? 1.0 : 2.0;
+            const double step = slope > 0.0 ? factor * (target - f) / slope : t;
+            t = fmin(fmax(t + step, 1.25 * t), t_cap);
+        } else {
+            if (t_hi - t_lo <= 1e-12 * t_hi) break;
+            t = t_lo + (target - f_lo) * (t_hi - t_lo) / (f_hi - f_lo);
+            if (!(t_lo < t && t < t_hi)) t = 0.5 * (t_lo + t_hi);
+        }
+    }
+    *xi = cp->direction * best_t;
+    return 0;
+}
+
+/* ---- The FMU -------------------------------------------------------------------------------- */
+
+static int check_parameters(cw_instance *inst) {
+    const double *r = inst->r;
+    int ok = 1, k;
+    struct {
+        const char *name;
+        double value;
+    } positive[] = {{"R0", r[CW_R_R0]}, {"tread_width", r[CW_R_tread_width]}, {"E", r[CW_R_E]},
+                    {"mu", r[CW_R_mu]}, {"v_slip_drive", r[CW_R_v_slip_drive]}};
+    for (k = 0; k < (int)(sizeof positive / sizeof positive[0]); k++) {
+        if (!(isfinite(positive[k].value) && positive[k].value > 0.0)) {
+            cw_log(inst, CW_ERROR, "%s: must be finite and > 0, got %g", positive[k].name, positive[k].value);
+            ok = 0;
+        }
+    }
+    if (!(isfinite(r[CW_R_nu]) && r[CW_R_nu] >= 0.0 && r[CW_R_nu] <= 0.5)) {
+        cw_log(inst, CW_ERROR, "nu: Poisson's ratio must lie in [0, 0.5] (Kalker's table), got %g", r[CW_R_nu]);
+        ok = 0;
+    }
+    if (!(isfinite(r[CW_R_rail_offset]) && r[CW_R_rail_offset] >= 0.0 && r[CW_R_rail_offset] <= r[CW_R_tread_width])) {
+        cw_log(inst, CW_ERROR, "rail_offset: must lie on the tread, 0 .. tread_width, got %g", r[CW_R_rail_offset]);
+        ok = 0;
+    }
+    if (inst->i[CW_I_n_strips] < 1 || inst->i[CW_I_n_strips] > MAX_STRIPS) {
+        cw_log(inst, CW_ERROR, "n_strips: must be an integer in 1..%d, got %d", MAX_STRIPS, inst->i[CW_I_n_strips]);
+        ok = 0;
+    }
+    if (inst->i[CW_I_n_elem] < 2 || inst->i[CW_I_n_elem] > MAX_ELEMENTS) {
+        cw_log(inst, CW_ERROR, "n_elem: must be an integer in 2..%d, got %d", MAX_ELEMENTS, inst->i[CW_I_n_elem]);
+        ok = 0;
+    }
+    for (k = 0; k < CW_N_wheel_dr; k++) {
+        const double dr = r[CW_R_wheel_dr + k];
+        if (!(isfinite(dr) && fabs(dr) < 0.5 * r[CW_R_R0])) {
+            cw_log(inst, CW_ERROR, "wheel_dr[%d]: radius loss must be finite and below R0/2, got %g", k, dr);
+            ok = 0;
+            break;
+        }
+    }
+    return ok ? CW_OK : CW_ERROR;
+}
+
+int cw_setup(cw_instance *inst) {
+    contact_model *m;
+    char err[256] = "";
+    int k;
+    cw_teardown(inst);
+    if (check_parameters(inst) != CW_OK) return CW_ERROR;
+    m = (contact_model *)calloc(1, sizeof *m);
+    if (!m) {
+        cw_log(inst, CW_ERROR, "contact: out of memory");
+        return CW_ERROR;
+    }
+    inst->model = m;
+    if (cg_table_build(&m->table, inst->r + CW_R_wheel_dr, CW_N_wheel_dr, inst->r[CW_R_R0],
+                       inst->r[CW_R_tread_width], inst->r[CW_R_rail_offset], err, sizeof err) != 0) {
+        cw_log(inst, CW_ERROR, "contact table: %s", err[0] ? err : "could not be built");
+        return CW_ERROR;
+    }
+    m->table_built = 1;
+    m->shear_modulus = 0.5 * inst->r[CW_R_E] / (1.0 + inst->r[CW_R_nu]);
+    m->n_strips = inst->i[CW_I_n_strips];
+    m->n_elem = inst->i[CW_I_n_elem];
+    m->shape_sum = 0.0;
+    for (k = 0; k < m->n_elem; k++) {
+        const double u = 1.0 - (2.0 * k + 1.0) / m->n_elem;
+        m->u_shape[k] = 1.0 - u * u;
+        m->shape_sum += m->u_shape[k];
+    }
+    return CW_OK;
+}
+
+static void clear_outputs(cw_instance *inst) {
+    double *r = inst->r;
+    int k;
+    for (k = CW_R_yc; k < CW_NR; k++) r[k] = 0.0;
+    inst->b[CW_B_gross_slip] = 0;
+}
+
+/* One evaluation of the outputs from the inputs (components.contact.model.ContactModel.evaluate). */
+static int evaluate(cw_instance *inst, int advance) {
+    contact_model *m = (contact_model *)inst->model;
+    double *r = inst->r;
+    const double N = r[CW_R_N], V = r[CW_R_V], dy = r[CW_R_dy], Fx = r[CW_R_Fx], eta = r[CW_R_eta];
+    const double mu = r[CW_R_mu], E = r[CW_R_E], nu = r[CW_R_nu];
+    const double G = m->shear_modulus;
+    const char *names[] = {"N", "V", "dy", "yaw", "Fx", "eta"};
+    const double values[] = {N, V, dy, r[CW_R_yaw], Fx, eta};
+    patch patches[MAX_POINTS];
+    int n_patches = 0, k, j;
+    cg_point point;
+    for (k = 0; k < 6; k++) {
+        if (!isfinite(values[k])) {
+            cw_log(inst, CW_ERROR, "contact: input %s is not finite (%g)", names[k], values[k]);
+            return CW_ERROR;
+        }
+    }
+    clear_outputs(inst);
+    cg_lookup(&m->table, dy, &point);
+    inst->b[CW_B_in_range] = point.in_range ? 1 : 0;
+    r[CW_R_yc] = point.yc;
+    if (N <= 0.0) return CW_OK;
+
+    {
+        int primary = 0, order[CG_MAX_POINTS], n_order = 0;
+        if (point.n_points < 1) {
+            point.n_points = 1;
+            point.points[0].yc = point.yc;
+            point.points[0].gamma = point.gamma;
+            point.points[0].r_roll = point.r_roll;
+            point.points[0].A = point.A;
+            point.points[0].B = point.B;
+            point.points[0].share = 1.0;
+        }
+        for (k = 1; k < point.n_points; k++)
+            if (point.points[k].share > point.points[primary].share) primary = k;
+        order[n_order++] = primary;
+        for (k = 0; k < point.n_points; k++)
+            if (k != primary && point.points[k].share > MIN_SHARE) order[n_order++] = k;
+        for (k = 0; k < n_order && k < MAX_POINTS; k++) {
+            const cg_spot *spot = &point.points[order[k]];
+            patch *q = &patches[n_patches++];
+            double c[3] = {0.0, 0.0, 0.0};
+            q->normal_force = N * spot->share;
+            q->r_roll = spot->r_roll;
+            q->gamma = spot->gamma;
+            q->yc = spot->yc;
+            cg_hertz(q->normal_force, spot->A, spot->B, E, nu, &q->a, &q->b, &q->p0);
+            if (q->a > 0.0) kalker_coefficients(q->a / q->b, nu, c);
+            q->c11 = c[0];
+            q->c22 = c[1];
+            q->c23 = c[2];
+        }
+    }
+    {
+        const patch *q = &patches[0];
+        const double cos_gamma = cos(q->gamma);
+        r[CW_R_yc] = q->yc;
+        r[CW_R_a] = q->a;
+        r[CW_R_b] = q->b;
+        r[CW_R_p0] = q->p0;
+        r[CW_R_area] = M_PI * q->a * q->b;
+        r[CW_R_f11] = G * q->a * q->b * q->c11;
+        r[CW_R_f22] = G * q->a * q->b * q->c22;
+        for (j = 0; j < m->n_strips; j++) {
+            const double y = q->b * (-1.0 + (2.0 * j + 1.0) / m->n_strips);
+            const double lateral = 1.0 - (y / q->b) * (y / q->b);
+            r[CW_R_strip_y + j] = q->yc + y * cos_gamma;
+            r[CW_R_strip_p + j] = q->p0 * sqrt(lateral > 0.0 ? lateral : 0.0);
+        }
+    }
+    if (V == 0.0) {
+        const double limit = mu * N;
+        r[CW_R_Fx_c] = Fx > limit ? limit : (Fx < -limit ? -limit : Fx);
+        inst->b[CW_B_gross_slip] = fabs(Fx) > limit;
+        return CW_OK;
+    }
+    {
+        creep_problem cp;
+        tangential t;
+        double f11_total = 0.0, xi;
+        int gross;
+        for (k = 0; k < n_patches; k++)
+            f11_total += G * patches[k].a * patches[k].b * patches[k].c11 * patches[k].r_roll / patches[0].r_roll;
+        cp.m = m;
+        cp.patches = patches;
+        cp.n_patches = n_patches;
+        cp.mu = mu;
+        cp.eta = eta;
+        cp.speed = V;
+        gross = solve_creepage(&cp, Fx, f11_total, N, r[CW_R_v_slip_drive],
+                               m->have_previous ? &m->xi_previous : NULL, &xi, &t);
+        if (advance) {
+            m->xi_previous = xi;
+            m->have_previous = 1;
+        }
+        r[CW_R_xi] = xi;
+        r[CW_R_eta_c] = eta;
+        r[CW_R_phi] = (V >= 0.0 ? 1.0 : -1.0) * sin(patches[0].gamma) / patches[0].r_roll;
+        r[CW_R_Fx_c] = t.Fx;
+        r[CW_R_Fy_c] = t.Fy;
+        r[CW_R_Mz] = t.Mz;
+        r[CW_R_slip_fraction] = t.slip_fraction;
+        r[CW_R_P_fric] = t.P_fric;
+        r[CW_R_v_slide] = t.v_slide;
+        inst->b[CW_B_gross_slip] = gross;
+        for (j = 0; j < m->n_strips; j++) {
+            r[CW_R_strip_work + j] = t.strip_work[j];
+            r[CW_R_strip_vs + j] = t.strip_vs[j];
+        }
+    }
+    return CW_OK;
+}
+
+int cw_outputs(cw_instance *inst) { return evaluate(inst, 0); }
+
+int cw_step(cw_instance *inst, double h) {
+    (void)h;
+    return evaluate(inst, 1);
+}
+
+int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
+    (void)inst;
+    (void)vr;
+    (void)nvr;
+    return CW_OK;
+}
+
+int cw_terminate(cw_instance *inst) {
+    (void)inst;
+    return CW_OK;
+}
+
+void cw_teardown(cw_instance *inst) {
+    contact_model *m = (contact_model *)inst->model;
+    if (m) {
+        if (m->table_built) cg_table_free(&m->table);
+        free(m);
+    }
+    inst->model = NULL;
+}
