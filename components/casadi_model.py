@@ -62,6 +62,9 @@ class CasadiModel:
     max_step: float
     #: rules(p) -> one flag per check message (1 ok, 0 violated): the whole list of problems.
     rules: ca.Function | None = field(default=None, compare=False)
+    #: input_problems(p, u_rows) -> problems of an input trajectory (rows u at t_k), checked by
+    #: :meth:`simulate` before the run.
+    input_problems: Callable[[np.ndarray, np.ndarray], list[str]] | None = field(default=None, compare=False)
 
     @property
     def parameter_names(self) -> list[str]:
@@ -130,6 +133,10 @@ class CasadiModel:
         n = int(round(t_stop / h))
         time = h * np.arange(n + 1)
         u_all = self._input_matrix(inputs, time)
+        if self.input_problems is not None:
+            problems = self.input_problems(p, u_all)
+            if problems:
+                raise InputError(f"{self.name}: " + "; ".join(problems))
         m = substeps(h, self.max_step)
         hs = h / m
         x = np.asarray(self.init(p, u_all[0])).ravel()

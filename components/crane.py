@@ -35,8 +35,9 @@ Integration over one step h (inputs held): the mast by the trapezoidal rule, sol
 (the mast equations are linear in q), which keeps the energy of a free undamped vibration; the
 lateral states by a linearly implicit Euler step (a W-method: x1 = x0 + (I - h W)^-1 h f(x0))
 whose matrix W holds the guide rollers' exact Jacobian and the creep forces' secant damping
-(see ``_Crane.lateral``); it is L-stable for the stiff creep damping f22/v_eps at standstill
-and never reverses a sliding wheel's slip within a step.
+(see ``_Crane.lateral``), in SECANT_PASSES passes that update the secants to the new state
+(a Picard iteration towards implicit Euler).  It is L-stable for the stiff creep damping
+f22/v_eps at standstill and never reverses a sliding wheel's slip within a step.
 """
 
 from __future__ import annotations
@@ -60,8 +61,13 @@ N_MODES = 3
 N_IRR = 8
 #: Width of the rounded corners of the guide roller dead zone, as a share of the clearance.
 GUIDE_ROUNDING = 0.05
-#: Longest sub-step of the FMU host (s); the scheme is stable beyond it, this bounds its error.
-MAX_STEP = 0.01
+#: Longest sub-step of the FMU host (s).  The scheme is stable beyond it; this bounds its error
+#: and keeps the paper mast's third mode (22 Hz) resolved (omega h = 0.7): the trapezoidal rule
+#: does not damp modes it cannot resolve.
+MAX_STEP = 0.005
+#: Passes of the lateral step, each with the creep secants at the previous pass's new state
+#: (a Picard iteration towards implicit Euler that keeps the sign of a sliding wheel's slip).
+SECANT_PASSES = 3
 #: Gauss-Legendre points for the modal integrals.
 _QUADRATURE_POINTS = 48
 
@@ -262,11 +268,13 @@ def rail_alignment(x, P: dict):
 
 
 def guide_dead_zone(d, clearance):
-    """Penetration of a guide roller beyond the clearance, smooth (rounded over
-    GUIDE_ROUNDING clearance) and odd in d: ~ d - c for d > c, 0 inside, d + c for d < -c."""
+    """Penetration of a guide roller beyond the clearance: exactly 0 for |d| <= c, then
+    (|d| - c)^2 / (2 e) up to |d| = c + e and |d| - c - e/2 beyond (C1 corners of width
+    e = GUIDE_ROUNDING c), with the sign of d."""
     e = GUIDE_ROUNDING * clearance
-    return 0.5 * ((d - clearance) + ca.sqrt((d - clearance) ** 2 + e * e)) \
-        - 0.5 * ((-d - clearance) + ca.sqrt((d + clearance) ** 2 + e * e))
+    r = ca.fabs(d) - clearance
+    penetration = ca.if_else(r <= 0, 0, ca.if_else(r < e, r * r / (2 * e), r - 0.5 * e))
+    return ca.sign(d) * penetration
 
 
 class _Crane:
@@ -343,9 +351,9 @@ class _Crane:
 
         The creep force is written as -c(s_f) s with the secant damping c(s) = mu N tanh(f22 s /
         (mu N |V|_eps)) / s >= 0 taken at the slip s_f of ``frozen`` (default: ``lat`` itself, the
-        exact force).  Frozen at the step start, the force is linear in the new state, so the
-        step damps a saturated (sliding) wheel without overshoot, where a tangent linearisation
-        of the flat tanh would act like explicit Coulomb friction and chatter."""
+        exact force).  With c frozen, the force is linear in the new state, so the step damps a
+        saturated (sliding) wheel without overshoot, where a tangent linearisation of the flat
+        tanh would act like explicit Coulomb friction and chatter."""
         P, U = self.P, self.U
         frozen = lat if frozen is None else frozen
         v = U["v_ref"]
@@ -410,11 +418,12 @@ def build_casadi_model() -> CasadiModel:
     q1, qd1 = crane.mast_step(q, qd, h)
     loads1 = crane.loads(q1, qd1, crane.mast_acceleration(q1, qd1))
     normal1 = {"front": loads1["N_front"], "rear": loads1["N_rear"]}
-    rates, _ = crane.lateral(lat, normal1)
     probe = ca.SX.sym("lat_probe", 4)
-    rates_frozen, _ = crane.lateral(probe, normal1, frozen=lat)
-    w_matrix = ca.substitute(ca.jacobian(rates_frozen, probe), probe, lat)
-    lat1 = lat + ca.solve(ca.DM.eye(4) - h * w_matrix, h * rates)
+    lat1 = lat
+    for _ in range(SECANT_PASSES):
+        rates_frozen, _ = crane.lateral(probe, normal1, frozen=lat1)
+        w_matrix = ca.substitute(ca.jacobian(rates_frozen, probe), probe, lat)
+        lat1 = lat + ca.solve(ca.DM.eye(4) - h * w_matrix, h * ca.substitute(rates_frozen, probe, lat))
     s1 = x[_IS] + 0.5 * h * (x[_IV] + U["v_ref"])
     step = ca.Function("step", [x, u, p, h], [ca.vertcat(q1, qd1, lat1, s1, U["v_ref"])],
                        ["x", "u", "p", "h"], ["x_next"])
@@ -428,7 +437,30 @@ def build_casadi_model() -> CasadiModel:
     y = ca.vertcat(*[values[n] for n in OUTPUT_NAMES])
     output = ca.Function("output", [x, u, p], [y], ["x", "u", "p"], ["y"])
     return CasadiModel("crane", VARIABLES, check, init, step, output,
-                       tuple(m for _, m in rules), MAX_STEP, rules=rule_flags)
+                       tuple(m for _, m in rules), MAX_STEP, rules=rule_flags, input_problems=input_problems)
+
+
+def input_problems(p: np.ndarray, u_rows: np.ndarray) -> list[str]:
+    """Problems of an input trajectory (rows u at the communication points): a carriage below
+    the clamp or above its highest position, a negative payload or creep coefficient."""
+    P = dict(zip(PARAMETER_NAMES, p))
+    U = {n: u_rows[:, k] for k, n in enumerate(INPUT_NAMES)}
+    problems = []
+    if np.any(U["z_ref"] > P["z_carriage_max"]):
+        problems.append(f"z_ref: carriage at {U['z_ref'].max():g} m, above z_carriage_max = {P['z_carriage_max']:g} m "
+                        f"(mast length {P['L_mast']:g} m)")
+    if np.any(U["z_ref"] < 0):
+        problems.append(f"z_ref: carriage at {U['z_ref'].min():g} m, below the mast clamp (must be >= 0)")
+    if np.any(U["m_payload"] < 0):
+        problems.append(f"m_payload: {U['m_payload'].min():g} kg, must be >= 0")
+    for w in WHEELS:
+        for f in (f"f11_{w}", f"f22_{w}"):
+            if np.any(U[f] < 0):
+                problems.append(f"{f}: {U[f].min():g} N, a creep coefficient must be >= 0")
+    for name, values in U.items():
+        if not np.all(np.isfinite(values)):
+            problems.append(f"{name}: must be finite")
+    return problems
 
 
 @lru_cache(maxsize=1)
@@ -453,5 +485,5 @@ def crane_parameters(name: str = "paper_crane", overrides: dict[str, float] | No
 
 
 __all__ = ["VARIABLES", "STATE_NAMES", "N_MODES", "build_casadi_model", "mast_functions",
-           "validate_crane_parameters", "crane_parameters", "cantilever_wavenumbers",
+           "validate_crane_parameters", "crane_parameters", "input_problems", "cantilever_wavenumbers",
            "cantilever_tip_mass_wavenumber", "rail_alignment", "nominal_creep_start"]
