@@ -472,7 +472,8 @@ class _FastLoop:
                         for get, cs, vs, n, buf, put, cd, vd, dname in outs:
                             if get(cs, vs, n, buf) > 1:
                                 self._fail(name, t + h, 3, "fmi2GetReal")
-                            if reduce(buf) != reduce(buf):
+                            v = reduce(ex)  # values not yet updated this step were checked before
+                            if v != v:
                                 self._nan_source(t + h)
                             if put(cd, vd, n, buf) > 1:
                                 self._fail(dname, t + h, 3, "fmi2SetReal")
