@@ -9,9 +9,9 @@ integrals K(e), E(e) (Hertz 1882; Johnson, "Contact Mechanics", 1985, section 4.
     p0 = 3 N / (2 pi a b)
 
 with E* = E / (2 (1-nu^2)) for equal materials.  The major semi-axis lies along the direction of
-smaller curvature.  scipy's ``ellipk``/``ellipe`` take the parameter m = e^2; near e -> 1 the
-equation is solved in the semi-axis ratio k = sqrt(1-e^2) with ``ellipkm1`` so that long thin
-patches keep their precision.
+smaller curvature.  scipy's ``ellipk``/``ellipe`` take the parameter m = e^2; the equation is
+solved in the semi-axis ratio k = sqrt(1-e^2), with the curvature ratio written in Carlson's
+R_D so that it keeps its precision for both nearly round and long thin patches.
 
 Conformal contact (a worn, concave tread nearly fitting the rail crown) makes the smaller
 curvature sum tend to zero or become negative, where Hertz has no solution.  The smaller sum is
@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 
 from scipy.optimize import brentq
-from scipy.special import ellipe, ellipkm1
+from scipy.special import ellipe, elliprd
 
 #: Smallest ratio (smaller / larger relative curvature) Hertz is evaluated at; below it the
 #: smaller curvature is clipped (conformal contact).  1/100 gives a semi-axis ratio of 0.055: the
@@ -55,11 +55,12 @@ def effective_modulus(E: float, nu: float) -> float:
 
 def curvature_ratio_function(k: float) -> float:
     """[E/(1-e^2) - K] / [K - E] at semi-axis ratio k = sqrt(1-e^2) (Johnson eq. 4.39): the ratio
-    of the larger to the smaller relative curvature that gives that ellipse."""
+    of the larger to the smaller relative curvature that gives that ellipse.  Written with
+    Carlson's integral as R_D(0, 1, k^2) / R_D(0, k^2, 1) (DLMF 19.25.1: K - E = (e^2/3)
+    R_D(0, k^2, 1), E/k^2 - K = (e^2/3) R_D(0, 1, k^2)), free of the cancellation of K - E
+    near k = 1."""
     m1 = k * k
-    K = float(ellipkm1(m1))
-    E = float(ellipe(1.0 - m1))
-    return (E / m1 - K) / (K - E)
+    return float(elliprd(0.0, 1.0, m1) / elliprd(0.0, m1, 1.0))
 
 
 def semi_axis_ratio(curvature_ratio: float) -> float:

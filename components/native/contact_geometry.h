@@ -1,0 +1,94 @@
+/* Wheel-rail contact geometry and Hertz normal contact for the contact FMU (DESIGN 4.3).
+ *
+ * The C twin of components/contact/rail.py, geometry.py and hertz.py (the Python is the
+ * oracle; tests compare the two).  Coordinates: rail y lateral from the rail centre line, z down
+ * from the crown (m); tread position y_t in [0, tread_width]; a tread point y_t sits over rail
+ * point y_r = y_t - rail_offset + dy.
+ *
+ * cg_table_build searches the contact points of a worn wheel (natural cubic spline through
+ * wheel_dr[0..m-1]) on the 60E1 head at CG_TABLE_NODES offsets dy in [CG_DY_MIN, CG_DY_MAX]
+ * once per profile; cg_lookup interpolates that table (continuous in dy); cg_hertz gives the
+ * Hertz ellipse (elliptic integrals by the arithmetic-geometric mean).
+ */
+#ifndef CONTACT_GEOMETRY_H
+#define CONTACT_GEOMETRY_H
+
+#include <stddef.h>
+
+#define CG_MAX_POINTS 2
+#define CG_TABLE_NODES 401
+#define CG_DY_MIN (-0.020)
+#define CG_DY_MAX 0.020
+/* Number of interpolated quantities per table point (see cg_spot, first nine doubles). */
+#define CG_NFIELDS 9
+
+/* Return codes of cg_hertz and cg_lookup. */
+#define CG_OK 0
+#define CG_CLIPPED 1  /* cg_hertz: conformal contact, smaller curvature clipped */
+#define CG_OUT_OF_RANGE 1 /* cg_lookup: in_range is 0 */
+#define CG_BAD (-1)   /* non-finite or invalid arguments */
+
+/* One contact point.  yc (m, tread position), y_rail (m), gamma (rad, contact angle, atan of
+ * the rail slope dz/dy), r_roll (m, R0 - wheel_dr(yc)), R_wx = r_roll / cos(gamma) (m), R_wy
+ * (m, wheel transverse radius: +inf flat, convex > 0, concave < 0), R_ry (m, rail transverse
+ * radius, +inf on the flank), A, B (1/m, Hertz relative curvatures), share (of the normal
+ * force), band_width (m, width where the gap stays within 5 um of its minimum), conformal
+ * (band wider than 10 mm: the point is the band centre), in_range (0 at a tread edge, beyond
+ * the rail head or beyond the table). */
+typedef struct cg_spot {
+    double yc, y_rail, gamma, r_roll, R_wx, R_wy, R_ry, A, B, share, band_width;
+    int conformal, in_range;
+} cg_spot;
+
+/* A lookup result: the fields of the point with the largest share (in_range: of all points),
+ * and all n_points points sorted by y_rail. */
+typedef struct cg_point {
+    double yc, y_rail, gamma, r_roll, R_wx, R_wy, R_ry, A, B, share, band_width;
+    int conformal, in_range;
+    int n_points;
+    cg_spot points[CG_MAX_POINTS];
+} cg_point;
+
+/* The 60E1 head: arcs (radius, centre y, centre z), joints |y| and the flank (rail.py). */
+typedef struct cg_rail {
+    double radius[3], centre_y[3], centre_z[3];
+    double joint[3];
+    double flank_top_z;
+} cg_rail;
+
+typedef struct cg_table {
+    cg_rail rail;
+    int m;                 /* wheel profile points */
+    double R0, tread_width, rail_offset, spacing;
+    double *dr, *second;   /* profile points and spline second derivatives (m each) */
+    int n;                 /* offsets */
+    double dy_min, dy_max, dy_step;
+    int *count;            /* points per node, 1..2 */
+    double *values;        /* [n][2][CG_NFIELDS]: yc y_rail gamma r_roll k_wx k_wy k_ry share band */
+    int *flags;            /* [n][2][2]: conformal, in_range */
+} cg_table;
+
+/* Build the table for the default offsets.  Returns 0, or -1 with a message in err naming the
+ * parameter and the reason (the table is then empty; cg_table_free is still safe). */
+int cg_table_build(cg_table *t, const double *wheel_dr, int m, double R0, double tread_width,
+                   double rail_offset, char *err, size_t nerr);
+/* The same for n offsets evenly spaced in [dy_min, dy_max]. */
+int cg_table_build_range(cg_table *t, const double *wheel_dr, int m, double R0, double tread_width,
+                         double rail_offset, double dy_min, double dy_max, int n, char *err, size_t nerr);
+void cg_table_free(cg_table *t);
+
+/* Contact at offset dy (m), interpolated.  Returns CG_OK, CG_OUT_OF_RANGE (out->in_range == 0;
+ * beyond the table the end node is used), or CG_BAD for a non-finite dy (out untouched). */
+int cg_lookup(const cg_table *t, double dy, cg_point *out);
+
+/* Hertz ellipse for normal force N (N), relative curvatures A (x), B (y) in 1/m, Young's modulus
+ * E (Pa) and Poisson's ratio nu: a along x, b along y (m), p0 (Pa).  N <= 0 gives zeros.
+ * Returns CG_OK, CG_CLIPPED (conformal: smaller curvature raised to 1/100 of the larger) or
+ * CG_BAD (non-finite input, E <= 0, nu outside (-1, 0.5), A and B both <= 0; outputs zero). */
+int cg_hertz(double N, double A, double B, double E, double nu, double *a, double *b, double *p0);
+
+/* Rail surface at lateral position y: depth z, slope dz/dy, d2z/dy2, transverse curvature. */
+void cg_rail_eval(const cg_rail *r, double y, double *z, double *dz, double *d2z, double *curvature);
+void cg_rail_init(cg_rail *r);
+
+#endif
