@@ -268,44 +268,53 @@ static double wrap_x(const wear_model *m, double x) {
 
 /* ---- method "paper" (components/wear/paper.py) ---- */
 
-static double paper_stamp(wear_model *m, double s, double y0, double a, double b, double volume) {
-    double x0 = wrap_x(m, s), carried = 0.0, scale = 1.0, depth_scale = 1.5;
+/* Visit the nodes of eq. (1) for the ellipse at (x0, y0): per row only the columns within the
+ * ellipse's chord (one column of margin each side, then the exact test of eq. (1)).  With
+ * add = 0 return the sum of the eq. (6) depths; with add = 1 add scale times them to the grid. */
+static double paper_nodes(wear_model *m, double x0, double y0, double a, double b, double volume, int add,
+                          double scale) {
+    double peak = 1.5 * volume / (M_PI * a * b), sum = 0.0;
     long i_lo = (long)floor((x0 - a) / m->dx), i_hi = (long)floor((x0 + a) / m->dx) + 1;
-    long j_lo = (long)floor((y0 - b) / m->dy), j_hi = (long)floor((y0 + b) / m->dy) + 1;
+    long j_min = (long)floor((y0 - b) / m->dy), j_max = (long)floor((y0 + b) / m->dy) + 1;
     long i, j;
-    int pass;
     if (i_hi - i_lo + 1 > m->n_x) i_hi = i_lo + m->n_x - 1;
-    if (j_lo < 0) j_lo = 0;
-    if (j_hi > m->n_y - 1) j_hi = m->n_y - 1;
-    if (j_hi < j_lo) return 0.0;
-    for (pass = 0; pass < 2; pass++) {
-        if (pass == 1) {
-            if (carried == 0.0) return 0.0;
-            if (m->volume_conserving) {
-                scale = volume / (carried * m->area);
+    if (j_min < 0) j_min = 0;
+    if (j_max > m->n_y - 1) j_max = m->n_y - 1;
+    for (i = i_lo; i <= i_hi; i++) {
+        double u = ((double)i * m->dx - x0) / a, chord, *cells = NULL;
+        long j_lo, j_hi;
+        if (u * u > 1.0) continue;
+        chord = b * sqrt(1.0 - u * u);
+        j_lo = (long)floor((y0 - chord) / m->dy) - 1;
+        j_hi = (long)floor((y0 + chord) / m->dy) + 1;
+        if (j_lo < j_min) j_lo = j_min;
+        if (j_hi > j_max) j_hi = j_max;
+        if (add) cells = m->grid + (((i % m->n_x) + m->n_x) % m->n_x) * m->n_y;
+        for (j = j_lo; j <= j_hi; j++) {
+            double v = ((double)j * m->dy - y0) / b;
+            double rho2 = u * u + v * v, rest, z;
+            if (rho2 > 1.0) continue;
+            rest = 1.0 - sqrt(rho2);
+            z = peak * sqrt(rest > 0.0 ? rest : 0.0);
+            if (add) {
+                z *= scale;
+                cells[j] += z;
+                m->colsum[j] += z;
             }
-        }
-        for (i = i_lo; i <= i_hi; i++) {
-            double u = ((double)i * m->dx - x0) / a;
-            long row = ((i % m->n_x) + m->n_x) % m->n_x;
-            double *cells = m->grid + row * m->n_y;
-            for (j = j_lo; j <= j_hi; j++) {
-                double v = ((double)j * m->dy - y0) / b;
-                double rho2 = u * u + v * v, rest, z;
-                if (rho2 > 1.0) continue;
-                rest = 1.0 - sqrt(rho2);
-                z = depth_scale * sqrt(rest > 0.0 ? rest : 0.0) * volume / (M_PI * a * b);
-                if (pass == 0) {
-                    carried += z;
-                } else {
-                    z *= scale;
-                    cells[j] += z;
-                    m->colsum[j] += z;
-                }
-            }
+            sum += z;
         }
     }
-    return m->volume_conserving ? volume : carried * m->area;
+    return sum;
+}
+
+/* One eq. (6) stamp of Archard volume ``volume``; returns the volume the grid got. */
+static double paper_stamp(wear_model *m, double s, double y0, double a, double b, double volume) {
+    double x0 = wrap_x(m, s), carried;
+    if (!m->volume_conserving) return paper_nodes(m, x0, y0, a, b, volume, 1, 1.0) * m->area;
+    carried = paper_nodes(m, x0, y0, a, b, volume, 0, 1.0);
+    if (carried == 0.0) return 0.0;
+    paper_nodes(m, x0, y0, a, b, volume, 1, volume / (carried * m->area));
+    return volume;
 }
 
 static void paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
