@@ -1,6 +1,10 @@
 """Wheel profile, contact search and contact table (DESIGN 4.3)."""
 
+import ctypes
 import math
+import shutil
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -164,3 +168,104 @@ def test_bad_table_input_names_the_field(kwargs, field):
 def test_lookup_of_nan_names_dy(tables):
     with pytest.raises(ValueError, match="dy"):
         tables["new"].lookup(math.nan)
+
+
+# ---- the C kernel (components/native/contact_geometry.c) against this oracle ------------------
+
+NATIVE = Path(__file__).resolve().parents[3] / "components" / "native"
+SPOT_FIELDS = ("yc", "y_rail", "gamma", "r_roll", "R_wx", "R_wy", "R_ry", "A", "B", "share", "band_width")
+
+
+class CSpot(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double) for n in SPOT_FIELDS] + [("conformal", ctypes.c_int), ("in_range", ctypes.c_int)]
+
+
+class CPoint(ctypes.Structure):
+    _fields_ = CSpot._fields_ + [("n_points", ctypes.c_int), ("points", CSpot * 2)]
+
+
+class CRail(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_double * 3) for n in ("radius", "centre_y", "centre_z", "joint")] + [("flank_top_z", ctypes.c_double)]
+
+
+_D, _PD, _PI = ctypes.c_double, ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+
+
+class CTable(ctypes.Structure):
+    _fields_ = [
+        ("rail", CRail), ("m", ctypes.c_int), ("R0", _D), ("tread_width", _D), ("rail_offset", _D), ("spacing", _D),
+        ("dr", _PD), ("second", _PD), ("n", ctypes.c_int), ("dy_min", _D), ("dy_max", _D), ("dy_step", _D),
+        ("count", _PI), ("values", _PD), ("flags", _PI),
+    ]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def native(tmp_path_factory):
+    """contact_geometry.c compiled alone into a test-only shared library."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc is not installed")
+    lib_path = tmp_path_factory.mktemp("contact_geometry") / "libcg.so"
+    subprocess.run(
+        ["gcc", "-std=gnu99", "-O2", "-fPIC", "-Wall", "-Werror", "-shared", "-o", str(lib_path), str(NATIVE / "contact_geometry.c"), "-lm"],
+        check=True,
+    )
+    lib = ctypes.CDLL(str(lib_path))
+    lib.cg_table_build.argtypes = [ctypes.POINTER(CTable), _PD, ctypes.c_int, _D, _D, _D, ctypes.c_char_p, ctypes.c_size_t]
+    lib.cg_lookup.argtypes = [ctypes.POINTER(CTable), _D, ctypes.POINTER(CPoint)]
+    lib.cg_table_free.argtypes = [ctypes.POINTER(CTable)]
+    return lib
+
+
+def build_native(lib, wheel_dr, R0=R0, width=WIDTH, offset=OFFSET):
+    table, err = CTable(), ctypes.create_string_buffer(256)
+    dr = (ctypes.c_double * len(wheel_dr))(*wheel_dr)
+    rc = lib.cg_table_build(ctypes.byref(table), dr, len(wheel_dr), R0, width, offset, err, len(err))
+    return rc, table, err.value.decode()
+
+
+BUMPY = 2e-4 * np.exp(-(((Y_T - 0.027) / 0.006) ** 2)) + 1e-4 * np.exp(-(((Y_T - 0.040) / 0.004) ** 2)) + 3e-5 * np.sin(300 * Y_T)
+
+
+@pytest.mark.parametrize("name, dr", [("new", NEW), ("shallow", SHALLOW), ("deep", DEEP), ("bumpy", BUMPY)])
+def test_c_table_agrees_with_python(native, tables, name, dr):
+    table = tables[name] if name in tables else ContactTable.build(dr, R0, WIDTH, OFFSET)
+    rc, c_table, err = build_native(native, dr)
+    assert rc == 0, err
+    try:
+        for dy in np.linspace(-0.021, 0.021, 421) + 1.3e-6:
+            c_point = CPoint()
+            rc = native.cg_lookup(ctypes.byref(c_table), dy, ctypes.byref(c_point))
+            ref = table.lookup(dy)
+            assert rc == (0 if ref.in_range else 1)
+            assert c_point.n_points == len(ref.points)
+            for c_spot, spot in zip(list(c_point.points)[: c_point.n_points], ref.points):
+                assert (c_spot.conformal, c_spot.in_range) == (spot.conformal, spot.in_range)
+                for f in ("yc", "y_rail", "gamma", "r_roll", "share", "band_width", "A", "B"):
+                    assert getattr(c_spot, f) == pytest.approx(getattr(spot, f), rel=1e-9, abs=1e-13), f
+                for f in ("R_wx", "R_wy", "R_ry"):  # as curvatures: radii may be infinite
+                    assert 1 / getattr(c_spot, f) == pytest.approx(1 / getattr(spot, f), rel=1e-9, abs=1e-9), f
+            assert c_point.yc == pytest.approx(ref.yc, rel=1e-9) and c_point.in_range == ref.in_range
+    finally:
+        native.cg_table_free(ctypes.byref(c_table))
+
+
+def test_c_lookup_of_nan_is_refused(native):
+    _, c_table, _ = build_native(native, NEW)
+    assert native.cg_lookup(ctypes.byref(c_table), math.nan, ctypes.byref(CPoint())) == -1
+    native.cg_table_free(ctypes.byref(c_table))
+
+
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (dict(wheel_dr=np.full(61, np.nan)), "wheel_dr[0]"),
+        (dict(R0=0.0), "R0"),
+        (dict(width=-1.0), "tread_width"),
+        (dict(offset=0.1), "rail_offset"),
+    ],
+)
+def test_c_table_refuses_bad_parameters_naming_them(native, args, field):
+    kw = dict(wheel_dr=NEW) | args
+    rc, c_table, err = build_native(native, **kw)
+    assert rc == -1 and err.startswith(field)
+    native.cg_table_free(ctypes.byref(c_table))

@@ -1,6 +1,10 @@
 """Hertz normal contact (DESIGN 4.3) against closed forms and the classical coefficient tables."""
 
+import ctypes
 import math
+import shutil
+import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -108,3 +112,41 @@ def test_no_load_gives_no_patch(force):
 def test_bad_input_names_the_field(args, field):
     with pytest.raises(ValueError, match=field):
         hertz.hertz_patch(*args)
+
+
+@pytest.fixture(scope="module")
+def cg_hertz(tmp_path_factory):
+    """cg_hertz of components/native/contact_geometry.c in a test-only shared library."""
+    if shutil.which("gcc") is None:
+        pytest.skip("gcc is not installed")
+    source = Path(__file__).resolve().parents[3] / "components" / "native" / "contact_geometry.c"
+    lib_path = tmp_path_factory.mktemp("cg_hertz") / "libcg.so"
+    subprocess.run(["gcc", "-std=gnu99", "-O2", "-fPIC", "-Wall", "-Werror", "-shared", "-o", str(lib_path), str(source), "-lm"], check=True)
+    lib = ctypes.CDLL(str(lib_path))
+    d, pd = ctypes.c_double, ctypes.POINTER(ctypes.c_double)
+    lib.cg_hertz.argtypes = [d, d, d, d, d, pd, pd, pd]
+
+    def call(N, A, B, E=E, nu=NU):
+        a, b, p0 = d(), d(), d()
+        rc = lib.cg_hertz(N, A, B, E, nu, ctypes.byref(a), ctypes.byref(b), ctypes.byref(p0))
+        return rc, (a.value, b.value, p0.value)
+
+    return call
+
+
+def test_c_hertz_agrees_with_python(cg_hertz):
+    """AGM elliptic integrals and Newton in C against scipy's Carlson integrals and Brent."""
+    for force in (1.0, 6e4):
+        for A in (2.0, 0.7):
+            for B in list(np.geomspace(1e-4, 1e4, 200)) + [A, A * (1 + 1e-10), A * (1 + 1e-7), 0.0, -1.0]:
+                rc, c_values = cg_hertz(force, A, B)
+                patch = hertz.hertz_contact(force, A, B, E, NU)
+                assert rc == (1 if patch.clipped else 0)
+                assert c_values == pytest.approx((patch.a, patch.b, patch.p0), rel=1e-12)
+
+
+def test_c_hertz_no_load_and_bad_input(cg_hertz):
+    assert cg_hertz(0.0, 2.0, 1.6) == (0, (0.0, 0.0, 0.0))
+    assert cg_hertz(-5.0, 2.0, 1.6) == (0, (0.0, 0.0, 0.0))
+    for args in [(math.nan, 2.0, 1.6), (1e4, math.inf, 1.6), (1e4, -1.0, -1.0), (1e4, 2.0, 1.6, -1.0), (1e4, 2.0, 1.6, E, 0.5)]:
+        assert cg_hertz(*args) == (-1, (0.0, 0.0, 0.0))
