@@ -64,3 +64,14 @@ def profile_update(grid: TreadGrid, amplified: np.ndarray, wheel_dr: np.ndarray,
     smoothed = smooth(mean, smoothing_half_width(grid, smoothing))
     new = wheel_dr + smoothed[grid.profile_columns()]
     return ProfileUpdate(new, out_of_roundness, bool(np.max(new - wheel_dr) > UPDATE_LIMIT))
+
+
+def combine_chunks(wheel_dr, chunk_profiles) -> np.ndarray:
+    """Profile after an iteration run in chunks (same seed): wheel_dr plus the sum over chunks of
+    (wheel_dr_new - wheel_dr), exact because amplification and smoothing are linear (DESIGN 3).
+    Out-of-roundness is a maximum and does not combine this way: sum the chunks' grids for it."""
+    wheel_dr = np.asarray(wheel_dr, dtype=float)
+    increments = [np.asarray(p, dtype=float) - wheel_dr for p in chunk_profiles]
+    if any(inc.shape != wheel_dr.shape for inc in increments):
+        raise ValueError(f"chunk_profiles: every profile needs {wheel_dr.size} points")
+    return wheel_dr + np.sum(increments, axis=0) if increments else wheel_dr.copy()

@@ -54,3 +54,19 @@ def test_exceeding_one_tenth_mm_is_flagged():
     assert profile_update(grid, wear, np.zeros(TREAD_POINTS)).exceeds_limit
     wear[:, 30] = 0.99 * UPDATE_LIMIT
     assert not profile_update(grid, wear, np.zeros(TREAD_POINTS)).exceeds_limit
+
+
+def test_chunks_combine_exactly_because_the_update_is_linear():
+    from components.wear.amplify import NORMAL, amplify
+    from components.wear.profile import combine_chunks
+
+    grid = TreadGrid()
+    rng = np.random.default_rng(4)
+    chunks = [rng.uniform(0.0, 1e-7, grid.shape) * (np.arange(grid.n_y) > 20) for _ in range(3)]
+    wheel_dr = np.linspace(0.0, 1e-5, TREAD_POINTS)
+
+    def update(w):
+        return profile_update(grid, amplify(w, grid, NORMAL, 100, 1e-3, seed=9)[0], wheel_dr, 4e-3).wheel_dr_new
+
+    whole = update(sum(chunks))
+    assert combine_chunks(wheel_dr, [update(w) for w in chunks]) == pytest.approx(whole, rel=1e-13)
