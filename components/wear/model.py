@@ -13,7 +13,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from components.variables import MAX_STRIPS, TREAD_POINTS
-from components.wear.amplify import GAUSSIAN, amplify
+from components.wear.amplify import amplify
 from components.wear.archard import JendelMap
 from components.wear.grid import TreadGrid
 from components.wear.paper import stamp, stamp_positions
@@ -162,4 +162,4 @@ class WearModel:
         }
 
 
-__all__ = ["PAPER", "STRIP", "GAUSSIAN", "WearModel", "WearParameters", "zero_inputs"]
+__all__ = ["PAPER", "STRIP", "WearModel", "WearParameters", "zero_inputs"]
