@@ -17,7 +17,8 @@ than ``conformal_width`` the contact is conformal: it is reported at the band ce
 (large or negative) wheel radius there.  Two points share the load as two equal Hertz springs
 at the approach ``gap_tolerance``: share ~ (1 - gap/gap_tolerance)^(3/2), so a second point
 appears and disappears continuously.  A minimum at a tread edge, or beyond the rail head, is
-flagged ``in_range = False``.
+flagged ``in_range = False``.  The rigid profiles always have a closest point: lift-off
+(N <= 0) is decided by the contact model, not here.
 
 The wheel profile is the natural cubic spline through the M points (C2, so that the transverse
 curvature dr''/(1+dr'^2)^(3/2) exists everywhere; its ends are straight).  The C kernel
@@ -191,8 +192,8 @@ def _with_points(points: list[ContactPoint]) -> ContactPoint:
 
 
 @dataclass(frozen=True)
-class _Search:
-    """Contact search settings (the tolerances of the module docstring)."""
+class ContactSearch:
+    """Tolerances of the contact search (module docstring); the C kernel uses the defaults."""
 
     gap_tolerance: float = GAP_TOLERANCE
     conformal_tolerance: float = CONFORMAL_TOLERANCE
@@ -242,7 +243,7 @@ def _bisect_level(profile, rail_offset, dy, inside, outside, level):
     return 0.5 * (inside + outside)
 
 
-def contact_points(profile: WheelProfile, rail_offset: float, dy_values, search: _Search = _Search()) -> list[list[ContactPoint]]:
+def contact_points(profile: WheelProfile, rail_offset: float, dy_values, search: ContactSearch = ContactSearch()) -> list[list[ContactPoint]]:
     """Contact points (1 or 2 per offset, sorted by y_rail) for each lateral offset dy (m): the
     minimum-gap search of the module docstring (DESIGN 4.3)."""
     dy_values = np.atleast_1d(np.asarray(dy_values, dtype=float))
@@ -406,9 +407,6 @@ class ContactTable:
         dy_nodes = dy_min + (dy_max - dy_min) * np.arange(n) / (n - 1)
         return cls(profile, rail_offset, dy_min, dy_max, contact_points(profile, rail_offset, dy_nodes))
 
-    def _node(self, k: int, s: int) -> tuple[np.ndarray, np.ndarray]:
-        return self.values[k, s], self.flags[k, s]
-
     def lookup(self, dy: float) -> ContactPoint:
         """Contact point(s) at lateral offset dy (m), interpolated; beyond the table the end
         node is returned with ``in_range = False``."""
@@ -478,6 +476,7 @@ __all__ = [
     "WheelProfile",
     "ContactPoint",
     "ContactTable",
+    "ContactSearch",
     "contact_points",
     "find_contact",
 ]
