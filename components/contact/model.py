@@ -27,7 +27,7 @@ from typing import Mapping
 
 import numpy as np
 
-from components.contact.creep import solve_longitudinal_creepage
+from components.contact.creep import WarmStart, solve_longitudinal_creepage
 from components.contact.fastsim import FastsimResult, fastsim
 from components.contact.geometry import ContactPoint, ContactTable
 from components.contact.hertz import hertz_patch
@@ -130,6 +130,7 @@ class ContactModel:
             raise ValueError("contact parameters: " + "; ".join(problems))
         self.params = params
         self.shear_modulus = 0.5 * params.E / (1.0 + params.nu)
+        self._warm: WarmStart | None = None
         self.table = ContactTable.build(np.array(params.wheel_dr), params.R0, params.tread_width,
                                         params.rail_offset, n=table_nodes)
 
@@ -164,10 +165,17 @@ class ContactModel:
                              P_fric / tangential if tangential > 0.0 else 0.0,
                              first.strip_y, first.strip_work, first.strip_p, first.strip_vs)
 
-    def evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float,
-                 xi_start: float | None = None) -> dict[str, float]:
-        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3).
-        ``xi_start`` warm-starts the inverse problem (the FMU passes the previous step's xi)."""
+    def evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
+        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3), the
+        inverse problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
+        return self._evaluate(N, V, dy, yaw, Fx, eta, advance=False)
+
+    def step(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
+        """``evaluate``, then keep this step's creepage as the next warm start (as cw_step)."""
+        return self._evaluate(N, V, dy, yaw, Fx, eta, advance=True)
+
+    def _evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float,
+                  advance: bool) -> dict[str, float]:
         for name, value in (("N", N), ("V", V), ("dy", dy), ("yaw", yaw), ("Fx", Fx), ("eta", eta)):
             if not math.isfinite(value):
                 raise ValueError(f"{name}: input must be finite, got {value!r}")
@@ -206,7 +214,9 @@ class ContactModel:
         f11_total = sum(G * q.a * q.b * q.c11 * q.point.r_roll / primary.r_roll for q in patches)
         solution = solve_longitudinal_creepage(
             Fx, lambda xi: self._tangential(patches, xi, eta, V), f11_total, p.mu, N, V,
-            p.v_slip_drive, xi_start)
+            p.v_slip_drive, self._warm)
+        if advance:
+            self._warm = solution.warm_start
         result = solution.result
         out.update(xi=solution.xi, eta_c=eta,
                    phi=math.copysign(1.0, V) * math.sin(primary.gamma) / primary.r_roll,

@@ -158,8 +158,7 @@ typedef struct {
     int n_strips, n_elem;
     double u_shape[MAX_ELEMENTS]; /* 1 - u_k^2 at the element centres, u_k = 1 - (2k+1)/n */
     double shape_sum;             /* sum over k of 1 - u_k^2 */
-    double xi_previous;
-    int have_previous;
+    double warm_xi, warm_slope;   /* previous step's solution of the inverse problem */
 } contact_model;
 
 static void fastsim(const contact_model *m, const patch *q, double mu, double xi, double eta,
@@ -294,15 +293,19 @@ static double creep_force(creep_problem *cp, double t, tangential *out) {
     return -cp->direction * out->Fx;
 }
 
-/* xi with Fx(xi) = demand: warm-started expansion, then Illinois; returns 1 on gross slip. */
+/* xi with Fx(xi) = demand: warm-started Newton step, expansion, then Illinois; returns 1 on
+ * gross slip.  *warm_xi, *warm_slope hold the previous solution (slope <= 0: none) and are
+ * replaced by this one's when update is set. */
 static int solve_creepage(creep_problem *cp, double demand, double f11, double normal_force,
-                          double v_slip_drive, const double *xi_start, double *xi, tangential *out) {
+                          double v_slip_drive, double *warm_xi, double *warm_slope, int update,
+                          double *xi, tangential *out) {
     const double target = fabs(demand);
     const double tolerance = FORCE_TOLERANCE * cp->mu * normal_force;
     const double xi_sat = 32.0 * cp->mu * normal_force / (3.0 * M_PI * f11);
     const double t_cap = fmax(2.0 * xi_sat, v_slip_drive / fabs(cp->speed));
-    double t, t_lo = 0.0, f_lo = 0.0, t_hi = 0.0, f_hi = 0.0, best_t, prev_t = 0.0, prev_f = 0.0;
-    int have_hi = 0, side = 0;
+    double t, slope_start, t_lo = 0.0, f_lo = 0.0, t_hi = 0.0, f_hi = 0.0, best_t;
+    double last_t = 0.0, last_f = 0.0, prev_t = 0.0, prev_f = 0.0, slope_end;
+    int have_hi = 0, have_last = 0, have_prev = 0, side = 0, gross = 0, warm;
     cp->direction = demand > 0.0 ? -1.0 : 1.0;
     cp->evaluations = 0;
     if (target == 0.0) {
@@ -310,22 +313,26 @@ static int solve_creepage(creep_problem *cp, double demand, double f11, double n
         *xi = 0.0;
         return 0;
     }
-    if (xi_start && *xi_start * cp->direction > 0.0)
-        t = fmin(fabs(*xi_start), t_cap);
-    else
-        t = fmin(target / f11, t_cap);
+    warm = *warm_xi * cp->direction > 0.0 && *warm_slope > 0.0;
+    t = warm ? fmin(fabs(*warm_xi), t_cap) : fmin(target / f11, t_cap);
+    slope_start = warm ? *warm_slope : f11;
     best_t = t;
     while (cp->evaluations < MAX_EVALUATIONS) {
         const double f = creep_force(cp, t, out);
+        double t_next;
+        prev_t = last_t;
+        prev_f = last_f;
+        have_prev = have_last;
+        last_t = t;
+        last_f = f;
+        have_last = 1;
         best_t = t;
         if (fabs(f - target) <= tolerance) break;
         if (f < target) {
             if (t >= t_cap) {
-                *xi = cp->direction * t;
-                return 1;
+                gross = 1;
+                break;
             }
-            prev_t = t_lo;
-            prev_f = f_lo;
             t_lo = t;
             f_lo = f;
             if (side == -1 && have_hi) f_hi = target + 0.5 * (f_hi - target);
@@ -337,19 +344,31 @@ static int solve_creepage(creep_problem *cp, double demand, double f11, double n
             if (side == 1) f_lo = target + 0.5 * (f_lo - target);
             side = 1;
         }
-        if (!have_hi) {
-            const double slope = t > prev_t ? (f - prev_f) / (t - prev_t) : 0.0;
-            const double factor = (t_lo == 0.0 || prev_t == 0.0) ? 1.0 : 2.0;
-            const double step = slope > 0.0 ? factor * (target - f) / slope : t;
-            t = fmin(fmax(t + step, 1.25 * t), t_cap);
+        if (cp->evaluations == 1) {
+            t_next = t + (target - f) / slope_start;
+        } else if (!have_hi) {
+            const double slope = t != prev_t ? (f - prev_f) / (t - prev_t) : 0.0;
+            t_next = slope > 0.0 ? t + 2.0 * (target - f) / slope : 2.0 * t;
         } else {
             if (t_hi - t_lo <= 1e-12 * t_hi) break;
-            t = t_lo + (target - f_lo) * (t_hi - t_lo) / (f_hi - f_lo);
-            if (!(t_lo < t && t < t_hi)) t = 0.5 * (t_lo + t_hi);
+            t_next = t_lo + (target - f_lo) * (t_hi - t_lo) / (f_hi - f_lo);
         }
+        if (!have_hi)
+            t = fmin(fmax(t_next, t * (1.0 + 1e-9)), t_cap);
+        else
+            t = (t_lo < t_next && t_next < t_hi) ? t_next : 0.5 * (t_lo + t_hi);
+    }
+    slope_end = slope_start;
+    if (have_prev && last_t != prev_t) {
+        const double secant = (last_f - prev_f) / (last_t - prev_t);
+        if (secant > 0.0) slope_end = secant;
     }
     *xi = cp->direction * best_t;
-    return 0;
+    if (update) {
+        *warm_xi = *xi;
+        *warm_slope = slope_end;
+    }
+    return gross;
 }
 
 /* ---- The FMU -------------------------------------------------------------------------------- */
@@ -523,12 +542,8 @@ static int evaluate(cw_instance *inst, int advance) {
         cp.mu = mu;
         cp.eta = eta;
         cp.speed = V;
-        gross = solve_creepage(&cp, Fx, f11_total, N, r[CW_R_v_slip_drive],
-                               m->have_previous ? &m->xi_previous : NULL, &xi, &t);
-        if (advance) {
-            m->xi_previous = xi;
-            m->have_previous = 1;
-        }
+        gross = solve_creepage(&cp, Fx, f11_total, N, r[CW_R_v_slip_drive], &m->warm_xi,
+                               &m->warm_slope, advance, &xi, &t);
         r[CW_R_xi] = xi;
         r[CW_R_eta_c] = eta;
         r[CW_R_phi] = (V >= 0.0 ? 1.0 : -1.0) * sin(patches[0].gamma) / patches[0].r_roll;

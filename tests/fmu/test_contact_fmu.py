@@ -129,13 +129,9 @@ def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, profile):
     try:
         slave.initialize(steps[0])
         assert_outputs_match(slave.read(), model.evaluate(**steps[0]), "initialization")
-        xi_previous = None
         for k, inp in enumerate(steps):
             slave.step(inp)
-            oracle = model.evaluate(**inp, xi_start=xi_previous)
-            assert_outputs_match(slave.read(), oracle, (k, inp))
-            if inp["N"] > 0.0 and inp["V"] != 0.0:
-                xi_previous = oracle["xi"]
+            assert_outputs_match(slave.read(), model.step(**inp), (k, inp))
     finally:
         slave.close()
 
@@ -148,7 +144,7 @@ def test_fmu_grid_parameters_and_unused_strips(contact_fmu):
         slave.initialize(inp)
         slave.step(inp)
         out = slave.read()
-        assert_outputs_match(out, model.evaluate(**inp), inp)
+        assert_outputs_match(out, model.step(**inp), inp)
         assert all(out[f"strip_y[{j}]"] == 0.0 for j in range(7, 20))
     finally:
         slave.close()
