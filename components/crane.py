@@ -412,7 +412,7 @@ def build_casadi_model() -> CasadiModel:
     y_rear, _ = rail_alignment(U["x_ref"] - half, P)
     psi0 = (y_front - y_rear) / P["wheelbase"]
     x0 = ca.vertcat(q0, ca.DM.zeros(N_MODES), 0.5 * (y_front + y_rear), psi0, U["v_ref"] * psi0, 0, 0, U["v_ref"])
-    init = ca.Function("init", [p, u], [x0], ["p", "u"], ["x0"])
+    init = ca.Function("init", [p, u], [ca.cse(x0)], ["p", "u"], ["x0"])
 
     q, qd, lat = x[_IQ], x[_IQD], x[_ILAT]
     q1, qd1 = crane.mast_step(q, qd, h)
@@ -425,7 +425,7 @@ def build_casadi_model() -> CasadiModel:
         w_matrix = ca.substitute(ca.jacobian(rates_frozen, probe), probe, lat)
         lat1 = lat + ca.solve(ca.DM.eye(4) - h * w_matrix, h * ca.substitute(rates_frozen, probe, lat))
     s1 = x[_IS] + 0.5 * h * (x[_IV] + U["v_ref"])
-    step = ca.Function("step", [x, u, p, h], [ca.vertcat(q1, qd1, lat1, s1, U["v_ref"])],
+    step = ca.Function("step", [x, u, p, h], [ca.cse(ca.vertcat(q1, qd1, lat1, s1, U["v_ref"]))],
                        ["x", "u", "p", "h"], ["x_next"])
 
     loads = crane.loads(q, qd, crane.mast_acceleration(q, qd))
@@ -435,7 +435,7 @@ def build_casadi_model() -> CasadiModel:
         values.update({f"V_{w}": U["v_ref"], f"s_roll_{w}": x[_IS], f"dy_{w}": wheels[w]["dy"],
                        f"yaw_{w}": wheels[w]["yaw"], f"eta_{w}": wheels[w]["eta"]})
     y = ca.vertcat(*[values[n] for n in OUTPUT_NAMES])
-    output = ca.Function("output", [x, u, p], [y], ["x", "u", "p"], ["y"])
+    output = ca.Function("output", [x, u, p], [ca.cse(y)], ["x", "u", "p"], ["y"])
     return CasadiModel("crane", VARIABLES, check, init, step, output,
                        tuple(m for _, m in rules), MAX_STEP, rules=rule_flags, input_problems=input_problems)
 
