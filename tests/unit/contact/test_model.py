@@ -1,0 +1,175 @@
+"""ContactModel: one step of the contact FMU in Python (the oracle of contact.c)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from components.contact import VARIABLES, nominal_creep_coefficients
+from components.contact.hertz import nominal_patch
+from components.contact.model import ContactModel, ContactParameters, output_names
+from components.variables import MAX_STRIPS, TREAD_POINTS
+
+N = 68000.0
+
+
+@pytest.fixture(scope="module")
+def new_wheel():
+    return ContactModel()
+
+
+@pytest.fixture(scope="module")
+def grooved_wheel():
+    y = np.linspace(0.0, 0.060, TREAD_POINTS)
+    dr = np.where(np.abs(y - 0.030) < 0.012, 3e-4 * (1.0 - ((y - 0.030) / 0.012) ** 2), 0.0)
+    return ContactModel({"wheel_dr": dr})
+
+
+def finite(out):
+    return all(math.isfinite(float(v)) for v in out.values())
+
+
+def test_outputs_are_the_fmu_outputs(new_wheel):
+    out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 2000.0, 1e-4)
+    assert list(out) == output_names()
+    assert {v.name for v in VARIABLES if v.causality == "output"} == set(out)
+    assert isinstance(out["gross_slip"], bool) and isinstance(out["in_range"], bool)
+
+
+@pytest.mark.parametrize("dy", [-0.004, 0.0, 0.0025])
+def test_new_cylindrical_wheel_touches_the_crown_of_the_r300_arc(new_wheel, dy):
+    out = new_wheel.evaluate(N, 2.0, dy, 0.0, 0.0, 0.0)
+    assert out["yc"] == pytest.approx(0.030 - dy, abs=1e-6)
+    a, b, p0 = nominal_patch(N)
+    assert out["a"] == pytest.approx(a, rel=2e-3) and out["b"] == pytest.approx(b, rel=2e-3)
+    assert out["phi"] == pytest.approx(0.0, abs=1e-6)
+    assert out["in_range"]
+
+
+@pytest.mark.parametrize("V", [2.0, -2.0])
+def test_spin_follows_the_contact_angle_of_a_conical_tread(V):
+    """phi = sign(V) sin(gamma) / r (DESIGN 4.3); a 1:50 cone touches where the rail slope is 1/50."""
+    y = np.linspace(0.0, 0.060, TREAD_POINTS)
+    model = ContactModel({"wheel_dr": 0.02 * (y - 0.030)})
+    out = model.evaluate(N, V, 0.0, 0.0, 1000.0, 0.0)
+    point = model.table.lookup(0.0)
+    assert abs(math.tan(point.gamma)) == pytest.approx(0.02, rel=1e-3)
+    assert out["phi"] == pytest.approx(math.copysign(1.0, V) * math.sin(point.gamma) / point.r_roll, rel=1e-12)
+    assert abs(out["Fy_c"]) > 0.0
+
+
+def test_crane_start_values_match_the_models_creep_coefficients(new_wheel):
+    f11, f22 = nominal_creep_coefficients(N)
+    out = new_wheel.evaluate(N, 1.0, 0.0, 0.0, 0.0, 0.0)
+    assert out["f11"] == pytest.approx(f11, rel=1e-9) and out["f22"] == pytest.approx(f22, rel=1e-9)
+    a, b, _ = nominal_patch(N)
+    assert out["area"] == pytest.approx(math.pi * a * b)
+
+
+@pytest.mark.parametrize("V", [3.0, -1.2, 0.01])
+def test_demanded_force_is_carried(new_wheel, V):
+    for demand in (-9000.0, 50.0, 6000.0):
+        out = new_wheel.evaluate(N, V, 0.001, 0.0, demand, 2e-4)
+        assert out["Fx_c"] == pytest.approx(demand, abs=1e-6 * 0.2 * N)
+        assert not out["gross_slip"]
+        assert out["xi"] * demand < 0.0
+        assert out["P_fric"] > 0.0 and out["v_slide"] == pytest.approx(out["P_fric"] / math.hypot(out["Fx_c"], out["Fy_c"]))
+
+
+def test_small_demand_follows_the_creep_coefficient(new_wheel):
+    out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 100.0, 0.0)
+    assert out["xi"] == pytest.approx(-100.0 / out["f11"], rel=0.01)
+
+
+def test_demand_above_mu_n_is_gross_slip(new_wheel):
+    out = new_wheel.evaluate(N, 0.5, 0.0, 0.0, 15000.0, 0.0)
+    assert out["gross_slip"] and out["slip_fraction"] == pytest.approx(1.0)
+    assert out["Fx_c"] == pytest.approx(0.2 * N, rel=1e-6)
+    assert out["v_slide"] == pytest.approx(0.1, rel=0.05)
+
+
+def test_standstill_has_the_patch_and_nothing_slides(new_wheel):
+    out = new_wheel.evaluate(N, 0.0, 0.001, 0.0, 3000.0, 1e-3)
+    assert out["a"] > 0 and out["p0"] > 0 and out["f11"] > 0
+    assert out["xi"] == out["eta_c"] == out["phi"] == out["P_fric"] == out["v_slide"] == 0.0
+    assert out["Fx_c"] == 3000.0 and not out["gross_slip"]
+    assert all(out[f"strip_work[{j}]"] == 0.0 for j in range(MAX_STRIPS))
+    assert new_wheel.evaluate(N, 0.0, 0.0, 0.0, 20000.0, 0.0)["gross_slip"]
+
+
+@pytest.mark.parametrize("normal_force", [0.0, -500.0])
+def test_no_normal_force_gives_no_patch_and_zero_outputs(new_wheel, normal_force):
+    out = new_wheel.evaluate(normal_force, 3.0, 0.0, 0.0, 5000.0, 1e-3)
+    assert finite(out)
+    assert all(v == 0.0 for k, v in out.items() if k not in ("yc", "in_range"))
+
+
+def test_offset_beyond_the_rail_head_is_flagged_with_finite_outputs(new_wheel):
+    out = new_wheel.evaluate(N, 3.0, 0.035, 0.0, 5000.0, 0.0)
+    assert not out["in_range"] and finite(out)
+    assert new_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)["in_range"]
+
+
+def test_strips_cover_the_patch_on_the_tread(new_wheel):
+    out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 8000.0, 0.0)
+    n = new_wheel.params.n_strips
+    y = np.array([out[f"strip_y[{j}]"] for j in range(n)])
+    assert np.all(np.diff(y) > 0) and y.mean() == pytest.approx(out["yc"], abs=1e-12)
+    assert y[-1] - y[0] == pytest.approx(2 * out["b"] * (1 - 1 / n), rel=1e-6)
+    p = np.array([out[f"strip_p[{j}]"] for j in range(n)])
+    assert p.max() < out["p0"] and p.max() > 0.99 * out["p0"]
+    assert all(out[f"strip_{s}[{j}]"] == 0.0 for s in ("y", "work", "p", "vs") for j in range(n, MAX_STRIPS))
+    work = np.array([out[f"strip_work[{j}]"] for j in range(n)])
+    assert np.sum(work) * 2 * out["b"] / n * 0.2 * 3.0 == pytest.approx(out["P_fric"], rel=1e-9)
+
+
+def test_groove_gives_two_points_or_a_wider_conformal_patch(new_wheel, grooved_wheel):
+    new = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)
+    worn = grooved_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)
+    point = grooved_wheel.table.lookup(0.0)
+    assert point.two_point or worn["b"] > new["b"]
+    assert worn["Fx_c"] == pytest.approx(5000.0, abs=0.02)
+    if point.two_point:
+        assert worn["Fy_c"] == pytest.approx(0.0, abs=1e-6 * N)
+
+
+def test_outputs_are_continuous_in_the_offset(grooved_wheel):
+    """Across the change from two points to one, outputs follow the contact table continuously."""
+    dys = np.linspace(-0.0015, 0.0015, 121)
+    outs = [grooved_wheel.evaluate(N, 3.0, d, 0.0, 4000.0, 0.0) for d in dys]
+    for name, scale in (("Fx_c", 4000.0), ("Fy_c", 0.2 * N), ("xi", abs(outs[0]["xi"])), ("P_fric", outs[0]["P_fric"])):
+        values = np.array([o[name] for o in outs])
+        assert np.max(np.abs(np.diff(values))) < 0.1 * scale, name
+
+
+def test_step_warm_starts_and_agrees_with_a_cold_start():
+    model = ContactModel()
+    for demand in np.linspace(2000.0, 2600.0, 7):
+        warm = model.step(N, 3.0, 0.0005, 0.0, demand, 1e-4)
+        cold = ContactModel().evaluate(N, 3.0, 0.0005, 0.0, demand, 1e-4)
+        assert warm["xi"] == pytest.approx(cold["xi"], rel=1e-5)
+        assert warm["Fx_c"] == pytest.approx(demand, abs=1e-6 * 0.2 * N)
+
+
+def test_nan_input_is_refused_naming_it(new_wheel):
+    with pytest.raises(ValueError, match="eta"):
+        new_wheel.evaluate(N, 3.0, 0.0, 0.0, 0.0, math.nan)
+
+
+def test_bad_parameters_are_all_reported_at_once():
+    with pytest.raises(ValueError) as err:
+        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": 40, "n_elem": 1, "wheel_dr[3]": math.inf})
+    for field in ("mu", "nu", "n_strips", "n_elem", "wheel_dr[3]"):
+        assert field in str(err.value)
+    with pytest.raises(ValueError, match="mass"):
+        ContactParameters.from_mapping({"mass": 1.0})
+
+
+def test_parameter_defaults_are_the_variable_table_starts():
+    starts = {v.name: v.start for v in VARIABLES if v.causality == "parameter"}
+    defaults = ContactParameters()
+    for name, start in starts.items():
+        if name.startswith("wheel_dr["):
+            assert defaults.wheel_dr[int(name[9:-1])] == start
+        else:
+            assert getattr(defaults, name) == start, name
