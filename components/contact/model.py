@@ -1,6 +1,7 @@
 """One communication step of the contact FMU: geometry table lookup, Hertz, Kalker, FASTSIM and
-the inverse creep problem (DESIGN 4.3).  ``ContactModel.evaluate`` is the oracle of
-``components/native/contact.c``.
+the inverse creep problem (DESIGN 4.3).  ``ContactModel.step`` (and ``evaluate``, which does
+not advance the warm start) is the oracle of ``components/native/contact.c``'s cw_step (and
+cw_outputs).
 
 Choices (documented here once):
 - Creepages are normalised by |V|; xi = (V - omega r) / |V| at the primary contact point, so
@@ -212,6 +213,8 @@ class ContactModel:
             return out
 
         f11_total = sum(G * q.a * q.b * q.c11 * q.point.r_roll / primary.r_roll for q in patches)
+        if not f11_total > 0.0:
+            return out
         solution = solve_longitudinal_creepage(
             Fx, lambda xi: self._tangential(patches, xi, eta, V), f11_total, p.mu, N, V,
             p.v_slip_drive, self._warm)

@@ -536,6 +536,7 @@ static int evaluate(cw_instance *inst, int advance) {
         int gross;
         for (k = 0; k < n_patches; k++)
             f11_total += G * patches[k].a * patches[k].b * patches[k].c11 * patches[k].r_roll / patches[0].r_roll;
+        if (!(f11_total > 0.0)) return CW_OK;
         cp.m = m;
         cp.patches = patches;
         cp.n_patches = n_patches;
