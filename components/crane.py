@@ -10,13 +10,13 @@ rear idle):
   mass moving along the mast at z_ref(t), so the mass matrix varies with time.  Lagrange's
   equations for a mass sliding on the beam (absolute horizontal acceleration of the carriage
   a_c = a_ref + d2/dt2 u(z_c(t), t)) give
-      M(z_c) q'' + (C + G(z_c, vz)) q' + (K + H(z_c, vz, az)) q = -Gamma(z_c) a_ref
+      M(z_c) q'' + (C + G(z_c, vz)) q' + (K + H(z_c, vz, az) - K_g(z_c, az)) q = -Gamma(z_c) a_ref
   with M = m_mast I + m_top phi(1) phi(1)^T + m_c phi(xi_c) phi(xi_c)^T,
   K = EI beta_i^4 / L^3, G = 2 m_c phi(xi_c) phi'(xi_c)^T vz / L,
   H = m_c phi(xi_c) (phi''(xi_c) vz^2 / L^2 + phi'(xi_c) az / L)^T.
-  Gravity stiffening (P-delta) of the mast is left out of the modal equations (A: the
-  weights above the clamp are below 10 % of the buckling load pi^2 EI / (4 L^2)); it is kept in
-  the base moment, which is exact equilibrium.
+  Gravity softens the mast (P-delta): the geometric stiffness K_g of the weights above each
+  section (self-weight, top traverse, carriage below z_c) enters as K + H - K_g; for the paper
+  crane it lowers the first frequency by 0.4 % (carriage at the clamp) to 1 % (loaded, at the top).
 * Wheel loads from vertical and moment equilibrium of all bodies (d'Alembert, moments about the
   rail point under the traverse centre): N_front + N_rear = sum m (g + az),
   (wheelbase/2)(N_front - N_rear) = sum m [e (g + az) - h a_x]; the mast part is the base
@@ -68,8 +68,11 @@ MAX_STEP = 0.005
 #: Passes of the lateral step, each with the creep secants at the previous pass's new state
 #: (a Picard iteration towards implicit Euler that keeps the sign of a sliding wheel's slip).
 SECANT_PASSES = 3
-#: Gauss-Legendre points for the modal integrals.
+#: Gauss-Legendre points for the modal integrals, and for the carriage's share of the
+#: geometric stiffness (integral over 0..z_c, evaluated in the model; 6 points: 1 % on the
+#: third mode's entries of a 1 % effect, exact to 1e-4 on the first).
 _QUADRATURE_POINTS = 48
+_CARRIAGE_POINTS = 6
 
 
 def cantilever_wavenumbers(n: int = N_MODES) -> np.ndarray:
@@ -113,6 +116,18 @@ def _modal_integrals() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _INT_PHI, _INT_XI_PHI, _PHI_TIP = _modal_integrals()
+
+
+def _slope_products() -> tuple[np.ndarray, np.ndarray]:
+    """int_0^1 phi_i' phi_j' dxi and int_0^1 (1 - xi) phi_i' phi_j' dxi (Gauss-Legendre): the
+    geometric stiffness of a tip load and of the self-weight, per unit load."""
+    nodes, weights = np.polynomial.legendre.leggauss(_QUADRATURE_POINTS)
+    xi, w = 0.5 * (nodes + 1.0), 0.5 * weights
+    d1 = np.array(mode_shapes(xi)[1])
+    return (d1 * w) @ d1.T, (d1 * (w * (1.0 - xi))) @ d1.T
+
+
+_SLOPE_PRODUCTS, _SELF_WEIGHT_PRODUCTS = _slope_products()
 
 
 def nominal_creep_start(params: dict[str, float] | None = None) -> tuple[float, float]:
@@ -292,19 +307,42 @@ class _Crane:
         self.int_phi = ca.DM(_INT_PHI)
         self.int_xi_phi = ca.DM(_INT_XI_PHI)
 
-    def mast_matrices(self):
-        """M, C + G, K + H, Gamma of the mast's modal equations (module docstring)."""
+    def mast_parts(self) -> dict:
+        """The terms of the mast's modal equations (module docstring): mass M, damping C,
+        moving-mass gyroscopic G, elastic K, moving-mass H, geometric (gravity) K_g, load
+        vector Gamma of the base acceleration."""
         P, U, L = self.P, self.U, self.P["L_mast"]
         vz, az = U["vz_ref"], U["az_ref"]
         M0 = P["m_mast"] * ca.DM.eye(N_MODES) + P["m_top"] * ca.mtimes(self.phi_tip, self.phi_tip.T)
-        M = M0 + self.m_c * ca.mtimes(self.phi_c, self.phi_c.T)
         k_modal = P["EI_mast"] / L ** 3 * ca.DM(_BETA ** 4)
-        K = ca.diag(k_modal)
-        C = ca.diag(2.0 * P["zeta_mast"] * ca.sqrt(k_modal * ca.diag(M0)))
-        G = 2.0 * self.m_c * vz / L * ca.mtimes(self.phi_c, self.d1_c.T)
-        H = self.m_c * ca.mtimes(self.phi_c, (self.d2_c * vz ** 2 / L ** 2 + self.d1_c * az / L).T)
-        Gamma = P["m_mast"] * self.int_phi + P["m_top"] * self.phi_tip + self.m_c * self.phi_c
-        return M, C + G, K + H, Gamma
+        return dict(
+            M=M0 + self.m_c * ca.mtimes(self.phi_c, self.phi_c.T),
+            C=ca.diag(2.0 * P["zeta_mast"] * ca.sqrt(k_modal * ca.diag(M0))),
+            G=2.0 * self.m_c * vz / L * ca.mtimes(self.phi_c, self.d1_c.T),
+            K=ca.diag(k_modal),
+            H=self.m_c * ca.mtimes(self.phi_c, (self.d2_c * vz ** 2 / L ** 2 + self.d1_c * az / L).T),
+            K_g=self.geometric_stiffness(),
+            Gamma=P["m_mast"] * self.int_phi + P["m_top"] * self.phi_tip + self.m_c * self.phi_c,
+        )
+
+    def geometric_stiffness(self):
+        """K_g,ij = int_0^L N(z) phi_i' phi_j' dz with the compressive force N(z) of the
+        weights above z: mast self-weight, top traverse, carriage (with its hoist acceleration)
+        below z_c (Rayleigh-Ritz for an axially loaded beam, Timoshenko & Gere 1961, ch. 2)."""
+        P, L = self.P, self.P["L_mast"]
+        nodes, weights = np.polynomial.legendre.leggauss(_CARRIAGE_POINTS)
+        xi_c = self.z_c / L
+        carriage = ca.SX.zeros(N_MODES, N_MODES)
+        for node, weight in zip(0.5 * (nodes + 1.0), 0.5 * weights):
+            d1 = ca.vertcat(*mode_shapes(node * xi_c, ca)[1])
+            carriage += weight * xi_c * ca.mtimes(d1, d1.T)
+        return (GRAVITY * (P["m_mast"] * ca.DM(_SELF_WEIGHT_PRODUCTS) + P["m_top"] * ca.DM(_SLOPE_PRODUCTS))
+                + self.m_c * (GRAVITY + self.U["az_ref"]) * carriage) / L
+
+    def mast_matrices(self):
+        """M, C + G, K + H - K_g, Gamma: the mast's modal equations M q'' + C q' + K q = -Gamma a."""
+        m = self.mast_parts()
+        return m["M"], m["C"] + m["G"], m["K"] + m["H"] - m["K_g"], m["Gamma"]
 
     def mast_acceleration(self, q, qd):
         """q'' from the modal equations at (q, q')."""
@@ -465,11 +503,12 @@ def input_problems(p: np.ndarray, u_rows: np.ndarray) -> list[str]:
 
 @lru_cache(maxsize=1)
 def mast_functions() -> ca.Function:
-    """mast(p, u) -> (M, C, K, Gamma): the modal matrices of the mast at the carriage position
-    and hoist motion of u (for modal analysis and energy checks)."""
+    """mast(p, u) -> (M, C, G, K, H, K_g, Gamma): the terms of the mast's modal equations at the
+    carriage position and hoist motion of u (for modal analysis and energy checks)."""
     _, u, p, _ = _symbols()
-    M, Cv, Kq, Gamma = _Crane(p, u).mast_matrices()
-    return ca.Function("mast", [p, u], [M, Cv, Kq, Gamma], ["p", "u"], ["M", "C", "K", "Gamma"])
+    parts = _Crane(p, u).mast_parts()
+    names = ["M", "C", "G", "K", "H", "K_g", "Gamma"]
+    return ca.Function("mast", [p, u], [parts[n] for n in names], ["p", "u"], names)
 
 
 def validate_crane_parameters(params: dict[str, float]) -> list[str]:

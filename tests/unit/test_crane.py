@@ -141,17 +141,40 @@ def test_cantilever_roots_are_the_textbook_values():
     assert cantilever_tip_mass_wavenumber(0.0) == pytest.approx(1.875104069, rel=1e-9)
 
 
+def mast_parts(P: dict, **inputs) -> dict[str, np.ndarray]:
+    values = mast_functions()(MODEL.parameter_vector(P), MODEL.input_vector(inputs))
+    return {n: np.asarray(v) for n, v in zip(mast_functions().name_out(), values)}
+
+
 def test_first_mast_frequency_matches_the_cantilever_with_tip_mass():
     """Modal matrices at the carriage at the clamp (only the top traverse as tip mass) and at the
-    top (top traverse + carriage + payload as tip mass): Euler-Bernoulli with tip mass, 2 %."""
+    top (top traverse + carriage + payload as tip mass): Euler-Bernoulli with tip mass, 2 %;
+    gravity (K_g) lowers it by 0.4 to 1 %."""
     P = resolve_parameters(overrides={"z_carriage_max": 30.0})
-    p = MODEL.parameter_vector(P)
     for z_ref, tip in ((0.0, P["m_top"]), (30.0, P["m_top"] + P["m_carriage"] + 2000.0)):
-        M, _, K, _ = (np.asarray(a) for a in mast_functions()(p, MODEL.input_vector({"z_ref": z_ref})))
-        f_model = math.sqrt(scipy.linalg.eigh(K, M, eigvals_only=True)[0]) / (2 * math.pi)
+        m = mast_parts(P, z_ref=z_ref)
+        f_model = math.sqrt(scipy.linalg.eigh(m["K"], m["M"], eigvals_only=True)[0]) / (2 * math.pi)
+        f_gravity = math.sqrt(scipy.linalg.eigh(m["K"] - m["K_g"], m["M"], eigvals_only=True)[0]) / (2 * math.pi)
         assert f_model == pytest.approx(cantilever_frequency(P, tip), rel=0.02)
         assert f_model == pytest.approx(cantilever_frequency(P, tip), rel=2e-3)
+        assert 0.98 * f_model < f_gravity < f_model
     assert cantilever_frequency(P, P["m_top"]) == pytest.approx(1.23, abs=0.01)
+
+
+@pytest.mark.parametrize("loaded, z_ref, critical", [
+    ("m_top", 0.0, lambda EI, L: math.pi ** 2 * EI / (4 * L * L)),  # Euler, tip load
+    ("m_mast", 0.0, lambda EI, L: 7.837 * EI / (L * L)),  # Greenhill, self-weight
+    ("m_carriage", 15.0, lambda EI, L: math.pi ** 2 * EI / (4 * 15.0 ** 2)),  # load at height a: pi^2 EI / (4 a^2)
+])
+def test_geometric_stiffness_gives_the_cantilever_buckling_loads(loaded, z_ref, critical):
+    """K v = lambda K_g v: the smallest lambda times the weight is the buckling load
+    (Timoshenko & Gere 1961); Rayleigh-Ritz with three modes is an upper bound."""
+    light = {n: 1e-9 for n in ("m_top", "m_mast", "m_carriage") if n != loaded}
+    P = resolve_parameters(overrides={**light, "z_carriage_max": 30.0})
+    m = mast_parts(P, z_ref=z_ref, m_payload=0.0)
+    load_factor = scipy.linalg.eigh(m["K"], m["K_g"], eigvals_only=True)[0]
+    ratio = load_factor * P[loaded] * GRAVITY / critical(P["EI_mast"], P["L_mast"])
+    assert 1.0 - 1e-3 < ratio < 1.02
 
 
 def test_simulated_free_vibration_has_the_cantilever_period():
@@ -169,15 +192,17 @@ def test_simulated_free_vibration_has_the_cantilever_period():
 
 
 def mast_energy(x, u, p) -> float:
-    M, _, K, _ = (np.asarray(a) for a in mast_functions()(p, u))
+    """Kinetic plus elastic plus gravity potential energy of the modal mast (carriage at rest)."""
+    values = mast_functions()(p, u)
+    m = {n: np.asarray(v) for n, v in zip(mast_functions().name_out(), values)}
     q, qd = x[IQ], x[IQD]
-    return 0.5 * qd @ M @ qd + 0.5 * q @ K @ q
+    return 0.5 * qd @ m["M"] @ qd + 0.5 * q @ (m["K"] - m["K_g"]) @ q
 
 
 @pytest.mark.parametrize("h", [0.002, 0.02])
 def test_free_undamped_mast_vibration_keeps_its_energy(h):
     """Damping off, drive at rest, carriage at rest half-way up: the trapezoidal step keeps
-    1/2 q'M q' + 1/2 q K q of the modal system over 10 s."""
+    1/2 q'M q' + 1/2 q (K - K_g) q of the modal system over 10 s."""
     P = resolve_parameters(overrides={"zeta_mast": 0.0})
     p = MODEL.parameter_vector(P)
     u = MODEL.input_vector({"z_ref": 15.0})
