@@ -170,6 +170,7 @@ class RunResult:
     error: SimulationError | None = None
     columns: list[str] = field(default_factory=list)
     data: np.ndarray | None = None  # rows of [time, signals...] when recorded in memory
+    step_times: dict[str, np.ndarray] | None = None  # wall time of each doStep, by instance
 
     def frame(self):
         import pandas as pd
@@ -183,6 +184,8 @@ class Master:
     def __init__(self, system: System | dict, base_dir: str | Path | None = None, logging_on: bool = False,
                  native: bool = True):
         self.native = native
+        #: time every doStep of the native loop (``RunResult.step_times``), for benchmarks
+        self.time_steps = False
         self.system = system if isinstance(system, System) else load_system(system, base_dir)
         self.spec = self.system.spec
         self.logging_on = logging_on
@@ -290,6 +293,8 @@ class Master:
         wall0 = _time.perf_counter()
         if self._fast_path_ok():
             loop = _NativeLoop(self) if self.native else _FastLoop(self)
+            if self.native and self.time_steps:
+                loop.timing = np.zeros((n_steps, len(loop.seq)))
         else:
             loop = _GeneralLoop(self)
         if self.time == spec.start:
@@ -307,6 +312,8 @@ class Master:
             rec.close(complete=error is None, error=str(error) if error else None)
         result = RunResult(error is None, self.time, steps, wall, error, columns,
                            rec.array() if memory else None)
+        if getattr(loop, "timing", None) is not None:
+            result.step_times = {name: loop.timing[:steps, k] for k, name in enumerate(loop.names)}
         if error is not None:
             error.result = result
             raise error
@@ -524,6 +531,7 @@ class _NativeLoop(_FastLoop):
         self.c_recs = (native.MlRec * max(len(recs), 1))(*recs)
         self.n_recs = len(recs)
         self.names = [name for name, *_rest in self.seq]
+        self.timing = None  # set to an (n_steps, n_instances) array to time every doStep
 
     def run(self, t0, h, n_steps, every, rec, progress) -> int:
         width = len(self.row_np)
@@ -539,7 +547,8 @@ class _NativeLoop(_FastLoop):
             rc = self.lib.ml_run(self.c_insts, len(self.seq), self.c_pairs, self.c_recs, self.n_recs,
                                  ctypes.cast(self.row, ctypes.POINTER(ctypes.c_double)), width, t0, h, k, todo, every,
                                  1 if self.jacobi else 0, block_p, block_rows, ctypes.byref(rows), ctypes.byref(done),
-                                 ctypes.byref(fi), ctypes.byref(fs), ctypes.byref(fk))
+                                 ctypes.byref(fi), ctypes.byref(fs), ctypes.byref(fk),
+                                 self._timing_slice(k, todo))
             if rows.value:
                 rec.write(block[: rows.value].copy())
             k += done.value
@@ -549,6 +558,11 @@ class _NativeLoop(_FastLoop):
             if progress is not None:
                 progress(t0 + k * h)
         return n_steps
+
+    def _timing_slice(self, k: int, todo: int):
+        if self.timing is None:
+            return None
+        return self.timing[k:k + todo].ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
     def _native_failure(self, i: int, status: int, kind: int, t: float, h: float):
         name = self.names[i]

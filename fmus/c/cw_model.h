@@ -41,8 +41,9 @@ int cw_outputs(cw_instance *inst);
  * time.  The wrapper updates inst->time afterwards. */
 int cw_step(cw_instance *inst, double h);
 
-/* Called before the master reads Real values (vr are value references); a model with outputs
- * computed lazily (computed only when read) computes them here.  Most return CW_OK at once. */
+/* Called before the master reads Real, Integer or Boolean values (vr: value references of one
+ * type); a model whose outputs are computed lazily (only when read) computes them here.
+ * Most return CW_OK at once. */
 int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr);
 
 /* fmi2Terminate: the run is over; write files the model promised (for example wear's grid at

@@ -287,6 +287,8 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     size_t k;
     fmi2Status st = check_get(w, vr, nvr, VR_I0, VR_B0, "Integer");
     if (st != fmi2OK) return st;
+    if ((w->state == ST_STEP || w->state == ST_TERMINATED) && w->set_up && cw_refresh(&w->inst, vr, nvr) != CW_OK)
+        return fail(w, "fmi2GetInteger: refreshing outputs failed");
     for (k = 0; k < nvr; k++) value[k] = w->i[vr[k] - VR_I0];
     return fmi2OK;
 }
@@ -296,6 +298,8 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     size_t k;
     fmi2Status st = check_get(w, vr, nvr, VR_B0, VR_S0, "Boolean");
     if (st != fmi2OK) return st;
+    if ((w->state == ST_STEP || w->state == ST_TERMINATED) && w->set_up && cw_refresh(&w->inst, vr, nvr) != CW_OK)
+        return fail(w, "fmi2GetBoolean: refreshing outputs failed");
     for (k = 0; k < nvr; k++) value[k] = w->b[vr[k] - VR_B0] ? fmi2True : fmi2False;
     return fmi2OK;
 }

@@ -3,9 +3,13 @@
  * it drives any FMI 2.0 CS FMU, not only ours.  Gauss-Seidel or Jacobi, values exchanged
  * through preallocated arrays, every exchanged value checked for NaN/Inf, recorded rows
  * written into a caller-owned block.  Returns when done, when the block is full, or at the
- * first failure (instance, status, kind).  No global state. */
+ * first failure (instance, status, kind).  With ``timing`` non-NULL it stores the wall time
+ * of every doStep (step-major, n_steps x n_inst), for the component benchmark.  No global
+ * state. */
+#define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stddef.h>
+#include <time.h>
 
 typedef int (*do_step_fn)(void *, double, double, int);
 typedef int (*get_real_fn)(void *, const unsigned int *, size_t, double *);
@@ -57,7 +61,7 @@ static int exchange(ml_pair *p, int *fail_inst, int *fail_status, int *fail_kind
 int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, double *row,
            int row_len, double t0, double h, long k0, long n_steps, long every, int jacobi,
            double *block, long block_rows, long *rows_written, long *steps_done, int *fail_inst,
-           int *fail_status, int *fail_kind) {
+           int *fail_status, int *fail_kind, double *timing) {
     long k;
     long rows = 0;
     int i, j, r, st;
@@ -65,7 +69,13 @@ int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, 
     for (k = 0; k < n_steps; k++) {
         double t = t0 + (double)(k0 + k) * h;
         for (i = 0; i < n_inst; i++) {
+            struct timespec a, b;
+            if (timing) clock_gettime(CLOCK_MONOTONIC, &a);
             st = inst[i].do_step(inst[i].comp, t, h, 1);
+            if (timing) {
+                clock_gettime(CLOCK_MONOTONIC, &b);
+                timing[k * n_inst + i] = (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
+            }
             if (st > 1) { *fail_inst = i; *fail_status = st; *fail_kind = FAIL_DOSTEP; goto failed; }
             if (!jacobi)
                 for (j = inst[i].first_pair; j < inst[i].first_pair + inst[i].n_pairs; j++)

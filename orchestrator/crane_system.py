@@ -1,0 +1,78 @@
+"""The co-simulated system of DESIGN section 2: six instances of four FMUs and their wiring.
+
+::
+
+    motion --(x_ref, v_ref, a_ref, z_ref, vz_ref, az_ref, m_payload)--> crane
+    crane --(per wheel: N, V, dy, yaw, Fx, eta)--> contact_front, contact_rear
+    contact_w --(f11, f22)--> crane                      (the one delayed feedback)
+    contact_w --(yc, a, b, p0, v_slide, strips)--> wear_w
+    crane --(s_roll_w, V_w, N_w)--> wear_w
+
+Extra wear instances (``wear_<w>_<tag>``) may listen to the same contact, for example the other
+wear method of the paper's Table 1, at no cost to the dynamics.
+"""
+
+from __future__ import annotations
+
+from components.variables import MAX_STRIPS
+
+WHEELS = ("front", "rear")
+MOTION_TO_CRANE = ("x_ref", "v_ref", "a_ref", "z_ref", "vz_ref", "az_ref", "m_payload")
+CRANE_TO_CONTACT = ("N", "V", "dy", "yaw", "Fx", "eta")
+CONTACT_TO_WEAR = ("yc", "a", "b", "p0", "v_slide")
+STRIP_ARRAYS = ("strip_y", "strip_work", "strip_p", "strip_vs")
+
+
+def _c(src: str, dst: str) -> dict:
+    return {"src": src, "dst": dst}
+
+
+def wear_connections(wheel: str, contact: str, wear: str) -> list[dict]:
+    out = [_c(f"{contact}.{v}", f"{wear}.{v}") for v in CONTACT_TO_WEAR]
+    out += [_c(f"{contact}.{a}[{j}]", f"{wear}.{a}[{j}]") for a in STRIP_ARRAYS for j in range(MAX_STRIPS)]
+    out += [_c(f"crane.{v}_{wheel}", f"{wear}.{v}") for v in ("s_roll", "V", "N")]
+    return out
+
+
+def crane_system(
+    motion: dict,
+    crane: dict,
+    contact: dict[str, dict],
+    wear: dict[str, dict],
+    stop: float,
+    step: float = 0.005,
+    scheme: str = "gauss-seidel",
+    extra_wear: dict[str, dict] | None = None,
+    record: list[str] | None = None,
+    every: int = 1,
+    fmu_dir: str | None = None,
+) -> dict:
+    """A system description (orchestrator.system) of the crane co-simulation.
+
+    ``contact`` and ``wear`` map a wheel name to that instance's parameters; ``extra_wear`` maps
+    an instance name ``wear_<wheel>_<tag>`` to its parameters.
+    """
+    def fmu(name: str) -> str:
+        return f"{fmu_dir}/{name}.fmu" if fmu_dir else name
+
+    instances = {"motion": {"fmu": fmu("motion"), "parameters": motion}, "crane": {"fmu": fmu("crane"), "parameters": crane}}
+    connections = [_c(f"motion.{v}", f"crane.{v}") for v in MOTION_TO_CRANE]
+    for w in WHEELS:
+        instances[f"contact_{w}"] = {"fmu": fmu("contact"), "parameters": contact[w]}
+        connections += [_c(f"crane.{v}_{w}", f"contact_{w}.{v}") for v in CRANE_TO_CONTACT]
+        connections += [_c(f"contact_{w}.{v}", f"crane.{v}_{w}") for v in ("f11", "f22")]
+    for w in WHEELS:
+        instances[f"wear_{w}"] = {"fmu": fmu("wear"), "parameters": wear[w]}
+        connections += wear_connections(w, f"contact_{w}", f"wear_{w}")
+    for name, params in (extra_wear or {}).items():
+        w = name.split("_")[1]
+        instances[name] = {"fmu": fmu("wear"), "parameters": params}
+        connections += wear_connections(w, f"contact_{w}", name)
+    return {
+        "instances": instances,
+        "connections": connections,
+        "step": step,
+        "stop": stop,
+        "scheme": scheme,
+        "record": {"signals": list(record or []), "every": every},
+    }
