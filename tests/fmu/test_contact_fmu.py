@@ -92,7 +92,8 @@ class Slave:
 
 def crane_inputs(n_steps, seed=3):
     """Inputs of a moving crane: accelerating, cruising, braking at +-0.5 m/s^2, reversing, a
-    standstill; N about 68 kN with mast sway, dy within +-2 mm, small lateral creepage."""
+    standstill; N about 68 kN with mast sway, dy within +-2 mm, small lateral creepage; one
+    lift-off (N = 0), one demand above mu N, one step centred on the groove (two points)."""
     rng = np.random.default_rng(seed)
     out = []
     for k in range(n_steps):
@@ -106,6 +107,7 @@ def crane_inputs(n_steps, seed=3):
                         eta=2e-4 * math.sin(2.1 * t)))
     out.insert(7, dict(N=0.0, V=2.0, dy=0.0, yaw=0.0, Fx=500.0, eta=0.0))
     out.insert(11, dict(N=68000.0, V=3.0, dy=0.0, yaw=0.0, Fx=25000.0, eta=0.0))
+    out.insert(15, dict(N=68000.0, V=2.5, dy=0.0, yaw=0.0, Fx=3000.0, eta=1e-4))
     return out
 
 
