@@ -26,10 +26,13 @@ rear idle):
   own rolling resistance only.
 * Lateral: the crane as one rigid body on the bottom traverse, lateral displacement y and yaw
   psi (A: lateral mast bending and a top guide rail are not modelled).  Guide rollers at the
-  wheel stations act on the rail with clearance (smooth dead-zone spring); lateral creep force
+  wheel stations act on the rail with clearance (a dead-zone spring, zero inside the clearance,
+  rounded C1 corners); lateral creep force
   -f22 eta at each wheel (Kalker's linear theory), saturated smoothly at mu N by tanh; eta is
   the lateral slip velocity y'_w - V psi over sqrt(V^2 + v_eps^2) (regularised at standstill).
-  The rail's lateral alignment y_irr(x) is a sum of ``N_IRR`` seeded sinusoids.
+  Lateral mass: all bodies; yaw inertia: bottom and top traverse as slender bars of the
+  wheelbase's length, mast and carriage as point masses at x_mast (A).  The rail's lateral
+  alignment y_irr(x) is a sum of ``N_IRR`` seeded sinusoids.
 
 Integration over one step h (inputs held): the mast by the trapezoidal rule, solved exactly
 (the mast equations are linear in q), which keeps the energy of a free undamped vibration; the
@@ -50,6 +53,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from components.casadi_model import CasadiModel, first_violation
+from components.contact import nominal_creep_coefficients
 from components.crane_params import PAPER_CRANE, WHEEL_MATERIAL, resolve_parameters
 from components.variables import Variable, table
 
@@ -133,14 +137,12 @@ _SLOPE_PRODUCTS, _SELF_WEIGHT_PRODUCTS = _slope_products()
 def nominal_creep_start(params: dict[str, float] | None = None) -> tuple[float, float]:
     """(f11, f22) in N of a new wheel under half the total weight with the start payload: Hertz on
     the R300 crown and Kalker's C11, C22 (``components.contact.nominal_creep_coefficients``)."""
-    from components.contact import nominal_creep_coefficients
-
     p = params or resolve_parameters("paper_crane")
     weight = GRAVITY * (p["m_traverse"] + p["m_mast"] + p["m_top"] + p["m_carriage"] + PAYLOAD_START)
     return nominal_creep_coefficients(0.5 * weight, p["R0"], WHEEL_MATERIAL["E"].value, WHEEL_MATERIAL["nu"].value)
 
 
-#: Payload at the start (kg): the paper's average load capacity.
+#: Payload at the start (kg): the paper's average load capacity (paper, section 4).
 PAYLOAD_START = 2000.0
 
 _UNITS = {
@@ -441,9 +443,9 @@ def build_casadi_model() -> CasadiModel:
     check = ca.Function("check", [p], [first_violation(flags)], ["p"], ["code"])
     rule_flags = ca.Function("rules", [p], [ca.vertcat(*[ca.if_else(f, 1, 0) for f in flags])], ["p"], ["ok"])
 
-    # init: mast in quasi-static equilibrium K q = -Gamma a, crane centred on the rail and
-    # aligned with it, rolling without lateral slip
-    M, Cv, Kq, Gamma = crane.mast_matrices()
+    # init: mast in quasi-static equilibrium (K + H - K_g) q = -Gamma a, crane centred on the
+    # rail and aligned with it, rolling without lateral slip
+    _, _, Kq, Gamma = crane.mast_matrices()
     q0 = ca.solve(Kq, -Gamma * U["a_ref"])
     half = 0.5 * P["wheelbase"]
     y_front, _ = rail_alignment(U["x_ref"] + half, P)
