@@ -127,3 +127,25 @@ def test_no_patch_gives_no_traction_and_no_nan(normal_force, a, b):
     result = fastsim(a, b, normal_force, MU, G, 4.0, 3.5, 1.4, 1e-3, 1e-3, 0.1, 3.0, 12, 12)
     assert result.Fx == result.Fy == result.Mz == result.P_fric == result.v_slide == 0.0
     assert np.all(result.strip_work == 0.0) and not np.any(np.isnan(result.strip_vs))
+
+
+@pytest.mark.parametrize("fraction", [0.1, 0.4, 0.8])
+def test_partial_slip_matches_the_strip_solution_of_the_simplified_theory(fraction):
+    """Pure xi: each strip adheres from its leading edge until the traction (xi/L1)(a_j - x)
+    meets the parabolic bound k (a_j^2 - x^2), then slides, so the slip length is
+    u = xi / (L1 k) and the strip carries (4/3) k a_j^3 [1 - (1 - u/2a_j)^3] (Kalker's
+    simplified theory); integrate across the patch and compare with FASTSIM on a fine grid."""
+    a, b = patch(0.8)
+    c11, c22, c23 = kalker_coefficients(a / b, NU)
+    L1 = 8 * a / (3 * c11 * G)
+    k = MU * 2 * N / (math.pi * a * b) / a**2
+    xi = fraction * 2 * a * L1 * k
+    y = np.linspace(-b, b, 20001)
+    a_j = a * np.sqrt(1 - (y / b) ** 2)
+    u = xi / (L1 * k)
+    s = np.minimum(1.0, u / np.maximum(2 * a_j, 1e-300))
+    force = np.trapezoid(4.0 / 3.0 * k * a_j**3 * (1 - (1 - s) ** 3), y)
+    slip_area = np.trapezoid(np.minimum(u, 2 * a_j), y) / (math.pi * a * b)
+    result = run(a, b, xi=xi, n=200)
+    assert result.Fx == pytest.approx(-force, rel=2e-3)
+    assert result.slip_fraction == pytest.approx(slip_area, rel=0.02, abs=2e-3)
