@@ -1,0 +1,103 @@
+"""Study results on disk: Parquet tables with the resolved configuration in their metadata.
+
+``iterations.parquet``: one row per variant, iteration and wheel (real cycles, accumulated
+maximum depth and its lateral position, volume, wear rate, out-of-roundness).
+``profiles.parquet``: variant, iteration, wheel, y, wheel_dr (the profile the next iteration
+starts from) and wear (accumulated mean wear).  ``first_iteration.parquet``: the unamplified
+transverse wear of the first iteration per wear instance (Table 1, Fig. 6) and its amplified
+and linear forms (Fig. 7).  Each table's metadata says whether the study completed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+
+def versions() -> dict[str, str]:
+    import casadi
+    import fmpy
+
+    out = {"python": platform.python_version(), "numpy": np.__version__, "pandas": pd.__version__,
+           "pyarrow": pa.__version__, "fmpy": fmpy.__version__, "casadi": casadi.__version__}
+    try:
+        from importlib.metadata import version
+
+        out["cranewear"] = version("cranewear")
+    except Exception:
+        out["cranewear"] = "unknown"
+    return out
+
+
+def fmu_guids() -> dict[str, str]:
+    from fmpy import read_model_description
+
+    from fmus.build import DEFAULT_OUT
+
+    out = {}
+    for name in ("motion", "crane", "contact", "wear"):
+        p = DEFAULT_OUT / f"{name}.fmu"
+        if p.exists():
+            out[name] = read_model_description(str(p), validate=False).guid
+    return out
+
+
+def _write(frame: pd.DataFrame, path: Path, meta: dict[str, str]) -> None:
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    merged = dict(table.schema.metadata or {})
+    merged.update({k.encode(): v.encode() for k, v in meta.items()})
+    table = table.replace_schema_metadata(merged)
+    tmp = path.with_suffix(".parquet.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)  # readers never see a half-written table
+
+
+def metadata(study, complete: bool, error: str) -> dict[str, str]:
+    from .runner import json_default
+
+    return {
+        "cranewear.config": json.dumps(study.resolved(), default=json_default),
+        "cranewear.versions": json.dumps(versions()),
+        "cranewear.fmus": json.dumps(fmu_guids()),
+        "cranewear.complete": "true" if complete else "false",
+        "cranewear.error": error,
+    }
+
+
+def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str) -> None:
+    out = study.output
+    out.mkdir(parents=True, exist_ok=True)
+    meta = metadata(study, complete, error)
+    cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "depth_max", "depth_max_mm", "depth_max_y",
+            "depth_increment_max", "wear_rate_mm_per_1e4", "volume", "volume_unamplified", "volume_archard", "volume_lost",
+            "out_of_roundness", "update_exceeds_0_1mm"]
+    _write(pd.DataFrame(iterations, columns=cols), out / "iterations.parquet", meta)
+    _write(pd.DataFrame(profiles, columns=["variant", "iteration", "wheel", "real_cycles", "y", "wheel_dr", "wear"]),
+           out / "profiles.parquet", meta)
+
+
+def write_first_iteration(study, first: dict) -> None:
+    from .runner import tread_positions
+
+    y = tread_positions(study)
+    rows = []
+    n = study.wear.N_amp
+    for name, comb in first.items():
+        for k, yk in enumerate(y):
+            rows.append({"instance": name, "y": float(yk), "depth": float(comb["depth_profile"][k]),
+                         "amplified": float(comb["increment"][k]), "linear": float(n * comb["depth_profile"][k]),
+                         "volume": comb["volume"], "volume_archard": comb["volume_archard"]})
+    _write(pd.DataFrame(rows), study.output / "first_iteration.parquet", metadata(study, True, ""))
+    np.savez_compressed(study.output / "first_iteration_grids.npz", **{k: v["grid"] for k, v in first.items()})
+
+
+def read_meta(path: str | Path) -> dict[str, str]:
+    md = pq.read_metadata(str(path)).metadata or {}
+    return {k.decode(): v.decode() for k, v in md.items() if k.startswith(b"cranewear.")}

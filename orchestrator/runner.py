@@ -1,0 +1,354 @@
+"""The wear iteration loop of a study (DESIGN section 2, paper section 3.5).
+
+One *iteration* co-simulates ``cycles_per_iteration`` work cycles with a fixed wheel profile.
+Its cycles are cut into chunks that run in parallel (dask, local cluster by default), each
+chunk with its own six FMU instances; the wear FMUs of a chunk amplify what they saw (factor
+N) and give the updated profile.  Amplification is linear, so the chunks combine exactly: the
+new profile is ``wheel_dr + sum over chunks of (wheel_dr_new - wheel_dr)``
+(components.wear.profile.combine_chunks).  With profile update the next iteration's contact
+and wear instances start from it; without, from the new wheel again, while the wear is still
+accumulated.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import tempfile
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from components.variables import TREAD_POINTS
+
+from .crane_system import WHEELS, crane_system
+from .errors import SimulationError
+from .study import AMPLIFICATIONS, Study
+
+#: Braghin et al. (2006): one profile update should not exceed 0.1 mm of wear.
+UPDATE_LIMIT = 1.0e-4
+SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
+          "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
+          "contact_rear.yc", "wear_front.volume", "wear_rear.volume"]
+WEAR_OUTPUTS = ("volume", "volume_archard", "volume_lost", "depth_max_cell")
+
+
+class StudyError(RuntimeError):
+    """A study stopped by a failing chunk; ``partial`` says what was kept."""
+
+
+@dataclass(frozen=True)
+class ChunkSpec:
+    """Everything one chunk needs, as plain data (sent to a dask worker)."""
+
+    variant: str
+    iteration: int
+    chunk: int
+    system: dict
+    stop: float
+    wear_instances: tuple[str, ...]
+    grid_dir: str
+    series_path: str = ""
+
+
+@dataclass
+class ChunkResult:
+    spec: ChunkSpec
+    outputs: dict[str, dict[str, Any]] = field(default_factory=dict)  # wear instance -> outputs
+    grids: dict[str, np.ndarray] = field(default_factory=dict)
+    steps: int = 0
+    sim_time: float = 0.0
+    wall_time: float = 0.0
+    error: str = ""
+
+
+def run_chunk(spec: ChunkSpec) -> ChunkResult:
+    """Co-simulate one chunk and return what its wear instances accumulated."""
+    from components.wear.grid import read_grid
+
+    from .master import Master
+    from .recorder import ParquetRecorder
+
+    result = ChunkResult(spec)
+    t0 = time.perf_counter()
+    master = Master(spec.system)
+    try:
+        master.initialize()
+        recorder = ParquetRecorder(spec.series_path, {"variant": spec.variant, "iteration": spec.iteration}) if spec.series_path else None
+        try:
+            run = master.run(recorder)
+        except SimulationError as e:
+            result.error = str(e)
+            result.steps = e.result.steps if getattr(e, "result", None) else 0
+            return result
+        result.steps, result.sim_time = run.steps, run.time - spec.system.get("start", 0.0)
+        for name in spec.wear_instances:
+            out = {k: float(master.get(f"{name}.{k}")) for k in WEAR_OUTPUTS}
+            out["depth_profile"] = master.get_array(name, "depth_profile", TREAD_POINTS)
+            out["wheel_dr_new"] = master.get_array(name, "wheel_dr_new", TREAD_POINTS)
+            out["exceeds"] = bool(master.get(f"{name}.update_exceeds_limit"))
+            result.outputs[name] = out
+        master.terminate()
+        for name in spec.wear_instances:
+            path = Path(spec.grid_dir) / f"{name}.npy"
+            result.grids[name] = read_grid(path)
+            path.unlink()
+    finally:
+        master.free()
+        result.wall_time = time.perf_counter() - t0
+    return result
+
+
+@dataclass
+class WheelState:
+    """The worn state of one wheel in one variant: profile given to the contact, accumulated wear."""
+
+    profile: np.ndarray
+    accumulated: np.ndarray
+    grid: np.ndarray | None = None  # accumulated amplified wear on the tread grid (for out-of-roundness)
+
+
+@dataclass
+class StudyResult:
+    study: Study
+    iterations: list[dict]
+    profiles: list[dict]
+    first: dict[str, Any]  # iteration 1: per wear instance depth_profile, grid, outputs (Table 1, Fig. 6, 7)
+    wall_time: float
+    sim_time: float
+    complete: bool
+    error: str = ""
+
+
+class _Executor:
+    """Runs chunk specs serially (workers = 0) or on a dask cluster."""
+
+    def __init__(self, workers: int, scheduler: str | None = None):
+        self.client = None
+        self.cluster = None
+        if workers > 0 or scheduler:
+            import logging
+
+            from dask.distributed import Client, LocalCluster
+
+            if scheduler:
+                self.client = Client(scheduler)
+            else:
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.ERROR)
+                self.client = Client(self.cluster)
+
+    def map(self, specs: list[ChunkSpec]) -> list[ChunkResult]:
+        if self.client is None:
+            return [run_chunk(s) for s in specs]
+        futures = [self.client.submit(run_chunk, s, pure=False, retries=1) for s in specs]
+        return self.client.gather(futures)
+
+    def close(self):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def _chunks(n_cycles: int, n_chunks: int) -> list[tuple[int, int]]:
+    """(offset, count) of each chunk: as equal as whole cycles allow."""
+    base, extra = divmod(n_cycles, n_chunks)
+    out, start = [], 0
+    for c in range(n_chunks):
+        count = base + (1 if c < extra else 0)
+        out.append((start, count))
+        start += count
+    return out
+
+
+def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, WheelState], grid_root: Path,
+                compare: bool, series_path: str = "") -> list[ChunkSpec]:
+    from components.motion import schedule
+
+    from fmus.build import DEFAULT_OUT
+
+    s = study.study
+    h = s.step
+    other = {"paper": "strip", "strip": "paper"}[study.wear.method]
+    specs = []
+    seed = study.wear.seed + iteration  # one seed per iteration, the same in every chunk (combine exactly)
+    for c, (offset, count) in enumerate(_chunks(s.cycles_per_iteration, s.chunks)):
+        first = iteration * s.cycles_per_iteration + offset
+        motion = study.motion_parameters(first, count)
+        duration = schedule(**motion).duration
+        stop = math.ceil(duration / h - 1e-9) * h
+        grid_dir = grid_root / f"{variant}-{iteration}-{c}"
+        grid_dir.mkdir(parents=True, exist_ok=True)
+        wear = {w: study.wear_parameters(states[w].profile, seed, output_path=str(grid_dir / f"wear_{w}.npy")) for w in WHEELS}
+        extra = {}
+        if compare:
+            extra = {f"wear_{w}_{other}": study.wear_parameters(states[w].profile, seed, method=other,
+                                                                 output_path=str(grid_dir / f"wear_{w}_{other}.npy"))
+                     for w in WHEELS}
+        system = crane_system(
+            motion, study.crane_parameters(), {w: study.contact_parameters(states[w].profile) for w in WHEELS},
+            wear, stop=stop, step=h, scheme=s.scheme, extra_wear=extra,
+            record=SERIES if (series_path and c == 0) else None, every=20, fmu_dir=str(DEFAULT_OUT),
+        )
+        specs.append(ChunkSpec(variant, iteration, c, system, stop, (*(f"wear_{w}" for w in WHEELS), *extra), str(grid_dir),
+                               series_path if c == 0 else ""))
+    return specs
+
+
+def variants_of(study: Study) -> list[str]:
+    pu = study.study.profile_update
+    return ["update", "no_update"] if pu == "both" else (["update"] if pu else ["no_update"])
+
+
+def real_cycles_per_iteration(study: Study) -> int:
+    factor = 1 if AMPLIFICATIONS[study.wear.amplification] == 0 else study.wear.N_amp
+    return study.study.cycles_per_iteration * factor
+
+
+def _combine(study: Study, results: list[ChunkResult], name: str, profile: np.ndarray) -> dict[str, Any]:
+    """Add the chunks of one wear instance (the increments are linear: DESIGN section 3)."""
+    from components.wear.profile import combine_chunks
+
+    outs = [r.outputs[name] for r in results]
+    new = combine_chunks(profile, [o["wheel_dr_new"] for o in outs])
+    return {
+        "increment": np.asarray(new) - profile,
+        "depth_profile": np.sum([o["depth_profile"] for o in outs], axis=0),
+        "grid": np.sum([r.grids[name] for r in results], axis=0),
+        **{k: float(sum(o[k] for o in outs)) for k in ("volume", "volume_archard", "volume_lost")},
+        "depth_max_cell": max(o["depth_max_cell"] for o in outs),
+    }
+
+
+def _amplified_grid(study: Study, grid: np.ndarray, seed: int) -> np.ndarray:
+    from components.wear.amplify import amplify
+    from components.wear.grid import TreadGrid
+
+    g = TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
+    amplified, _lost = amplify(grid, g, AMPLIFICATIONS[study.wear.amplification], study.wear.N_amp, study.wear.sigma, seed)
+    return amplified
+
+
+def tread_positions(study: Study) -> np.ndarray:
+    return np.linspace(0.0, study.wheel.tread_width, TREAD_POINTS)
+
+
+def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True) -> StudyResult:
+    """Run every iteration of every variant; write the results after each iteration."""
+    from . import results as results_io
+
+    t_wall = time.perf_counter()
+    s = study.study
+    variants = variants_of(study)
+    states = {v: {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS} for v in variants}
+    y = tread_positions(study)
+    per_iteration = real_cycles_per_iteration(study)
+    iterations: list[dict] = []
+    profiles: list[dict] = [
+        {"variant": v, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk), "wheel_dr": 0.0, "wear": 0.0}
+        for v in variants for w in WHEELS for yk in y
+    ]
+    first: dict[str, Any] = {}
+    out = study.output
+    if write:
+        out.mkdir(parents=True, exist_ok=True)
+    grid_root = Path(tempfile.mkdtemp(prefix="cranewear-grids-"))
+    executor = _Executor(s.workers, scheduler)
+    sim_time = 0.0
+    error = ""
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=s.iterations, desc=f"{s.name}: iterations", unit="it")
+    try:
+        for it in range(s.iterations):
+            specs: list[ChunkSpec] = []
+            shared = it == 0 and variants == ["update", "no_update"]  # identical first iteration: run it once
+            for v in variants:
+                if shared and v == "no_update":
+                    continue
+                series = str(out / "timeseries.parquet") if (write and it == 0 and v == variants[0]) else ""
+                specs += chunk_specs(study, v, it, states[v], grid_root, compare=(it == 0 and s.compare_methods), series_path=series)
+            results = executor.map(specs)
+            failed = [r for r in results if r.error]
+            if failed:
+                r = failed[0]
+                error = f"iteration {it + 1}, variant {r.spec.variant}, chunk {r.spec.chunk}: {r.error}"
+                break
+            sim_time += sum(r.sim_time for r in results)
+            for v in variants:
+                mine = [r for r in results if r.spec.variant == (variants[0] if shared else v)]
+                for w in WHEELS:
+                    st = states[v][w]
+                    comb = _combine(study, mine, f"wear_{w}", st.profile)
+                    inc = comb["increment"]
+                    if float(inc.max()) > UPDATE_LIMIT:
+                        warnings.warn(f"{v}, wheel {w}, iteration {it + 1}: one update of {inc.max() * 1e3:.3f} mm exceeds "
+                                      f"Braghin's 0.1 mm; consider fewer cycles per iteration or a smaller N", stacklevel=2)
+                    previous = float(st.accumulated.max())
+                    st.accumulated = st.accumulated + inc
+                    amp = _amplified_grid(study, comb["grid"], study.wear.seed + it)
+                    st.grid = amp if st.grid is None else st.grid + amp
+                    if v == "update":
+                        st.profile = st.profile + inc
+                    k = int(np.argmax(st.accumulated))
+                    depth = float(st.accumulated[k])
+                    mean = st.grid.mean(axis=0)
+                    iterations.append({
+                        "variant": v, "iteration": it + 1, "wheel": w, "real_cycles": (it + 1) * per_iteration,
+                        "simulated_cycles": (it + 1) * s.cycles_per_iteration,
+                        "depth_max": depth, "depth_max_mm": depth * 1e3, "depth_max_y": float(y[k]),
+                        "depth_increment_max": float(inc.max()),
+                        "wear_rate_mm_per_1e4": (depth - previous) * 1e3 / per_iteration * 1e4,
+                        "volume": comb["volume"] * (per_iteration / s.cycles_per_iteration),
+                        "volume_unamplified": comb["volume"], "volume_archard": comb["volume_archard"],
+                        "volume_lost": comb["volume_lost"], "out_of_roundness": float((st.grid.max(axis=0) - mean).max()),
+                        "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
+                    })
+                    profiles += [
+                        {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": (it + 1) * per_iteration,
+                         "y": float(yk), "wheel_dr": float(st.profile[j]), "wear": float(st.accumulated[j])}
+                        for j, yk in enumerate(y)
+                    ]
+                    if it == 0 and v == variants[0]:
+                        first[f"wear_{w}"] = comb
+                        other = {"paper": "strip", "strip": "paper"}[study.wear.method]
+                        if s.compare_methods:
+                            first[f"wear_{w}_{other}"] = _combine(study, mine, f"wear_{w}_{other}", np.zeros(TREAD_POINTS))
+            if write:
+                results_io.write_tables(study, iterations, profiles, complete=False, error="")
+            if bar is not None:
+                bar.update(1)
+    finally:
+        executor.close()
+        if bar is not None:
+            bar.close()
+        shutil.rmtree(grid_root, ignore_errors=True)
+    wall = time.perf_counter() - t_wall
+    result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error)
+    if write:
+        results_io.write_tables(study, iterations, profiles, complete=not error, error=error)
+        if first:
+            results_io.write_first_iteration(study, first)
+    if error:
+        raise StudyError(f"the study stopped: {error}\n(the {len(iterations) // len(WHEELS) // len(variants)} iterations "
+                         f"finished before are kept in {out}, marked incomplete)")
+    return result
+
+
+def json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
+
+
+__all__ = ["run_study", "run_chunk", "chunk_specs", "StudyResult", "StudyError", "json_default"]

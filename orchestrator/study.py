@@ -1,0 +1,275 @@
+"""Study files: one TOML file describes a crane, its operation and the wear study to run.
+
+Sections (every field optional but those marked; units SI):
+
+``[study]``   name, output, iterations, cycles_per_iteration, chunks, workers, step, scheme,
+              profile_update (true, false or "both"), compare_methods, wear_limit (m)
+``[crane]``   parameter_set (a named set of ``components.crane_params``) and overrides
+``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
+              "random"), seed and any motion parameter
+``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
+``[contact]`` E, nu, n_strips, n_elem, v_slip_drive
+``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
+              "gaussian"), N_amp, sigma, seed, smoothing, volume_conserving, hardness, k1..k4,
+              vs_12, vs_23, p_ratio, cell
+
+``load_study`` checks the whole file before anything runs and raises one ConfigError that
+lists every problem with its place (``[section] field: reason``).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from .errors import ConfigError
+
+MODES = {"single": 1, "double": 2, "quadruple": 4}
+PLACEMENTS = {"fem": 0, "random": 1}
+METHODS = {"paper": 0, "strip": 1}
+AMPLIFICATIONS = {"none": 0, "linear": 1, "normal": 2, "gaussian": 3}
+WHEELS = ("front", "rear")
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class StudySection(_Section):
+    name: str = "study"
+    output: str = "results/study"
+    iterations: int = Field(1, ge=1, le=1000)
+    cycles_per_iteration: int = Field(100, ge=1)
+    chunks: int = Field(1, ge=1, le=256, description="chunks of an iteration that run in parallel")
+    workers: int = Field(2, ge=0, le=256, description="dask worker processes (0: run in this process)")
+    step: float = Field(0.005, gt=0.0, le=0.05, description="communication step H, s")
+    scheme: Literal["gauss-seidel", "jacobi"] = "gauss-seidel"
+    profile_update: bool | Literal["both"] = True
+    compare_methods: bool = False
+    wear_limit: float = Field(1.0e-3, gt=0.0, description="wear depth limit for maintenance planning, m")
+    stage_bounds: list[float] = Field(default_factory=lambda: [0.0, 3.0e4, 7.0e4], description="real cycles where the wear-rate stages begin")
+
+
+class WheelSection(_Section):
+    R0: float = Field(0.25, gt=0.0, description="new wheel radius, m")
+    tread_width: float = Field(0.060, gt=0.0, description="m")
+    rail_offset: float = Field(0.030, ge=0.0, description="rail centre line on the tread, m")
+    friction: float = Field(0.2, gt=0.0, le=1.0, description="wheel-rail friction coefficient")
+
+
+class ContactSection(_Section):
+    E: float = Field(2.1e11, gt=0.0)
+    nu: float = Field(0.3, ge=0.0, le=0.5)
+    n_strips: int = Field(12, ge=1)
+    n_elem: int = Field(12, ge=2)
+    v_slip_drive: float = Field(0.1, gt=0.0)
+
+
+class WearSection(_Section):
+    method: Literal["paper", "strip"] = "paper"
+    amplification: Literal["none", "linear", "normal", "gaussian"] = "normal"
+    N_amp: int = Field(100, ge=1)
+    sigma: float = Field(1.0e-3, ge=0.0, description="m")
+    seed: int = 1
+    smoothing: float = Field(0.0, ge=0.0, description="volume-kept smoothing window, m (0: off)")
+    volume_conserving: bool = False
+    hardness: float = Field(2.55e9, gt=0.0, description="Pa")
+    k1: float = Field(5e-4, ge=0.0)
+    k2: float = Field(35e-4, ge=0.0)
+    k3: float = Field(5e-4, ge=0.0)
+    k4: float = Field(350e-4, ge=0.0)
+    vs_12: float = Field(0.2, gt=0.0)
+    vs_23: float = Field(0.7, gt=0.0)
+    p_ratio: float = Field(0.8, gt=0.0)
+    cell: float = Field(1e-3, gt=0.0)
+
+
+_SECTIONS = {"study": StudySection, "wheel": WheelSection, "contact": ContactSection, "wear": WearSection}
+_ALL = ("study", "crane", "motion", "wheel", "contact", "wear", "sweep")
+
+
+@dataclass
+class Study:
+    """A checked study: its sections, and the resolved FMU parameters of each instance."""
+
+    source: str
+    study: StudySection
+    wheel: WheelSection
+    contact: ContactSection
+    wear: WearSection
+    crane_set: str
+    crane: dict[str, float]
+    motion: dict[str, Any]
+    raw: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def output(self) -> Path:
+        return Path(self.study.output)
+
+    def crane_parameters(self) -> dict[str, float]:
+        from components.crane import crane_parameters
+
+        p = crane_parameters(self.crane_set, self.crane)
+        p.update(R0=self.wheel.R0, mu=self.wheel.friction)
+        return p
+
+    def motion_parameters(self, first_cycle: int, n_cycles: int) -> dict[str, Any]:
+        return {**self.motion, "first_cycle": int(first_cycle), "n_cycles": int(n_cycles)}
+
+    def contact_parameters(self, wheel_dr) -> dict[str, Any]:
+        c = self.contact
+        p = {"R0": self.wheel.R0, "tread_width": self.wheel.tread_width, "rail_offset": self.wheel.rail_offset,
+             "mu": self.wheel.friction, "E": c.E, "nu": c.nu, "n_strips": c.n_strips, "n_elem": c.n_elem,
+             "v_slip_drive": c.v_slip_drive}
+        p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
+        return p
+
+    def wear_parameters(self, wheel_dr, seed: int, method: str | None = None, output_path: str = "") -> dict[str, Any]:
+        w = self.wear
+        p = {"method": METHODS[method or w.method], "amplification": AMPLIFICATIONS[w.amplification], "N_amp": w.N_amp,
+             "sigma": w.sigma, "seed": int(seed), "smoothing": w.smoothing, "volume_conserving": w.volume_conserving,
+             "hardness": w.hardness, "k1": w.k1, "k2": w.k2, "k3": w.k3, "k4": w.k4, "vs_12": w.vs_12,
+             "vs_23": w.vs_23, "p_ratio": w.p_ratio, "cell": w.cell, "R0": self.wheel.R0,
+             "tread_width": self.wheel.tread_width, "output_path": output_path}
+        p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
+        return p
+
+    def resolved(self) -> dict[str, Any]:
+        """The whole configuration with every default filled in (for metadata and ``show``)."""
+        return {
+            "study": self.study.model_dump(), "wheel": self.wheel.model_dump(), "contact": self.contact.model_dump(),
+            "wear": self.wear.model_dump(), "crane": {"parameter_set": self.crane_set, **self.crane_parameters()},
+            "motion": self.motion,
+        }
+
+
+def _pydantic_problems(section: str, e: ValidationError) -> list[str]:
+    out = []
+    for err in e.errors():
+        loc = ".".join(str(x) for x in err["loc"])
+        value = err.get("input")
+        got = "" if isinstance(value, dict) else f" (got {value!r})"
+        out.append(f"[{section}] {loc}: {err['msg']}{got}")
+    return out
+
+
+def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
+    from components.motion import MotionParameterError, MotionParameters
+
+    values = dict(raw)
+    for key, table in (("mode", MODES), ("placement", PLACEMENTS)):
+        v = values.get(key)
+        if isinstance(v, str):
+            if v not in table:
+                problems.append(f"[motion] {key}: {v!r} is not one of {', '.join(table)}")
+                values.pop(key)
+            else:
+                values[key] = table[v]
+    for key in ("first_cycle", "n_cycles"):
+        if key in values:
+            problems.append(f"[motion] {key}: is set by the study runner from [study] iterations and cycles_per_iteration")
+            values.pop(key)
+    known = {f for f in MotionParameters.__dataclass_fields__}
+    for key in sorted(set(values) - known):
+        problems.append(f"[motion] {key}: unknown motion parameter (known: {', '.join(sorted(known - {'first_cycle', 'n_cycles'}))})")
+        values.pop(key)
+    try:
+        MotionParameters(**values)
+    except MotionParameterError as e:
+        problems.extend(f"[motion] {p}" for p in e.problems)
+    except (TypeError, ValueError) as e:
+        problems.append(f"[motion] {e}")
+    return values
+
+
+def _crane(raw: dict, problems: list[str]) -> tuple[str, dict[str, float]]:
+    from components.casadi_model import ParameterError
+    from components.crane import crane_parameters
+    from components.crane_params import PARAMETER_SETS
+
+    values = dict(raw)
+    name = values.pop("parameter_set", "paper_crane")
+    if name not in PARAMETER_SETS:
+        problems.append(f"[crane] parameter_set: unknown parameter set {name!r} (known: {', '.join(sorted(PARAMETER_SETS))})")
+        return str(name), {}
+    known = set(PARAMETER_SETS[name])
+    for key in ("R0", "mu"):
+        if key in values:
+            problems.append(f"[crane] {key}: set it once under [wheel] ({'R0' if key == 'R0' else 'friction'}), shared by crane, contact and wear")
+            values.pop(key)
+    overrides: dict[str, float] = {}
+    for key, v in values.items():
+        if key not in known:
+            problems.append(f"[crane] {key}: unknown crane parameter of {name!r}")
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            problems.append(f"[crane] {key}: must be a number, got {v!r}")
+        elif not math.isfinite(float(v)):
+            problems.append(f"[crane] {key}: must be finite, got {v!r}")
+        else:
+            overrides[key] = float(v)
+    try:
+        crane_parameters(name, overrides)
+    except ParameterError as e:
+        problems.extend(f"[crane] {p.split(': ', 1)[-1]}" for p in e.problems)
+    return str(name), overrides
+
+
+def parse_study(raw: dict, source: str = "<study>") -> Study:
+    """Check a parsed study document; raise one ConfigError with every problem."""
+    problems: list[str] = []
+    if not isinstance(raw, dict):
+        raise ConfigError(["the study must be a TOML table"], source)
+    for key in raw:
+        if key not in _ALL:
+            problems.append(f"[{key}]: unknown section (known: {', '.join(_ALL)})")
+    parsed: dict[str, Any] = {}
+    for name, model in _SECTIONS.items():
+        section = raw.get(name, {})
+        if not isinstance(section, dict):
+            problems.append(f"[{name}]: must be a table")
+            section = {}
+        try:
+            parsed[name] = model.model_validate(section)
+        except ValidationError as e:
+            problems.extend(_pydantic_problems(name, e))
+            parsed[name] = None
+    crane_raw = raw.get("crane", {}) if isinstance(raw.get("crane", {}), dict) else {}
+    motion_raw = raw.get("motion", {}) if isinstance(raw.get("motion", {}), dict) else {}
+    crane_set, crane = _crane(crane_raw, problems)
+    motion = _motion(motion_raw, problems)
+    w, s = parsed["wheel"], parsed["study"]
+    if w is not None and not w.rail_offset <= w.tread_width:
+        problems.append(f"[wheel] rail_offset: {w.rail_offset} m lies beyond the tread width {w.tread_width} m")
+    if s is not None and s.chunks > s.cycles_per_iteration:
+        problems.append(f"[study] chunks: {s.chunks} chunks for {s.cycles_per_iteration} cycles per iteration")
+    if s is not None and sorted(s.stage_bounds) != s.stage_bounds:
+        problems.append("[study] stage_bounds: must be increasing")
+    from components.variables import MAX_STRIPS
+
+    c = parsed["contact"]
+    if c is not None and c.n_strips > MAX_STRIPS:
+        problems.append(f"[contact] n_strips: at most {MAX_STRIPS}, got {c.n_strips}")
+    if problems:
+        raise ConfigError(problems, source)
+    return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw)
+
+
+def load_study(path: str | Path, output: str | Path | None = None) -> Study:
+    """Read and check a TOML study file (``output`` overrides ``[study] output``)."""
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ConfigError([f"no study file at {path}"], str(path)) from None
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError([f"not valid TOML: {e}"], str(path)) from None
+    if output is not None:
+        raw.setdefault("study", {})
+        if isinstance(raw["study"], dict):
+            raw["study"]["output"] = str(output)
+    return parse_study(raw, str(path))
