@@ -7,6 +7,7 @@ import sys
 import traceback
 
 from .errors import ConfigError, SimulationError
+from .runner import StudyError
 
 
 def _build(args) -> int:
@@ -34,6 +35,48 @@ def _validate(args) -> int:
     return 1 if bad else 0
 
 
+def _run(args) -> int:
+    from fmus.build import build_all
+
+    from .report import write_report
+    from .runner import run_study
+    from .study import load_study
+
+    study = load_study(args.study, args.out)  # every problem of the file, before anything runs
+    build_all()
+    result = run_study(study, progress=not args.quiet, scheduler=args.scheduler)
+    report = write_report(study.output, result.wall_time, result.sim_time)
+    _summary(result)
+    print(f"results in {study.output} (report: {report})")
+    print(f"study wall time: {result.wall_time:.1f} s; simulated time: {result.sim_time:.1f} s")
+    return 0
+
+
+def _summary(result) -> None:
+    rows = [r for r in result.iterations if r["iteration"] == max(x["iteration"] for x in result.iterations)]
+    print(f"{'variant':<10} {'wheel':<6} {'real cycles':>12} {'max depth / mm':>15} {'at y / mm':>10}")
+    for r in rows:
+        print(f"{r['variant']:<10} {r['wheel']:<6} {r['real_cycles']:>12,} {r['depth_max_mm']:>15.4g} {r['depth_max_y'] * 1e3:>10.1f}")
+
+
+def _report(args) -> int:
+    from .report import write_report
+
+    print(write_report(args.results))
+    return 0
+
+
+def _show(args) -> int:
+    import json
+
+    from .runner import json_default
+    from .study import load_study
+
+    study = load_study(args.study)
+    print(json.dumps(study.resolved(), indent=2, default=json_default))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="cranewear", description="Wheel tread wear of stacker cranes by FMI co-simulation")
     ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
@@ -50,10 +93,25 @@ def main(argv: list[str] | None = None) -> int:
     v.add_argument("--out", default=None)
     v.set_defaults(func=_validate)
 
+    r = sub.add_parser("run", help="run a study file (TOML)")
+    r.add_argument("study")
+    r.add_argument("--out", default=None, help="output folder (default: [study] output of the file)")
+    r.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (tcp://HOST:PORT)")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.set_defaults(func=_run)
+
+    rep = sub.add_parser("report", help="redo the plots and report.md of a results folder")
+    rep.add_argument("results")
+    rep.set_defaults(func=_report)
+
+    sh = sub.add_parser("show", help="print the resolved configuration of a study file")
+    sh.add_argument("study")
+    sh.set_defaults(func=_show)
+
     args = ap.parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, SimulationError) as e:
+    except (ConfigError, SimulationError, StudyError) as e:
         if args.debug:
             traceback.print_exc()
         print(f"error: {e}", file=sys.stderr)

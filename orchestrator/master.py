@@ -285,11 +285,6 @@ class Master:
         n_steps = int(round((stop - self.time) / h))
         if n_steps < 0 or abs(self.time + n_steps * h - stop) > 1e-9 * max(1.0, abs(stop)):
             raise ValueError(f"stop {stop} is not a whole number of steps {h} from t = {self.time}")
-        columns = ["time", *spec.record.signals]
-        memory = recorder is None
-        rec = _MemoryRecorder(columns) if memory else recorder
-        if hasattr(rec, "open"):
-            rec.open(columns)
         wall0 = _time.perf_counter()
         if self._fast_path_ok():
             loop = _NativeLoop(self) if self.native else _FastLoop(self)
@@ -297,6 +292,11 @@ class Master:
                 loop.timing = np.zeros((n_steps, len(loop.seq)))
         else:
             loop = _GeneralLoop(self)
+        columns = loop.record_columns
+        memory = recorder is None
+        rec = _MemoryRecorder(columns) if memory else recorder
+        if hasattr(rec, "open"):
+            rec.open(columns)
         if self.time == spec.start:
             rec.write(loop.record_row(self.time))
         error: SimulationError | None = None
@@ -345,6 +345,7 @@ class _GeneralLoop:
             di, dv = c.dst.split(".", 1)
             self.links.setdefault(si, []).append((sv, di, dv))
         self.signals = [r.split(".", 1) for r in spec.record.signals]
+        self.record_columns = ["time", *spec.record.signals]
         self.jacobi = spec.scheme == "jacobi"
         self.steps_done = 0
 
@@ -420,6 +421,8 @@ class _FastLoop:
         groups: dict[str, list[int]] = {}
         for i, v in signals:
             groups.setdefault(i, []).append(instances[i].vr(v))
+        # columns in the order of the row buffer: grouped by instance, in order of appearance
+        self.record_columns = ["time"] + [f"{i}.{v}" for i in dict.fromkeys(i for i, _ in signals) for j, v in signals if j == i]
         for i, vrs in groups.items():
             n = len(vrs)
             self.rec_calls.append((instances[i].c_get_real, instances[i].component, (ctypes.c_uint * n)(*vrs), n,

@@ -116,3 +116,20 @@ def test_a_nan_output_stops_the_run(fmu_path, native):
     assert info.value.instance == "a" and "non-finite output y" in info.value.status
     assert info.value.time == pytest.approx(0.21)
     assert info.value.result.complete is False
+
+
+def test_recorded_columns_carry_their_own_signals(osc):
+    """Signals of several instances, interleaved in the spec: each column holds its own signal,
+    whatever the order they are asked for in."""
+    system = _oscillator(osc, 0.002, "gauss-seidel")
+    frames = []
+    for order in (["c.x2", "m.x1", "c.F", "m.v1"], ["m.v1", "c.F", "m.x1", "c.x2"]):
+        system["record"]["signals"] = order
+        for native in (True, False):
+            frames.append(simulate(system, native=native).frame())
+    for f in frames[1:]:
+        for col in ("m.x1", "m.v1", "c.x2", "c.F"):
+            np.testing.assert_array_equal(f[col], frames[0][col])
+    exact = np.array([analytic(t) for t in frames[0]["time"]])
+    assert np.abs(frames[0]["m.x1"] - exact[:, 0]).max() < 0.1
+    assert np.abs(frames[0]["c.x2"] - exact[:, 2]).max() < 0.1

@@ -1,0 +1,233 @@
+"""The study report: PNG plots and report.md, our figures beside the paper's (DESIGN section 6).
+
+Reads only the study's output folder (the Parquet tables), so ``cranewear report DIR`` can redo
+it for finished or partial results.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .results import read_meta
+
+#: The paper's figures (Yu, Zhang and Fottner 2025, Tables 1 and 2).
+PAPER_TABLE1 = {"paper": (6.08e-4, 30.00), "strip": (5.89e-4, 30.55)}  # mm, mm
+PAPER_TABLE2 = [(0, 3e4, 0.73), (3e4, 7e4, 2.8), (7e4, math.inf, 0.56)]  # cycles, cycles, mm per 1e4 cycles
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _fmt_cycles(x: float | None) -> str:
+    return "not reached" if x is None else f"{x:,.0f}"
+
+
+def _fit(n: np.ndarray, z: np.ndarray):
+    """Fourth-degree fit of the accumulated maximum depth (paper Fig. 8), through the origin's point."""
+    from components.wear.analysis import fit_max_depth
+
+    nn = np.concatenate([[0.0], n])
+    zz = np.concatenate([[0.0], z])
+    degree = min(4, len(nn) - 1)
+    return fit_max_depth(nn, zz, degree), degree
+
+
+def write_report(folder: str | Path, wall_time: float | None = None, sim_time: float | None = None) -> Path:
+    """Plots and report.md from the tables in ``folder``; returns the report's path."""
+    from components.wear.analysis import cycles_to_limit, stage_wear_rates
+
+    folder = Path(folder)
+    plt = _plt()
+    it = pd.read_parquet(folder / "iterations.parquet")
+    prof = pd.read_parquet(folder / "profiles.parquet")
+    meta = read_meta(folder / "iterations.parquet")
+    config = json.loads(meta["cranewear.config"])
+    study = config["study"]
+    n_amp = config["wear"]["N_amp"] if config["wear"]["amplification"] != "none" else 1
+    per_it = study["cycles_per_iteration"] * n_amp
+    complete = meta.get("cranewear.complete") == "true"
+    lines = [f"# Wheel tread wear study: {study['name']}", ""]
+    if not complete:
+        lines += [f"**Incomplete results**: {meta.get('cranewear.error', '')}", ""]
+    lines += [
+        f"- crane: `{config['crane']['parameter_set']}`, motion mode {config['motion'].get('mode', 2)} "
+        f"(1 single, 2 double, 4 quadruple), communication step {study['step'] * 1e3:g} ms, {study['scheme']}",
+        f"- {study['iterations']} iterations x {study['cycles_per_iteration']} simulated cycles, wear method "
+        f"`{config['wear']['method']}`, amplification `{config['wear']['amplification']}` N = {config['wear']['N_amp']}, "
+        f"sigma = {config['wear']['sigma'] * 1e3:g} mm: one iteration stands for {per_it:,} real cycles",
+    ]
+    if wall_time is not None:
+        lines.append(f"- wall time {wall_time:.1f} s for {sim_time:,.0f} s of simulated crane time")
+    lines.append("")
+
+    # ---- Table 1 and Fig. 6: the first iteration, unamplified, both methods ----------------
+    first_path = folder / "first_iteration.parquet"
+    if first_path.exists():
+        first = pd.read_parquet(first_path)
+        main = config["wear"]["method"]
+        lines += [f"## Table 1: first iteration ({study['cycles_per_iteration']} cycles), unamplified", "",
+                  "| wheel | method | max depth / 1e-4 mm | lateral position / mm | grid volume / Archard volume | paper: depth / 1e-4 mm, position / mm |",
+                  "|---|---|---|---|---|---|"]
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=False)
+        for ax, wheel in zip(axes, ("front", "rear")):
+            for name, group in first.groupby("instance"):
+                if not name.startswith(f"wear_{wheel}"):
+                    continue
+                method = name.split("_")[2] if name.count("_") == 2 else main
+                y = group["y"].to_numpy() * 1e3
+                d = group["depth"].to_numpy()
+                k = int(np.argmax(d))
+                ratio = group["volume"].iloc[0] / group["volume_archard"].iloc[0] if group["volume_archard"].iloc[0] > 0 else float("nan")
+                pd_, py_ = PAPER_TABLE1[method]
+                lines.append(f"| {wheel} | {method} | {d[k] * 1e3 / 1e-4:.3g} | {y[k]:.2f} | {ratio:.3f} | {pd_ * 1e4:.2f}, {py_:.2f} |")
+                ax.plot(y, d * 1e3, "-" if method == "paper" else "--", label=f"{method} method")
+            ax.set_title(f"{wheel} wheel, first iteration (unamplified)")
+            ax.set_xlabel("lateral position on the tread / mm")
+            ax.set_ylabel("wear depth / mm")
+            ax.legend()
+        fig.tight_layout()
+        fig.savefig(folder / "fig6_methods.png", dpi=110)
+        plt.close(fig)
+        lines += ["", "![Fig. 6](fig6_methods.png)", ""]
+
+        # Fig. 7: amplification by eq. (7) against a linear factor
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        lines += [f"## Fig. 7: amplification N = {config['wear']['N_amp']}, one iteration", "",
+                  "| wheel | amplification | max depth / mm | width above half maximum / mm |", "|---|---|---|---|"]
+        for ax, wheel in zip(axes, ("front", "rear")):
+            g = first[first["instance"] == f"wear_{wheel}"]
+            y = g["y"].to_numpy() * 1e3
+            for col, label in (("amplified", f"{config['wear']['amplification']} (paper eq. 7)"), ("linear", "linear factor")):
+                d = g[col].to_numpy() * 1e3
+                above = y[d >= 0.5 * d.max()] if d.max() > 0 else np.array([0.0])
+                lines.append(f"| {wheel} | {label} | {d.max():.4g} | {above.max() - above.min():.1f} |")
+                ax.plot(y, d, label=label)
+            ax.set_title(f"{wheel} wheel")
+            ax.set_xlabel("lateral position on the tread / mm")
+            ax.set_ylabel("wear depth / mm")
+            ax.legend()
+        fig.tight_layout()
+        fig.savefig(folder / "fig7_amplification.png", dpi=110)
+        plt.close(fig)
+        lines += ["", "![Fig. 7](fig7_amplification.png)", ""]
+
+    # ---- Fig. 8 and Table 2: accumulated maximum depth over iterations ----------------------
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    limit = study["wear_limit"]
+    lines += ["## Fig. 8: accumulated maximum wear depth over iterations", ""]
+    fits = []
+    planning = ["## Maintenance planning", "", f"Wear limit {limit * 1e3:g} mm of maximum depth.", "",
+                "| wheel | variant | real cycles to the limit | from |", "|---|---|---|---|"]
+    rates_lines = []
+    for ax, wheel in zip(axes, ("front", "rear")):
+        for variant, g in it[it["wheel"] == wheel].groupby("variant"):
+            g = g.sort_values("iteration")
+            n = g["iteration"].to_numpy(float)
+            z = g["depth_max_mm"].to_numpy()
+            style = "o-" if variant == "update" else "s--"
+            ax.plot(n, z, style, label=f"{'with' if variant == 'update' else 'without'} profile update")
+            cycles = np.concatenate([[0.0], g["real_cycles"].to_numpy(float)])
+            depth = np.concatenate([[0.0], g["depth_max"].to_numpy()])
+            reach = cycles_to_limit(cycles, depth, limit)
+            how = "the simulated curve"
+            if reach is None and depth[-1] > 0:
+                slope = (depth[-1] - depth[-2]) / (cycles[-1] - cycles[-2])
+                reach = cycles[-1] + (limit - depth[-1]) / slope if slope > 0 else None
+                how = "the last iteration's rate, extrapolated"
+            planning.append(f"| {wheel} | {variant} | {_fmt_cycles(reach)} | {how} |")
+            if len(n) >= 2:
+                poly, degree = _fit(n, z)
+                xs = np.linspace(0, n.max(), 100)
+                ax.plot(xs, poly(xs), ":", color="grey")
+                coef = " ".join(f"{c:+.4g} n^{k}" for k, c in enumerate(poly.coef) if k)
+                fits.append(f"- {wheel}, {variant}: z_accum(n) = {poly.coef[0]:.4g} {coef} mm (degree {degree}, n = iterations)")
+            if variant == "update" and len(cycles) >= 3:
+                bounds = [b for b in study["stage_bounds"] if b < cycles[-1]] + [math.inf]
+                try:
+                    for r, (lo, hi, paper_rate) in zip(stage_wear_rates(cycles, depth, bounds),
+                                                       PAPER_TABLE2 + [(None, None, None)] * 10):
+                        p = f"{paper_rate:g}" if paper_rate is not None and len(bounds) == 4 else "-"
+                        rates_lines.append(f"| {wheel} | {r.first_cycle:,.0f} - {r.last_cycle:,.0f} | {r.rate_mm_per_1e4_cycles:.3g} | {p} |")
+                except ValueError as e:
+                    rates_lines.append(f"| {wheel} | - | {e} | - |")
+        ax.set_title(f"{wheel} wheel")
+        ax.set_xlabel(f"iterations (each {per_it:,} real cycles)")
+        ax.set_ylabel("accumulated maximum wear depth / mm")
+        ax.axhline(limit * 1e3, color="red", lw=0.8, ls="-.", label="wear limit")
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(folder / "fig8_iterations.png", dpi=110)
+    plt.close(fig)
+    lines += ["![Fig. 8](fig8_iterations.png)", "", "Fourth-degree fits (grey dotted):", "", *fits, ""]
+    lines += ["## Table 2: wear rate by stage (with profile update)", "",
+              "| wheel | real cycles | wear rate / (mm / 1e4 cycles) | paper |", "|---|---|---|---|", *rates_lines, ""]
+    lines += planning + [""]
+
+    # ---- profile evolution ----------------------------------------------------------------
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax, wheel in zip(axes, ("front", "rear")):
+        g = prof[(prof["wheel"] == wheel) & (prof["variant"] == prof["variant"].iloc[0])]
+        for n_it, gi in g.groupby("iteration"):
+            if n_it == 0:
+                continue
+            ax.plot(gi["y"] * 1e3, -gi["wear"] * 1e3, lw=0.9, label=f"{int(gi['real_cycles'].iloc[0]):,} cycles")
+        ax.set_title(f"{wheel} wheel: worn profile ({g['variant'].iloc[0]})")
+        ax.set_xlabel("lateral position on the tread / mm")
+        ax.set_ylabel("radius change / mm")
+        if g["iteration"].nunique() <= 9:
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(folder / "profiles.png", dpi=110)
+    plt.close(fig)
+    lines += ["## Worn profile evolution", "", "![profiles](profiles.png)", ""]
+
+    lines += ["## Iterations", "", it.to_markdown(index=False, floatfmt=".4g") if _has_tabulate() else it.to_string(index=False), ""]
+    lines += [_differences(it, config, folder), ""]
+    path = folder / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def _has_tabulate() -> bool:
+    try:
+        import tabulate  # noqa: F401
+
+        return True
+    except ImportError:
+        return False
+
+
+def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
+    """Where and why our figures differ from the paper's."""
+    first_path = folder / "first_iteration.parquet"
+    out = ["## Where and why our figures differ from the paper's", ""]
+    if first_path.exists():
+        first = pd.read_parquet(first_path)
+        g = first[first["instance"] == "wear_front"]
+        d = g["depth"].to_numpy()
+        ours = d.max() * 1e3
+        out.append(f"- Table 1: our front wheel's maximum unamplified depth after {config['study']['cycles_per_iteration']} "
+                   f"cycles is {ours / 1e-4:.3g}e-4 mm against the paper's 6.08e-4 mm (ratio {ours / 6.08e-4:.2f}).")
+    out += [
+        "- The crane is partly assumed (DESIGN section 5: masses, mast stiffness, wheelbase, drive limits, rack size, "
+        "handling times); the paper takes its crane from Yu & Fottner (2024), which we do not have. Wear scales with the "
+        "creep force demand of the driven wheel and so with the assumed masses and accelerations.",
+        "- The paper's baseline is Simpack's built-in wear model; ours is a local Archard integration over FASTSIM strips "
+        "(method \"strip\"). Both use Hertz + FASTSIM, but the creep law, the drive model and the rail irregularity differ.",
+        "- Our travel is kinematic and the driven front wheel carries all inertia forces; the idle rear wheel only rolling "
+        "resistance, so its wear is orders of magnitude smaller.",
+        "- The wear regimes of the paper's Fig. 8 (slow, fast, slow) come from its worn-profile/contact interaction; "
+        "whether and where ours appear depends on how the worn tread conforms to the R300 crown of the 60E1 head.",
+    ]
+    return "\n".join(out)
