@@ -3,7 +3,8 @@
 Sections (every field optional but those marked; units SI):
 
 ``[study]``   name, output, iterations, cycles_per_iteration, chunks, workers, step, scheme,
-              profile_update (true, false or "both"), compare_methods, wear_limit (m)
+              profile_update (true, false or "both"), compare_methods, wear_limit (m),
+              max_update (m: Braghin's limit of one profile update, 0 = off), stage_bounds
 ``[crane]``   parameter_set (a named set of ``components.crane_params``) and overrides
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
@@ -52,6 +53,8 @@ class StudySection(_Section):
     profile_update: bool | Literal["both"] = True
     compare_methods: bool = False
     wear_limit: float = Field(1.0e-3, gt=0.0, description="wear depth limit for maintenance planning, m")
+    max_update: float = Field(0.0, ge=0.0, description="largest profile update of one iteration, m (0: off); "
+                              "above it the iteration's amplification N is lowered and it stands for fewer real cycles")
     stage_bounds: list[float] = Field(default_factory=lambda: [0.0, 3.0e4, 7.0e4], description="real cycles where the wear-rate stages begin")
 
 
@@ -149,13 +152,32 @@ class Study:
 
 
 def _pydantic_problems(section: str, e: ValidationError) -> list[str]:
-    out = []
+    """One line per field: the alternatives of a union field (``profile_update``) are joined."""
+    by_field: dict[str, list[str]] = {}
+    got: dict[str, str] = {}
     for err in e.errors():
-        loc = ".".join(str(x) for x in err["loc"])
+        loc = str(err["loc"][0]) if err["loc"] else "(section)"
         value = err.get("input")
-        got = "" if isinstance(value, dict) else f" (got {value!r})"
-        out.append(f"[{section}] {loc}: {err['msg']}{got}")
-    return out
+        got.setdefault(loc, "" if isinstance(value, dict) else f" (got {value!r})")
+        msgs = by_field.setdefault(loc, [])
+        if err["msg"] not in msgs:
+            msgs.append(err["msg"])
+    return [f"[{section}] {loc}: {' or '.join(msgs)}{got[loc]}" for loc, msgs in by_field.items()]
+
+
+def _validate_section(name: str, model: type[_Section], section: dict, problems: list[str]):
+    """The checked section, or None; on problems also the section with its bad fields at their
+    defaults, so that checks across fields can still run on the good ones."""
+    try:
+        return model.model_validate(section), set()
+    except ValidationError as e:
+        problems.extend(_pydantic_problems(name, e))
+        bad = {str(err["loc"][0]) for err in e.errors() if err["loc"]}
+    try:
+        partial = model.model_validate({k: v for k, v in section.items() if k not in bad})
+    except ValidationError:
+        partial = None
+    return partial, bad if partial is not None else None
 
 
 def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
@@ -182,6 +204,12 @@ def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
         MotionParameters(**values)
     except MotionParameterError as e:
         problems.extend(f"[motion] {p}" for p in e.problems)
+        # the ranges are checked only once every type is right: check them on the well-typed rest
+        bad = {p.split(":", 1)[0] for p in e.problems}
+        try:
+            MotionParameters(**{k: v for k, v in values.items() if k not in bad})
+        except MotionParameterError as e2:
+            problems.extend(f"[motion] {p}" for p in e2.problems if f"[motion] {p}" not in problems)
     except (TypeError, ValueError) as e:
         problems.append(f"[motion] {e}")
     return values
@@ -215,7 +243,10 @@ def _crane(raw: dict, problems: list[str]) -> tuple[str, dict[str, float]]:
     try:
         crane_parameters(name, overrides)
     except ParameterError as e:
-        problems.extend(f"[crane] {p.split(': ', 1)[-1]}" for p in e.problems)
+        for p in e.problems:
+            rule = p.split(": ", 1)[-1]
+            field_name, _, reason = rule.partition(" ")
+            problems.append(f"[crane] {field_name}: {reason}" if field_name in known else f"[crane] {rule}")
     return str(name), overrides
 
 
@@ -228,30 +259,39 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
         if key not in _ALL:
             problems.append(f"[{key}]: unknown section (known: {', '.join(_ALL)})")
     parsed: dict[str, Any] = {}
+    bad: dict[str, set[str] | None] = {}
     for name, model in _SECTIONS.items():
         section = raw.get(name, {})
         if not isinstance(section, dict):
-            problems.append(f"[{name}]: must be a table")
+            problems.append(f"[{name}]: must be a table, got {section!r}")
             section = {}
-        try:
-            parsed[name] = model.model_validate(section)
-        except ValidationError as e:
-            problems.extend(_pydantic_problems(name, e))
-            parsed[name] = None
-    crane_raw = raw.get("crane", {}) if isinstance(raw.get("crane", {}), dict) else {}
-    motion_raw = raw.get("motion", {}) if isinstance(raw.get("motion", {}), dict) else {}
-    crane_set, crane = _crane(crane_raw, problems)
-    motion = _motion(motion_raw, problems)
-    w, s = parsed["wheel"], parsed["study"]
+        parsed[name], bad[name] = _validate_section(name, model, section, problems)
+    tables = {}
+    for name in ("crane", "motion"):
+        tables[name] = raw.get(name, {})
+        if not isinstance(tables[name], dict):
+            problems.append(f"[{name}]: must be a table, got {tables[name]!r}")
+            tables[name] = {}
+    crane_set, crane = _crane(tables["crane"], problems)
+    motion = _motion(tables["motion"], problems)
+
+    def checkable(section: str, *names: str):
+        """The section if the fields a cross-field check reads are all valid, else None."""
+        b = bad[section]
+        return parsed[section] if b is not None and not b & set(names) else None
+
+    w = checkable("wheel", "rail_offset", "tread_width")
     if w is not None and not w.rail_offset <= w.tread_width:
         problems.append(f"[wheel] rail_offset: {w.rail_offset} m lies beyond the tread width {w.tread_width} m")
+    s = checkable("study", "chunks", "cycles_per_iteration")
     if s is not None and s.chunks > s.cycles_per_iteration:
         problems.append(f"[study] chunks: {s.chunks} chunks for {s.cycles_per_iteration} cycles per iteration")
+    s = checkable("study", "stage_bounds")
     if s is not None and sorted(s.stage_bounds) != s.stage_bounds:
         problems.append("[study] stage_bounds: must be increasing")
     from components.variables import MAX_STRIPS
 
-    c = parsed["contact"]
+    c = checkable("contact", "n_strips")
     if c is not None and c.n_strips > MAX_STRIPS:
         problems.append(f"[contact] n_strips: at most {MAX_STRIPS}, got {c.n_strips}")
     if problems:
