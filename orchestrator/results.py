@@ -75,7 +75,7 @@ def write_tables(study, iterations: list[dict], profiles: list[dict], complete: 
     out = study.output
     out.mkdir(parents=True, exist_ok=True)
     meta = metadata(study, complete, error)
-    cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "depth_max", "depth_max_mm", "depth_max_y",
+    cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "amplification", "depth_max", "depth_max_mm", "depth_max_y",
             "depth_increment_max", "wear_rate_mm_per_1e4", "volume", "volume_unamplified", "volume_archard", "volume_lost",
             "out_of_roundness", "update_exceeds_0_1mm"]
     _write(pd.DataFrame(iterations, columns=cols), out / "iterations.parquet", meta)

@@ -226,13 +226,39 @@ def _combine(study: Study, results: list[ChunkResult], name: str, profile: np.nd
     }
 
 
-def _amplified_grid(study: Study, grid: np.ndarray, seed: int) -> np.ndarray:
-    from components.wear.amplify import amplify
+def _tread_grid(study: Study):
     from components.wear.grid import TreadGrid
 
-    g = TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
-    amplified, _lost = amplify(grid, g, AMPLIFICATIONS[study.wear.amplification], study.wear.N_amp, study.wear.sigma, seed)
+    return TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
+
+
+def _amplified_grid(study: Study, grid: np.ndarray, seed: int, n_amp: int) -> np.ndarray:
+    """The iteration's wear grid amplified by n_amp (paper eq. 7 for "normal")."""
+    from components.wear.amplify import amplify
+
+    amplified, _lost = amplify(grid, _tread_grid(study), AMPLIFICATIONS[study.wear.amplification], n_amp, study.wear.sigma, seed)
     return amplified
+
+
+def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, seed: int) -> np.ndarray:
+    """Profile increment of an iteration amplified by n_amp instead of N: the wear FMU's math
+    (components.wear) on the chunks' summed grid."""
+    from components.wear.profile import profile_update
+
+    g = _tread_grid(study)
+    new = profile_update(g, _amplified_grid(study, grid, seed, n_amp), profile, study.wear.smoothing).wheel_dr_new
+    return np.asarray(new) - profile
+
+
+def _capped_amplification(study: Study, variant: str, combs: dict[str, dict]) -> int:
+    """N of this iteration: the study's N, or lower so that no wheel's profile update exceeds
+    ``max_update`` (Braghin et al. 2006 recommend 0.1 mm); only where the profile is updated."""
+    n = real_cycles_per_iteration(study) // study.study.cycles_per_iteration
+    cap = study.study.max_update
+    worst = max(float(c["increment"].max()) for c in combs.values())
+    if cap <= 0.0 or variant != "update" or n == 1 or worst <= cap:
+        return n
+    return max(1, int(n * cap / worst))
 
 
 def tread_positions(study: Study) -> np.ndarray:
@@ -248,7 +274,8 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     variants = variants_of(study)
     states = {v: {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS} for v in variants}
     y = tread_positions(study)
-    per_iteration = real_cycles_per_iteration(study)
+    n_amp = real_cycles_per_iteration(study) // s.cycles_per_iteration
+    cycles = {v: 0 for v in variants}
     iterations: list[dict] = []
     profiles: list[dict] = [
         {"variant": v, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk), "wheel_dr": 0.0, "wear": 0.0}
@@ -285,16 +312,23 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             sim_time += sum(r.sim_time for r in results)
             for v in variants:
                 mine = [r for r in results if r.spec.variant == (variants[0] if shared else v)]
+                combs = {w: _combine(study, mine, f"wear_{w}", states[v][w].profile) for w in WHEELS}
+                n_eff = _capped_amplification(study, v, combs)
+                seed = study.wear.seed + it
+                if n_eff != n_amp:
+                    for w in WHEELS:
+                        combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_eff, seed)
+                cycles[v] += s.cycles_per_iteration * n_eff
                 for w in WHEELS:
                     st = states[v][w]
-                    comb = _combine(study, mine, f"wear_{w}", st.profile)
+                    comb = combs[w]
                     inc = comb["increment"]
                     if float(inc.max()) > UPDATE_LIMIT:
                         warnings.warn(f"{v}, wheel {w}, iteration {it + 1}: one update of {inc.max() * 1e3:.3f} mm exceeds "
                                       f"Braghin's 0.1 mm; consider fewer cycles per iteration or a smaller N", stacklevel=2)
                     previous = float(st.accumulated.max())
                     st.accumulated = st.accumulated + inc
-                    amp = _amplified_grid(study, comb["grid"], study.wear.seed + it)
+                    amp = _amplified_grid(study, comb["grid"], seed, n_eff)
                     st.grid = amp if st.grid is None else st.grid + amp
                     if v == "update":
                         st.profile = st.profile + inc
@@ -302,18 +336,18 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                     depth = float(st.accumulated[k])
                     mean = st.grid.mean(axis=0)
                     iterations.append({
-                        "variant": v, "iteration": it + 1, "wheel": w, "real_cycles": (it + 1) * per_iteration,
-                        "simulated_cycles": (it + 1) * s.cycles_per_iteration,
+                        "variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
+                        "simulated_cycles": (it + 1) * s.cycles_per_iteration, "amplification": n_eff,
                         "depth_max": depth, "depth_max_mm": depth * 1e3, "depth_max_y": float(y[k]),
                         "depth_increment_max": float(inc.max()),
-                        "wear_rate_mm_per_1e4": (depth - previous) * 1e3 / per_iteration * 1e4,
-                        "volume": comb["volume"] * (per_iteration / s.cycles_per_iteration),
+                        "wear_rate_mm_per_1e4": (depth - previous) * 1e3 / (s.cycles_per_iteration * n_eff) * 1e4,
+                        "volume": comb["volume"] * n_eff,
                         "volume_unamplified": comb["volume"], "volume_archard": comb["volume_archard"],
                         "volume_lost": comb["volume_lost"], "out_of_roundness": float((st.grid.max(axis=0) - mean).max()),
                         "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
                     })
                     profiles += [
-                        {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": (it + 1) * per_iteration,
+                        {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
                          "y": float(yk), "wheel_dr": float(st.profile[j]), "wear": float(st.accumulated[j])}
                         for j, yk in enumerate(y)
                     ]

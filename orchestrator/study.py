@@ -201,7 +201,7 @@ def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
         problems.append(f"[motion] {key}: unknown motion parameter (known: {', '.join(sorted(known - {'first_cycle', 'n_cycles'}))})")
         values.pop(key)
     try:
-        MotionParameters(**values)
+        checked = MotionParameters(**values)
     except MotionParameterError as e:
         problems.extend(f"[motion] {p}" for p in e.problems)
         # the ranges are checked only once every type is right: check them on the well-typed rest
@@ -212,6 +212,8 @@ def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
             problems.extend(f"[motion] {p}" for p in e2.problems if f"[motion] {p}" not in problems)
     except (TypeError, ValueError) as e:
         problems.append(f"[motion] {e}")
+    else:  # every motion parameter explicit: the study's record does not lean on the FMU's start values
+        values = {k: getattr(checked, k) for k in MotionParameters.__dataclass_fields__ if k not in ("first_cycle", "n_cycles")}
     return values
 
 
