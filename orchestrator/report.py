@@ -133,7 +133,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     for ax, wheel in zip(axes, ("front", "rear")):
         for variant, g in it[it["wheel"] == wheel].groupby("variant"):
             g = g.sort_values("iteration")
-            n = g["iteration"].to_numpy(float)
+            n = g["real_cycles"].to_numpy(float) / per_it  # = iterations, unless max_update lowered N
             z = g["depth_max_mm"].to_numpy()
             style = "o-" if variant == "update" else "s--"
             ax.plot(n, z, style, label=f"{'with' if variant == 'update' else 'without'} profile update")
@@ -162,9 +162,10 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                 except ValueError as e:
                     rates_lines.append(f"| {wheel} | - | {e} | - |")
         ax.set_title(f"{wheel} wheel")
-        ax.set_xlabel(f"iterations (each {per_it:,} real cycles)")
+        ax.set_xlabel(f"real work cycles / {per_it:,} (= iterations at the full N)")
         ax.set_ylabel("accumulated maximum wear depth / mm")
-        ax.axhline(limit * 1e3, color="red", lw=0.8, ls="-.", label="wear limit")
+        if it[it["wheel"] == wheel]["depth_max"].max() > 0.3 * limit:  # else the limit would flatten the curve
+            ax.axhline(limit * 1e3, color="red", lw=0.8, ls="-.", label="wear limit")
         ax.legend()
     fig.tight_layout()
     fig.savefig(folder / "fig8_iterations.png", dpi=110)
