@@ -1,0 +1,221 @@
+"""Study files (issue 5, part 6): a bad file is refused with ONE ConfigError listing every
+problem with its place (``[section] field: reason``) before anything runs or is written; a good
+one resolves to the FMU parameters the runner hands on, defaults filled in and enum strings mapped."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from components.crane_params import PAPER_CRANE
+from components.motion import MotionParameters
+from components.variables import TREAD_POINTS
+from orchestrator.errors import ConfigError
+from orchestrator.runner import WheelState, chunk_specs
+from orchestrator.study import load_study, parse_study
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def _problems(tmp_path: Path, text: str) -> list[str]:
+    """Problems of a study file written to tmp_path; asserts that no output folder appears."""
+    out = tmp_path / "out"
+    path = tmp_path / "study.toml"
+    head = f'[study]\noutput = "{out}"'
+    path.write_text(text.replace("[study]", head, 1) if "[study]" in text else f"{text}\n{head}\n")
+    with pytest.raises(ConfigError) as info:
+        load_study(path)
+    assert not out.exists()
+    assert str(path) in str(info.value)
+    return info.value.problems
+
+
+def _has(problems: list[str], place: str, *words: str) -> bool:
+    return any(p.startswith(place) and all(w in p for w in words) for p in problems)
+
+
+# ---- each kind of problem, named with its place ------------------------------------------------
+
+BAD = {
+    "unknown section": ("[wheels]\nR0 = 0.3\n", "[wheels]", ("unknown section",)),
+    "unknown key in [study]": ("[study]\ncycles = 3\n", "[study] cycles", ("Extra inputs",)),
+    "unknown key in [wheel]": ("[wheel]\nradius = 0.3\n", "[wheel] radius", ("Extra inputs",)),
+    "unknown key in [contact]": ("[contact]\nyoung = 2e11\n", "[contact] young", ("Extra inputs",)),
+    "unknown key in [wear]": ("[wear]\nk5 = 1e-3\n", "[wear] k5", ("Extra inputs",)),
+    "unknown crane parameter": ("[crane]\nmast_mass = 6000.0\n", "[crane] mast_mass", ("unknown crane parameter",)),
+    "unknown motion parameter": ("[motion]\nspeed = 4.0\n", "[motion] speed", ("unknown motion parameter",)),
+    "unknown parameter set": ('[crane]\nparameter_set = "big_crane"\n', "[crane] parameter_set", ("'big_crane'", "paper_crane")),
+    "wrong type in [study]": ('[study]\niterations = "many"\n', "[study] iterations", ("integer", "'many'")),
+    "wrong type in [wear]": ("[wear]\nsigma = [1, 2]\n", "[wear] sigma", ("number",)),
+    "wrong type in [crane]": ('[crane]\nEI_mast = "stiff"\n', "[crane] EI_mast", ("must be a number",)),
+    "wrong type in [motion]": ("[motion]\nseed = 1.5\n", "[motion] seed", ("integer", "1.5")),
+    "range in [study]": ("[study]\nstep = 0.0\n", "[study] step", ("greater than 0",)),
+    "range in [wheel]": ("[wheel]\nfriction = 1.5\n", "[wheel] friction", ("less than or equal to 1",)),
+    "range in [contact]": ("[contact]\nnu = 0.7\n", "[contact] nu", ("0.5", "0.7")),
+    "range in [crane]": ("[crane]\nm_mast = -10.0\n", "[crane] m_mast", ("must be > 0",)),
+    "range in [motion]": ("[motion]\nv_travel = -4.0\n", "[motion] v_travel", ("positive",)),
+    "bad mode string": ('[motion]\nmode = "triple"\n', "[motion] mode", ("'triple'", "single", "double", "quadruple")),
+    "bad mode number": ("[motion]\nmode = 3\n", "[motion] mode", ("1 (single)", "got 3")),
+    "bad placement": ('[motion]\nplacement = "grid"\n', "[motion] placement", ("'grid'", "fem", "random")),
+    "bad wear method": ('[wear]\nmethod = "simpack"\n', "[wear] method", ("'paper'", "'strip'")),
+    "bad amplification": ('[wear]\namplification = "cubic"\n', "[wear] amplification", ("'gaussian'",)),
+    "bad profile_update": ('[study]\nprofile_update = "maybe"\n', "[study] profile_update", ("'both'", "'maybe'")),
+    "rail_offset beyond the tread": ("[wheel]\nrail_offset = 0.070\n", "[wheel] rail_offset", ("beyond the tread",)),
+    "more chunks than cycles": ("[study]\ncycles_per_iteration = 2\nchunks = 4\n", "[study] chunks", ("4 chunks", "2 cycles")),
+    "too many strips": ("[contact]\nn_strips = 40\n", "[contact] n_strips", ("at most 20",)),
+    "stage bounds not increasing": ("[study]\nstage_bounds = [0.0, 7e4, 3e4]\n", "[study] stage_bounds", ("increasing",)),
+    "runner-owned motion field": ("[motion]\nn_cycles = 5\n", "[motion] n_cycles", ("set by the study runner",)),
+    "wheel field under [crane]": ("[crane]\nR0 = 0.3\n", "[crane] R0", ("[wheel]",)),
+    "section not a table": ("crane = 3\n", "[crane]", ("must be a table",)),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(BAD))
+def test_each_problem_is_named_with_its_place(kind, tmp_path):
+    text, place, words = BAD[kind]
+    problems = _problems(tmp_path, text)
+    assert len(problems) == 1, problems
+    assert _has(problems, place, *words), problems
+
+
+def test_every_problem_of_a_file_comes_in_one_error(tmp_path):
+    """One error with them all, also where a section has several problems (the cross-field
+    check of rail_offset runs beside an unknown key of the same section)."""
+    text = """
+[study]
+iterations = 0
+chunks = 5
+cycles_per_iteration = 2
+colour = "red"
+
+[crane]
+parameter_set = "paper_crane"
+m_mast = -1.0
+zeta_mast = 2.0
+wings = 2
+
+[motion]
+mode = "triple"
+seed = 1.5
+v_travel = -1.0
+
+[wheel]
+rail_offset = 0.07
+flange = true
+
+[contact]
+nu = 0.7
+
+[wear]
+method = "simpack"
+sigma = -1e-3
+
+[extras]
+x = 1
+"""
+    problems = _problems(tmp_path, text)
+    expected = [
+        ("[extras]", "unknown section"), ("[study] iterations", "greater than or equal to 1"),
+        ("[study] colour", "Extra inputs"), ("[study] chunks", "5 chunks"),
+        ("[crane] m_mast", "must be > 0"), ("[crane] zeta_mast", "damping ratio"), ("[crane] wings", "unknown"),
+        ("[motion] mode", "'triple'"), ("[motion] seed", "integer"), ("[motion] v_travel", "positive"),
+        ("[wheel] flange", "Extra inputs"), ("[wheel] rail_offset", "beyond the tread"),
+        ("[contact] nu", "0.5"), ("[wear] method", "'strip'"), ("[wear] sigma", "greater than or equal to 0"),
+    ]
+    for place, word in expected:
+        assert _has(problems, place, word), (place, problems)
+    assert len(problems) == len(expected), problems
+
+
+def test_a_missing_file_and_bad_toml_are_config_errors(tmp_path):
+    with pytest.raises(ConfigError, match="no study file"):
+        load_study(tmp_path / "nowhere.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[study\niterations = 2\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        load_study(bad)
+
+
+def test_a_range_error_does_not_hide_a_cross_field_check_on_other_fields(tmp_path):
+    """tread_width invalid: the rail_offset check that needs it is skipped, not guessed."""
+    problems = _problems(tmp_path, "[wheel]\ntread_width = -0.06\nrail_offset = 0.07\n")
+    assert problems == [p for p in problems if p.startswith("[wheel] tread_width")] and len(problems) == 1
+
+
+# ---- the resolved configuration ----------------------------------------------------------------
+
+
+def test_defaults_are_filled_in():
+    s = parse_study({})
+    r = s.resolved()
+    assert r["study"]["step"] == 0.005 and r["study"]["cycles_per_iteration"] == 100 and r["study"]["chunks"] == 1
+    assert r["wheel"] == {"R0": 0.25, "tread_width": 0.060, "rail_offset": 0.030, "friction": 0.2}
+    assert r["wear"]["method"] == "paper" and r["wear"]["amplification"] == "normal" and r["wear"]["N_amp"] == 100
+    assert r["crane"]["parameter_set"] == "paper_crane"
+    for key, value in PAPER_CRANE.items():
+        assert r["crane"][key] == value.value
+    defaults = MotionParameters()
+    assert r["motion"] == {k: getattr(defaults, k) for k in MotionParameters.__dataclass_fields__ if k not in ("first_cycle", "n_cycles")}
+
+
+@pytest.mark.parametrize("mode, code", [("single", 1), ("double", 2), ("quadruple", 4), (4, 4)])
+def test_mode_strings_map_to_the_motion_fmu_codes(mode, code):
+    assert parse_study({"motion": {"mode": mode}}).motion_parameters(0, 1)["mode"] == code
+
+
+@pytest.mark.parametrize("section, key, value, code", [
+    ("wear", "method", "paper", 0), ("wear", "method", "strip", 1),
+    ("wear", "amplification", "none", 0), ("wear", "amplification", "linear", 1),
+    ("wear", "amplification", "normal", 2), ("wear", "amplification", "gaussian", 3),
+])
+def test_wear_strings_map_to_the_wear_fmu_codes(section, key, value, code):
+    assert parse_study({section: {key: value}}).wear_parameters(np.zeros(TREAD_POINTS), 1)[key] == code
+
+
+def test_the_runner_hands_the_resolved_parameters_to_the_fmus(tmp_path):
+    """What the FMUs of each chunk get: codes for the strings, [wheel] shared by crane, contact
+    and wear, the cycles cut into chunks, one amplification seed per iteration in every chunk."""
+    s = parse_study({
+        "study": {"cycles_per_iteration": 5, "chunks": 2, "step": 0.01},
+        "crane": {"m_mast": 6500.0}, "motion": {"mode": "double", "placement": "random", "seed": 7},
+        "wheel": {"R0": 0.3, "tread_width": 0.07, "rail_offset": 0.035, "friction": 0.25},
+        "wear": {"method": "strip", "amplification": "gaussian", "seed": 10},
+    })
+    profile = np.linspace(0.0, 1e-5, TREAD_POINTS)
+    states = {w: WheelState(profile.copy(), np.zeros(TREAD_POINTS)) for w in ("front", "rear")}
+    specs = chunk_specs(s, "update", 2, states, tmp_path, compare=True)
+    assert [sp.chunk for sp in specs] == [0, 1]
+    for sp, (first, count) in zip(specs, [(10, 3), (13, 2)]):
+        inst = sp.system["instances"]
+        assert sp.system["step"] == 0.01 and math.isclose(sp.stop / 0.01, round(sp.stop / 0.01))
+        m = inst["motion"]["parameters"]
+        assert (m["mode"], m["placement"], m["seed"], m["first_cycle"], m["n_cycles"]) == (2, 1, 7, first, count)
+        c = inst["crane"]["parameters"]
+        assert (c["R0"], c["mu"], c["m_mast"], c["EI_mast"]) == (0.3, 0.25, 6500.0, PAPER_CRANE["EI_mast"].value)
+        for w in ("front", "rear"):
+            k = inst[f"contact_{w}"]["parameters"]
+            assert (k["R0"], k["tread_width"], k["rail_offset"], k["mu"]) == (0.3, 0.07, 0.035, 0.25)
+            assert [k[f"wheel_dr[{j}]"] for j in range(TREAD_POINTS)] == list(profile)
+            wear = inst[f"wear_{w}"]["parameters"]
+            assert (wear["method"], wear["amplification"], wear["seed"]) == (1, 3, 12)
+            assert (wear["R0"], wear["tread_width"]) == (0.3, 0.07)
+            assert wear["output_path"].startswith(sp.grid_dir)
+            assert inst[f"wear_{w}_paper"]["parameters"]["method"] == 0
+        assert sp.wear_instances == ("wear_front", "wear_rear", "wear_front_paper", "wear_rear_paper")
+
+
+def test_out_overrides_the_output_of_the_file(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('[study]\noutput = "somewhere"\n')
+    s = load_study(path, tmp_path / "here")
+    assert s.output == tmp_path / "here"
+    assert not (tmp_path / "here").exists()
+
+
+@pytest.mark.parametrize("name", ["quick.toml", "paper.toml"])
+def test_the_shipped_studies_load(name):
+    s = load_study(ROOT / "studies" / name)
+    assert s.motion["mode"] == 2 and s.wear.method == "paper"
