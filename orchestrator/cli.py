@@ -52,6 +52,33 @@ def _run(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from .sweep import load_sweep, run_sweep
+    from .sweep_report import load_planning, spread, write_sweep_report
+
+    sweep = load_sweep(args.study, args.out)  # the spec and every case's study, before anything runs
+    print(f"{sweep.name}: {len(sweep.cases)} cases ({sweep.spec.mode} over {', '.join(a.name for a in sweep.spec.axes)}) -> {sweep.out}")
+    result = run_sweep(sweep, progress=not args.quiet, scheduler=args.scheduler, workers=args.workers)
+    report = write_sweep_report(sweep.out)
+    cases = result.manifest["cases"]
+    done = sum(e["status"] == "done" for e in cases.values())
+    print(f"{'cases':<26} {len(cases):>6}\n{'run now':<26} {len(result.ran):>6}\n{'skipped (already done)':<26} "
+          f"{len(result.skipped):>6}\n{'done':<26} {done:>6}\n{'failed':<26} {len(result.failed):>6}")
+    plan = load_planning(sweep.out)
+    if not plan.empty:
+        print(f"\n{'wheel':<6} {'cases':>6} {'median cycles to limit':>23} {'5 %':>14} {'95 %':>14} {'extrapolated':>13}")
+        for r in spread(plan).itertuples(index=False):
+            print(f"{r.wheel:<6} {r.cases:>6} {r.median:>23,.0f} {r.p5:>14,.0f} {r.p95:>14,.0f} {r.extrapolated:>13}")
+    for case, error in sorted(result.failed.items()):
+        print(f"case {case} failed: {error.splitlines()[0]}", file=sys.stderr)
+    print(f"dataset in {sweep.out / 'dataset'} (report: {report}); sweep wall time {result.wall_time:.1f} s")
+    if result.failed:
+        print(f"error: {len(result.failed)} of {len(cases)} cases failed (errors in {sweep.out / 'manifest.json'}); "
+              "run the sweep again to retry them", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _summary(result) -> None:
     rows = [r for r in result.iterations if r["iteration"] == max(x["iteration"] for x in result.iterations)]
     print(f"{'variant':<10} {'wheel':<6} {'real cycles':>12} {'max depth / mm':>15} {'at y / mm':>10}")
@@ -99,6 +126,15 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (tcp://HOST:PORT)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_run)
+
+    sw = sub.add_parser("sweep", help="run the [sweep] of a study file on dask (resumes: finished cases are skipped)")
+    sw.add_argument("study")
+    sw.add_argument("--out", default=None, help="output folder (default: [study] output of the file)")
+    sw.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (tcp://HOST:PORT); "
+                    "DASK_SCHEDULER_ADDRESS works too")
+    sw.add_argument("--workers", type=int, default=None, help="local worker processes (default [sweep] workers, else one per core; 0: serial)")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.set_defaults(func=_sweep)
 
     rep = sub.add_parser("report", help="redo the plots and report.md of a results folder")
     rep.add_argument("results")

@@ -390,7 +390,7 @@ def _client(workers: int, scheduler: str | None):
         return Client(scheduler), None
     if dask.config.get("scheduler-address", None):  # e.g. DASK_SCHEDULER_ADDRESS
         return Client(), None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
