@@ -78,22 +78,22 @@ def run_chunk(spec: ChunkSpec) -> ChunkResult:
     t0 = time.perf_counter()
     master = Master(spec.system)
     try:
-        master.initialize()
-        recorder = ParquetRecorder(spec.series_path, {"variant": spec.variant, "iteration": spec.iteration}) if spec.series_path else None
-        try:
+        try:  # an FMU failing anywhere (initialization, a step, reading, terminate) ends the chunk with its message
+            master.initialize()
+            recorder = ParquetRecorder(spec.series_path, {"variant": spec.variant, "iteration": spec.iteration}) if spec.series_path else None
             run = master.run(recorder)
+            result.steps, result.sim_time = run.steps, run.time - spec.system.get("start", 0.0)
+            for name in spec.wear_instances:
+                out = {k: float(master.get(f"{name}.{k}")) for k in WEAR_OUTPUTS}
+                out["depth_profile"] = master.get_array(name, "depth_profile", TREAD_POINTS)
+                out["wheel_dr_new"] = master.get_array(name, "wheel_dr_new", TREAD_POINTS)
+                out["exceeds"] = bool(master.get(f"{name}.update_exceeds_limit"))
+                result.outputs[name] = out
+            master.terminate()
         except SimulationError as e:
             result.error = str(e)
             result.steps = e.result.steps if getattr(e, "result", None) else 0
             return result
-        result.steps, result.sim_time = run.steps, run.time - spec.system.get("start", 0.0)
-        for name in spec.wear_instances:
-            out = {k: float(master.get(f"{name}.{k}")) for k in WEAR_OUTPUTS}
-            out["depth_profile"] = master.get_array(name, "depth_profile", TREAD_POINTS)
-            out["wheel_dr_new"] = master.get_array(name, "wheel_dr_new", TREAD_POINTS)
-            out["exceeds"] = bool(master.get(f"{name}.update_exceeds_limit"))
-            result.outputs[name] = out
-        master.terminate()
         for name in spec.wear_instances:
             path = Path(spec.grid_dir) / f"{name}.npy"
             result.grids[name] = read_grid(path)
