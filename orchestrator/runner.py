@@ -372,8 +372,9 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
         if first:
             results_io.write_first_iteration(study, first)
     if error:
-        raise StudyError(f"the study stopped: {error}\n(the {len(iterations) // len(WHEELS) // len(variants)} iterations "
-                         f"finished before are kept in {out}, marked incomplete)")
+        done = len(iterations) // len(WHEELS) // len(variants)
+        kept = f"kept in {out}, marked incomplete" if write else "not written"
+        raise StudyError(f"the study stopped: {error}\n({done} iteration{'' if done == 1 else 's'} finished before, {kept})")
     return result
 
 

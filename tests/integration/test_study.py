@@ -238,7 +238,7 @@ def test_an_fmu_failure_stops_the_study_and_keeps_the_finished_iterations(monkey
     study = _study(tmp_path, study={"iterations": 3, "profile_update": True})
     with pytest.raises(StudyError, match=pattern) as info:
         _run(study, write=True)
-    assert "1 iterations finished before are kept" in str(info.value)
+    assert "1 iteration finished before, kept in" in str(info.value)
     assert "tau = -1: must be > 0" in str(info.value) if where == "initialization" else "failing on purpose" in str(info.value)
     _check_partial(study.output, pattern, finished=1)
 
