@@ -140,7 +140,7 @@ class _Executor:
                 self.client = Client(scheduler)
             else:
                 self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.ERROR)
+                                            dashboard_address=":0", silence_logs=logging.ERROR)
                 self.client = Client(self.cluster)
 
     def map(self, specs: list[ChunkSpec]) -> list[ChunkResult]:

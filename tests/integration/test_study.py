@@ -335,3 +335,28 @@ def test_cranewear_run_reports_an_fmu_failure_with_instance_and_time(monkeypatch
     assert "Traceback" not in err
     assert re.search(r"iteration 2, variant update, chunk 0: instance 'probe': fmi2DoStep returned Error at t = 30\.000", err), err
     _check_partial(out, r"instance 'probe'", finished=1)
+
+
+# ---- on dask workers ----------------------------------------------------------------------------
+
+
+def test_chunks_on_dask_workers_give_what_they_give_in_this_process():
+    """Two chunks on two worker processes: the same numbers as run here, bit for bit."""
+    def run(workers):
+        return _run(_study(study={"cycles_per_iteration": 2, "chunks": 2, "workers": workers},
+                           wear={"amplification": "normal", "N_amp": 10})).first
+
+    here, there = run(0), run(2)
+    for w in WHEELS:
+        for key in ("increment", "depth_profile", "grid"):
+            np.testing.assert_array_equal(there[f"wear_{w}"][key], here[f"wear_{w}"][key])
+        assert there[f"wear_{w}"]["volume"] == here[f"wear_{w}"]["volume"]
+
+
+def test_an_fmu_failure_on_a_dask_worker_stops_the_study_with_instance_and_time(monkeypatch, fmu_path, tmp_path):
+    _failing_in_iteration(monkeypatch, fmu_path(LAG), 1, fail_at=30.0)
+    study = _study(tmp_path, study={"iterations": 2, "cycles_per_iteration": 2, "chunks": 2, "workers": 2, "profile_update": True})
+    pattern = r"iteration 2, variant update, chunk 0: instance 'probe': fmi2DoStep returned Error at t = 30\.000"
+    with pytest.raises(StudyError, match=pattern):
+        _run(study, write=True)
+    _check_partial(study.output, pattern, finished=1)
