@@ -433,12 +433,14 @@ def dataset_root(out: str | Path) -> Path:
     return Path(out) / "dataset"
 
 
-def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None, workers: int | None = None) -> SweepResult:
+def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None, workers: int | None = None,
+              client=None) -> SweepResult:
     """Run every case not yet in the dataset (resume); record failures and go on.
 
     ``workers``: local dask worker processes (default ``[sweep] workers``, else one per core;
     0 runs the cases in this process).  ``scheduler`` (or dask's ``scheduler-address``
-    setting) runs them on an existing cluster instead.
+    setting) runs them on an existing cluster instead, and ``client`` on a dask client the
+    caller owns (left open).
     """
     from fmus.build import build_all
 
@@ -487,7 +489,8 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
 
         bar = tqdm(total=len(todo), desc=f"{sweep.name}: cases", unit="case")
     n_workers = workers if workers is not None else (sweep.spec.workers if sweep.spec.workers is not None else (os.cpu_count() or 1))
-    client = cluster = None
+    own = client is None
+    cluster = None
     try:
         if todo:
             from .results import fmu_guids
@@ -495,8 +498,9 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
             build_all()
             guids = fmu_guids()
             todo = [dataclasses.replace(c, fmu_guids=guids) for c in todo]
-        if todo and (scheduler or n_workers > 0 or _configured_scheduler()):
-            client, cluster = _client(max(1, min(n_workers, len(todo))), scheduler)
+        if todo and (not own or scheduler or n_workers > 0 or _configured_scheduler()):
+            if own:
+                client, cluster = _client(max(1, min(n_workers, len(todo))), scheduler)
             from dask.distributed import as_completed
 
             futures = {client.submit(run_case, c, pure=False, retries=2): c for c in todo}
@@ -519,7 +523,7 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
     finally:
         if bar is not None:
             bar.close()
-        if client is not None:
+        if own and client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
