@@ -288,11 +288,13 @@ def _cranewear(*args, cwd):
 
 
 def test_cranewear_run_writes_the_tables_report_and_plots(tmp_path):
+    """``cranewear run STUDY --out DIR``: DIR (not the file's output) gets everything."""
     out = tmp_path / "results"
     path = tmp_path / "small.toml"
-    path.write_text(SMALL_STUDY.format(out=out))
-    done = _cranewear("run", str(path), "--quiet", cwd=tmp_path)
+    path.write_text(SMALL_STUDY.format(out=tmp_path / "unused"))
+    done = _cranewear("run", str(path), "--out", str(out), "--quiet", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
+    assert not (tmp_path / "unused").exists()
     last = done.stdout.strip().splitlines()[-1]
     m = re.fullmatch(r"study wall time: (\d+\.\d) s; simulated time: (\d+\.\d) s", last)
     assert m, last
