@@ -194,6 +194,32 @@ def test_linear_amplification_is_n_times_the_iteration():
         assert _rel(comb["increment"], 100 * comb["depth_profile"]) < 1e-12
 
 
+def test_iterations_accumulate_and_the_profile_update_reaches_the_next_iteration():
+    """Three iterations of one FEM double cycle, deterministic ("gaussian") amplification.
+    Without update every iteration starts from the new wheel and wears the same: the accumulated
+    wear is k times the first (constant wear rate).  With update the next contact gets the worn
+    profile (profiles.parquet: wheel_dr = accumulated wear), and its iterations differ."""
+    r = _run(_study(study={"iterations": 3, "profile_update": "both"}, wear={"amplification": "gaussian", "N_amp": 20}))
+    it = pd.DataFrame(r.iterations)
+    prof = pd.DataFrame(r.profiles)
+    assert sorted(it["real_cycles"].unique()) == [20, 40, 60]
+    for w in WHEELS:
+        same = prof[(prof["variant"] == "no_update") & (prof["wheel"] == w)]
+        first = same[same["iteration"] == 1]["wear"].to_numpy()
+        assert first.max() > 0.0
+        for k in (2, 3):
+            np.testing.assert_allclose(same[same["iteration"] == k]["wear"].to_numpy(), k * first, rtol=1e-9, atol=1e-18)
+        assert (same["wheel_dr"] == 0.0).all()
+        rates = it[(it["variant"] == "no_update") & (it["wheel"] == w)]["wear_rate_mm_per_1e4"].to_numpy()
+        np.testing.assert_allclose(rates, rates[0], rtol=1e-9)
+        upd = prof[(prof["variant"] == "update") & (prof["wheel"] == w)]
+        np.testing.assert_array_equal(upd["wheel_dr"].to_numpy(), upd["wear"].to_numpy())
+        np.testing.assert_array_equal(upd[upd["iteration"] == 1]["wear"].to_numpy(), first)
+    front_update = prof[(prof["variant"] == "update") & (prof["wheel"] == "front") & (prof["iteration"] == 3)]["wear"].to_numpy()
+    front_same = prof[(prof["variant"] == "no_update") & (prof["wheel"] == "front") & (prof["iteration"] == 3)]["wear"].to_numpy()
+    assert np.abs(front_update - front_same).max() > 1e-3 * front_same.max()  # the worn profile changed the contact
+
+
 # ---- failures -----------------------------------------------------------------------------------
 
 
