@@ -95,11 +95,13 @@ def by_step():
 
 @pytest.mark.parametrize("instance", ["wear_front", "wear_rear", "wear_front_paper", "wear_rear_paper"])
 def test_wear_does_not_depend_on_the_communication_step(by_step, instance):
-    """Wear volume and maximum depth at 2.5, 5 and 10 ms agree within 2 % (measured: 1.3 %
-    between 5 and 10 ms for the front wheel).  The wear integration itself is exact in the
-    step (tests/unit/wear/test_strip.py); what remains is the co-simulation's O(H) coupling
-    error (inputs held over a step, the creep coefficients fed back one step late) in the
-    crane's response, and so in the creep forces."""
+    """Wear volume and maximum depth at 5 and 10 ms agree with 2.5 ms within 2 % (measured,
+    front wheel, strip: +0.36 % and -0.96 %).  The strip sweep is exact in the step
+    (tests/unit/wear/test_strip.py); holding the contact's strip outputs over a step (a right
+    Riemann sum of the wear rate) accounts for -0.08 % and -0.23 %; the rest is the
+    co-simulation's O(H) coupling error in the crane's response (inputs held over a step, the
+    creep coefficients fed back one step late): Fx_front differs from 2.5 ms by 4.6 and 15 N rms
+    of 4.6 kN, and the slip work grows faster than the creep force."""
     ref = by_step[0.0025][instance]
     for h in (0.005, 0.010):
         got = by_step[h][instance]
