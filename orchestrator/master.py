@@ -129,7 +129,8 @@ class FmuInstance:
 
     def setup(self, start: float, stop: float) -> None:
         if self.fmi3:
-            self._call("enterInitializationMode", self.fmu.enterInitializationMode, startTime=start, stopTime=stop, time=start)
+            self._call("enterInitializationMode", lambda: self.fmu.enterInitializationMode(startTime=start, stopTime=stop),
+                       time=start)
         else:
             self._call("setupExperiment", self.fmu.setupExperiment, None, start, stop, time=start)
             self._call("enterInitializationMode", self.fmu.enterInitializationMode, time=start)
