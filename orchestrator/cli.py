@@ -58,6 +58,15 @@ def _sweep(args) -> int:
 
     sweep = load_sweep(args.study, args.out)  # the spec and every case's study, before anything runs
     print(f"{sweep.name}: {len(sweep.cases)} cases ({sweep.spec.mode} over {', '.join(a.name for a in sweep.spec.axes)}) -> {sweep.out}")
+    if args.list:
+        from .dataset import finished_cases
+        from .sweep import dataset_root, seeds_of
+
+        done = finished_cases(dataset_root(sweep.out))
+        for case, study in zip(sweep.cases, sweep.studies):
+            state = "done" if case.case in done else "to run"
+            print(f"case {case.case:>4} {state:<7} {case.parameters} seeds {seeds_of(study)}")
+        return 0
     result = run_sweep(sweep, progress=not args.quiet, scheduler=args.scheduler, workers=args.workers)
     report = write_sweep_report(sweep.out)
     cases = result.manifest["cases"]
@@ -134,6 +143,7 @@ def main(argv: list[str] | None = None) -> int:
                     "DASK_SCHEDULER_ADDRESS works too")
     sw.add_argument("--workers", type=int, default=None, help="local worker processes (default [sweep] workers, else one per core; 0: serial)")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw.add_argument("--list", action="store_true", help="only list the cases, their seeds and which are done")
     sw.set_defaults(func=_sweep)
 
     rep = sub.add_parser("report", help="redo the plots and report.md of a results folder")
