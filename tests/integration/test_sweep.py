@@ -145,15 +145,17 @@ def test_killed_sweep_resumes_to_the_uninterrupted_dataset(serial, tmp_path):
 
 
 def test_a_dead_workers_case_runs_again_and_is_written_once(serial, tmp_path):
+    """On an existing cluster named by dask's ``scheduler-address`` (DASK_SCHEDULER_ADDRESS), one worker killed mid-case."""
     import logging
 
+    import dask
     from dask.distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.CRITICAL) as cluster, \
-            Client(cluster) as client:
+            Client(cluster) as client, dask.config.set({"scheduler-address": cluster.scheduler_address}):
         sweep = parse_sweep_study(tiny_raw(), "tiny.toml", tmp_path)
         box = {}
-        runner = threading.Thread(target=lambda: box.update(result=run_sweep(sweep, progress=False, client=client)))
+        runner = threading.Thread(target=lambda: box.update(result=run_sweep(sweep, progress=False)))
         runner.start()
         pids = client.run(os.getpid)
         killed = None
