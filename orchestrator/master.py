@@ -186,35 +186,38 @@ class FmuInstance:
     def vr(self, name: str) -> int:
         return self.info.variables[name].vr
 
+    def _accessor_type(self, name: str) -> str:
+        """The suffix of fmpy's get/set method for a variable: FMI 2 Real, Integer, Boolean,
+        String; FMI 3 the declared type (Float64, Int64, UInt8, ...; an Enumeration is an Int64)."""
+        var = self.info.variables[name]
+        if not self.fmi3:
+            return var.type
+        t = var.fmi_type or {"Real": "Float64", "Integer": "Int32"}.get(var.type, var.type)
+        return "Int64" if t == "Enumeration" else t
+
     def set_values(self, values: dict[str, float | int | bool | str], time: float = math.nan) -> None:
         """Set variables by name, grouped by type."""
         by_type: dict[str, tuple[list[int], list]] = {}
         for n, v in values.items():
-            var = self.info.variables[n]
-            by_type.setdefault(var.type, ([], []))
-            by_type[var.type][0].append(var.vr)
-            by_type[var.type][1].append(v)
+            t = self._accessor_type(n)
+            by_type.setdefault(t, ([], []))
+            by_type[t][0].append(self.info.variables[n].vr)
+            by_type[t][1].append(v)
         for t, (vrs, vals) in by_type.items():
             self._call(f"set{t}", self._setter(t), vrs, vals, time=time)
 
     def get_values(self, names: Sequence[str], time: float = math.nan) -> list:
         out = []
         for n in names:
-            var = self.info.variables[n]
-            out.append(self._call(f"get{var.type}", self._getter(var.type), [var.vr], time=time)[0])
+            t = self._accessor_type(n)
+            out.append(self._call(f"get{t}", self._getter(t), [self.info.variables[n].vr], time=time)[0])
         return out
 
     def _setter(self, t: str):
-        f = self.fmu
-        if self.fmi3:
-            return {"Real": f.setFloat64, "Integer": f.setInt32, "Boolean": f.setBoolean, "String": f.setString}[t]
-        return {"Real": f.setReal, "Integer": f.setInteger, "Boolean": f.setBoolean, "String": f.setString}[t]
+        return getattr(self.fmu, f"set{t}")
 
     def _getter(self, t: str):
-        f = self.fmu
-        if self.fmi3:
-            return {"Real": f.getFloat64, "Integer": f.getInt32, "Boolean": f.getBoolean, "String": f.getString}[t]
-        return {"Real": f.getReal, "Integer": f.getInteger, "Boolean": f.getBoolean, "String": f.getString}[t]
+        return getattr(self.fmu, f"get{t}")
 
     def setup(self, start: float, stop: float) -> None:
         if self.fmi3:
@@ -343,7 +346,8 @@ class Master:
         """Real array variable ``base[0..n-1]`` of an instance."""
         inst = self.instances[instance]
         names = [f"{base}[{k}]" for k in range(n)]
-        return np.array(inst._call("getReal", inst._getter("Real"), [inst.vr(x) for x in names], time=self.time), float)
+        t = inst._accessor_type(names[0])
+        return np.array(inst._call(f"get{t}", inst._getter(t), [inst.vr(x) for x in names], time=self.time), float)
 
     # ---- stepping ---------------------------------------------------------------------------
 

@@ -83,6 +83,7 @@ class VarInfo:
     variability: str
     unit: str
     depends_on: tuple[str, ...] | None  # direct feedthrough inputs (None: all inputs)
+    fmi_type: str = ""  # the declared type (FMI 3: Float32, Int8, UInt64, ...), which picks the accessor
 
 
 @dataclass
@@ -127,7 +128,8 @@ def read_fmu_info(path: Path) -> FmuInfo:
     for v in md.modelVariables:
         unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
         variables[v.name] = VarInfo(
-            v.name, v.valueReference, _TYPE_OF.get(v.type, v.type), v.causality, v.variability, unit, deps.get(v.name)
+            v.name, v.valueReference, _TYPE_OF.get(v.type, v.type), v.causality, v.variability, unit, deps.get(v.name),
+            v.type,
         )
     de = md.defaultExperiment
     info = FmuInfo(
