@@ -51,6 +51,7 @@ RESERVED = {"study.output": "each case's results go to the sweep's dataset",
 #: Seeds of a case's stochastic inputs (rack placement, rail irregularity, amplification shifts).
 SEED_FIELDS = (("motion", "seed", 0), ("crane", "irr_seed", 1.0), ("wear", "seed", 1))
 _SPEC_KEYS = {"mode", "axes", "samples", "seed", "workers"}
+MAX_CASES = 100_000
 
 
 @dataclass(frozen=True)
@@ -193,6 +194,12 @@ def parse_sweep(raw: Any, source: str = "<study>") -> SweepSpec:
             if len(set(lengths.values())) > 1:
                 problems.append("[sweep] axes: a zip sweep needs axes of equal length, got "
                                 + ", ".join(f"{k} {n}" for k, n in lengths.items()))
+    if mode == "grid" and axes and len(axes) == len(axes_raw):
+        n = math.prod(len(a.values) for a in axes)
+        if n > MAX_CASES:
+            problems.append(f"[sweep] axes: the grid has {n:,} cases, more than {MAX_CASES:,}; sample it (mode \"lhs\") instead")
+    if isinstance(samples, int) and samples > MAX_CASES:
+        problems.append(f"[sweep] samples: at most {MAX_CASES:,}, got {samples:,}")
     if problems:
         raise ConfigError(problems, source)
     return SweepSpec(mode, tuple(axes), samples, seed, workers)

@@ -110,6 +110,8 @@ def test_zip_axes_of_unequal_length():
     ({"axes": {"wheel.friction": [0.1, math.inf]}}, "[sweep.axes] wheel.friction[1]: must be finite, got inf"),
     ({"axes": {"wheel.friction": [0.1, "x"]}}, "[sweep.axes] wheel.friction: values must be of one kind"),
     ({"workers": -1, "axes": {"wheel.friction": [0.1]}}, "[sweep] workers: must be an integer from 0 to 256, got -1"),
+    ({"axes": {"motion.m_load": list(range(1, 400)), "motion.seed": list(range(400))}},
+     "[sweep] axes: the grid has 159,600 cases, more than 100,000"),
 ])
 def test_each_bad_field_is_named_with_its_reason(sweep, expected):
     assert any(p.startswith(expected) for p in problems(doc(sweep))), problems(doc(sweep))
