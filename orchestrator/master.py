@@ -143,7 +143,7 @@ class FmuInstance:
             def log3(env, status, category, message):
                 self._record_log(status, category, message)
 
-            self.fmu.instantiate(loggingOn=logging_on, logMessage=log3)
+            self._call("instantiate", lambda: self.fmu.instantiate(loggingOn=logging_on, logMessage=log3))
         else:
             from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
             from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
@@ -163,7 +163,7 @@ class FmuInstance:
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             self._callbacks = cb
-            self.fmu.instantiate(callbacks=cb, loggingOn=logging_on)
+            self._call("instantiate", lambda: self.fmu.instantiate(callbacks=cb, loggingOn=logging_on))
             f = self.fmu._functions
             self.c_do_step = f["fmi2DoStep"]
             self.c_get_real = f["fmi2GetReal"]
