@@ -318,3 +318,31 @@ def test_fmi2_log_messages_are_formatted_like_libc(vendor, tmp_path):
         assert inst.log == [f"[Warning] logProbe: {text}"]
     finally:
         inst.free()
+
+
+def _with_token(fmu: str, out: Path, token: str) -> str:
+    """A copy of a vendor FMU whose model description names another GUID / instantiation token."""
+    import re
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as src, zipfile.ZipFile(out, "w") as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == "modelDescription.xml":
+                data = re.sub(rb'(guid|instantiationToken)="[^"]*"', rb'\1="' + token.encode() + b'"', data)
+            dst.writestr(item, data)
+    return str(out)
+
+
+@pytest.mark.parametrize("name, message", [
+    ("vendor_integrator", "f: cannot instantiate (type 1, GUID {00000000-0000-0000-0000-000000000000})"),
+    ("vendor_lag3", "instantiation token does not match"),
+])
+def test_a_vendor_fmu_refusing_to_instantiate_is_named_with_its_log(vendor, tmp_path, name, message):
+    fmu = _with_token(vendor[name], tmp_path / f"{name}.fmu", "{00000000-0000-0000-0000-000000000000}")
+    m = Master({"instances": {"f": {"fmu": fmu}}, "step": H, "stop": 0.1})
+    with pytest.raises(SimulationError) as info:
+        m.instantiate()
+    e = info.value
+    assert (e.instance, e.what, e.status) == ("f", "instantiate", "Error")
+    assert e.log == [f"[Error] logStatusError: {message}"]
