@@ -19,8 +19,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 CASES = {
     "study": {"name": "scaling", "iterations": 4, "cycles_per_iteration": 8, "profile_update": True},
-    "motion": {"mode": "double", "placement": "random"},
-    "sweep": {"mode": "zip", "axes": {"motion.m_load": [1000.0, 1500.0, 2000.0, 2500.0], "motion.seed": [1, 2, 3, 4]}},
+    "motion": {"mode": "double", "placement": "fem"},  # the same cycles in every case: equal work per task
+    "sweep": {"mode": "grid", "axes": {"motion.m_load": [1000.0, 1500.0, 2000.0, 2500.0]}},
 }
 
 
