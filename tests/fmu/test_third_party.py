@@ -346,3 +346,25 @@ def test_a_vendor_fmu_refusing_to_instantiate_is_named_with_its_log(vendor, tmp_
     e = info.value
     assert (e.instance, e.what, e.status) == ("f", "instantiate", "Error")
     assert e.log == [f"[Error] logStatusError: {message}"]
+
+
+def test_two_instances_of_a_vendor_fmu_keep_their_state_and_their_logs(vendor, lag):
+    """One library, two instances: each integrates with its own gain, and the failure of the
+    second reaches only the second's log."""
+    system = _lag_into_integrator(vendor, lag, "gauss-seidel")
+    system["instances"]["g2"] = {"fmu": vendor["vendor_integrator"], "parameters": {"k": -1.0, "fail_at": 0.5}}
+    system["connections"].append({"src": "lag.y", "dst": "g2.u"})
+    system["record"]["signals"].append("g2.x")
+    m = Master(system)
+    try:
+        m.initialize()
+        with pytest.raises(SimulationError) as info:
+            m.run()
+        assert info.value.instance == "g2" and info.value.time == pytest.approx(0.5)
+        assert m.instances["f2"].log == [] and len(m.instances["g2"].log) == 1
+        data = info.value.result.data
+        y_sum = np.concatenate([[0.0], np.cumsum(np.exp(-np.arange(1, 51) * H / 0.1))])[::2]
+        np.testing.assert_allclose(data[:, 2], -0.5 + 2.0 * H * y_sum, rtol=1e-12)
+        np.testing.assert_allclose(data[:, 3], -1.0 * H * y_sum, rtol=1e-12, atol=1e-15)
+    finally:
+        m.free()
