@@ -47,6 +47,9 @@ VARIABLES = table(
     Variable("mu", "parameter", start=0.2, description="coefficient of friction"),
     Variable("v_slip_drive", "parameter", unit="m/s", start=0.1,
              description="sliding velocity of a wheel in gross slip, set by the drive's slip control (assumption)"),
+    Variable("N_ref", "parameter", unit="N", start=68000.0,
+             description="reference (static) wheel load whose Hertz patch sets the window of the equivalent "
+                         "transverse curvature of the worn tread (0: local curvature)"),
     Variable("n_strips", "parameter", type="Integer", start=12,
              description=f"lateral FASTSIM strips across the patch (1..{MAX_STRIPS})"),
     Variable("n_elem", "parameter", type="Integer", start=12,

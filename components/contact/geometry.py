@@ -21,7 +21,30 @@ flagged ``in_range = False``.  The rigid profiles always have a closest point: l
 (N <= 0) is decided by the contact model, not here.
 
 The wheel profile is the natural cubic spline through the M points (C2, so that the transverse
-curvature dr''/(1+dr'^2)^(3/2) exists everywhere; its ends are straight).  The C kernel
+curvature dr''/(1+dr'^2)^(3/2) exists everywhere; its ends are straight).
+
+Equivalent transverse curvature.  A worn tread carries features (groove shoulders, ripples)
+shorter than the contact patch; the spline's local second derivative at the contact point then
+sets the Hertz curvature and gives patches far too narrow and pressures far too high.  Instead
+the wheel's part of the gap is fitted over the contact width, after the idea of the equivalent
+ellipse taken from the gap over the contact area (Piotrowski and Kik 2008, "A simplified model
+of wheel/rail contact mechanics for non-Hertzian problems and its application in rail vehicle
+dynamic simulations", Vehicle System Dynamics 46; Ayasse and Chollet 2005, semi-Hertzian
+STRIPES): in least squares over the window |u| <= w cos(gamma), u = y_t - yc (clipped to the
+tread),
+
+    wheel_dr(yc + u) - wheel_dr(yc) ~ c1 u + c2 u^2,
+
+integrated exactly on the spline pieces (3-point Gauss-Legendre is exact for the degree-5
+integrands), and k_wy = 2 c2 / (1 + wheel_dr'(yc)^2)^(3/2) replaces the local curvature.  The
+gap is linear in the two profiles, so this is the gap's fit with the rail's part kept at the
+exact curvature of its circular arc (the 60E1 head is a chain of arcs; a parabola fitted to a
+circle would bias it by 5 w^2 / (28 R^2)).  An exactly quadratic tread gives its local curvature
+whatever the window, so a new wheel on the R300 crown keeps its patch exactly.  The half-width w
+is that of the Hertz patch itself under the reference load ``N_ref`` times the point's load
+share (the table is built once per profile, before the load is known): w = b(local curvature),
+then CURVATURE_PASSES times fit and recompute b.  N_ref = 0 keeps the local curvature.  This is
+an approximation within Hertz (one ellipse per point), not a non-Hertzian solver.  The C kernel
 ``components/native/contact_geometry.c`` implements the same construction; this module is its
 oracle.
 """
@@ -34,6 +57,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from components.contact import rail
+from components.contact.hertz import hertz_patch
 
 #: Gap above the lowest minimum (m) within which a second local minimum takes load: the
 #: elastic approach of a 0.25 m wheel at about 60 kN (Hertz), so that the second point is in
@@ -47,6 +71,14 @@ CONFORMAL_WIDTH = 0.010
 SAMPLES_PER_INTERVAL = 20
 #: Newton / bisection iterations of the contact refinement (converged to rounding long before).
 _REFINE_ITERATIONS = 60
+#: Reference normal force (N) of the equivalent curvature's window: the static wheel load of
+#: the paper crane (DESIGN 5).
+N_REF = 68.0e3
+#: Fixed-point passes (fit over the Hertz half-width, recompute the half-width); a fixed count so
+#: that the C kernel makes the same passes (module docstring).
+CURVATURE_PASSES = 4
+_GAUSS_NODES = (-math.sqrt(0.6), 0.0, math.sqrt(0.6))
+_GAUSS_WEIGHTS = (5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0)
 
 
 class WheelProfile:
@@ -103,6 +135,29 @@ class WheelProfile:
         """Transverse curvature of the tread (1/m): convex (crowned) positive, concave (worn
         groove) negative, dr'' / (1 + dr'^2)^(3/2)."""
         return self.second_derivative(y_t) / (1.0 + self.slope(y_t) ** 2) ** 1.5
+
+    def fitted_curvature(self, y_t: float, half_width: float) -> float:
+        """Equivalent transverse curvature (1/m) over |y - y_t| <= half_width (m, clipped to
+        the tread): 2 c2 / (1 + dr'^2)^(3/2) of the least-squares fit dr(y_t + u) - dr(y_t)
+        ~ c1 u + c2 u^2, integrated exactly on the spline pieces (module docstring; Piotrowski
+        and Kik 2008).  A zero-width window gives the local curvature."""
+        y_t = float(y_t)
+        lo, hi = max(y_t - half_width, 0.0), min(y_t + half_width, self.tread_width)
+        if not hi - lo > 0.0:
+            return float(self.curvature(y_t))
+        h = self.spacing
+        first, last = math.floor(lo / h) + 1, math.ceil(hi / h) - 1
+        edges = np.array([lo] + [k * h for k in range(first, last + 1) if lo < k * h < hi] + [hi])
+        mid, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * (edges[1:] - edges[:-1])
+        y = (mid[:, None] + half[:, None] * np.array(_GAUSS_NODES)[None, :]).ravel()
+        weight = (half[:, None] * np.array(_GAUSS_WEIGHTS)[None, :]).ravel()
+        u = y - y_t
+        f = self.radius_loss(y) - self.radius_loss(y_t)
+        u_lo, u_hi = lo - y_t, hi - y_t
+        m2, m3, m4 = ((u_hi**k - u_lo**k) / k for k in (3, 4, 5))
+        i1, i2 = float(np.sum(weight * f * u)), float(np.sum(weight * f * u * u))
+        c2 = (m2 * i2 - m3 * i1) / (m2 * m4 - m3 * m3)
+        return 2.0 * c2 / (1.0 + float(self.slope(y_t)) ** 2) ** 1.5
 
 
 def _natural_spline_second_derivatives(values: np.ndarray, spacing: float) -> np.ndarray:
@@ -192,6 +247,41 @@ def _with_points(points: list[ContactPoint]) -> ContactPoint:
 
 
 @dataclass(frozen=True)
+class CurvatureWindow:
+    """Window of the equivalent transverse curvature (module docstring): the Hertz patch of the
+    reference load N_ref (N, >= 0; 0 keeps the local curvature) for Young's modulus E (Pa) and
+    Poisson's ratio nu of wheel and rail."""
+
+    N_ref: float = N_REF
+    E: float = 2.1e11
+    nu: float = 0.3
+
+    def __post_init__(self):
+        if not (math.isfinite(self.N_ref) and self.N_ref >= 0.0):
+            raise ValueError(f"N_ref: reference normal force must be finite and >= 0 N, got {self.N_ref!r}")
+        if not (math.isfinite(self.E) and self.E > 0.0):
+            raise ValueError(f"E: Young's modulus must be finite and > 0 Pa, got {self.E!r}")
+        if not (math.isfinite(self.nu) and -1.0 < self.nu < 0.5):
+            raise ValueError(f"nu: Poisson's ratio must lie in (-1, 0.5), got {self.nu!r}")
+
+
+def equivalent_wheel_curvature(profile: WheelProfile, y_t: float, gamma: float, k_ry: float, share: float,
+                               window: CurvatureWindow) -> float:
+    """Wheel transverse curvature (1/m) that Hertz uses at tread point y_t: the fit over the
+    half-width of the point's own Hertz patch under N_ref share, by CURVATURE_PASSES fixed-point
+    passes from the local curvature (module docstring; Piotrowski and Kik 2008)."""
+    k_wy = float(profile.curvature(y_t))
+    normal_force = window.N_ref * share
+    if not normal_force > 0.0:
+        return k_wy
+    A = 0.5 * math.cos(gamma) / float(profile.radius(y_t))
+    for _ in range(CURVATURE_PASSES):
+        _, b, _ = hertz_patch(normal_force, A, 0.5 * (k_wy + k_ry), window.E, window.nu)
+        k_wy = profile.fitted_curvature(y_t, b * math.cos(gamma))
+    return k_wy
+
+
+@dataclass(frozen=True)
 class ContactSearch:
     """Tolerances of the contact search (module docstring); the C kernel uses the defaults."""
 
@@ -243,9 +333,11 @@ def _bisect_level(profile, rail_offset, dy, inside, outside, level):
     return 0.5 * (inside + outside)
 
 
-def contact_points(profile: WheelProfile, rail_offset: float, dy_values, search: ContactSearch = ContactSearch()) -> list[list[ContactPoint]]:
+def contact_points(profile: WheelProfile, rail_offset: float, dy_values, search: ContactSearch = ContactSearch(),
+                   window: CurvatureWindow = CurvatureWindow()) -> list[list[ContactPoint]]:
     """Contact points (1 or 2 per offset, sorted by y_rail) for each lateral offset dy (m): the
-    minimum-gap search of the module docstring (DESIGN 4.3)."""
+    minimum-gap search of the module docstring (DESIGN 4.3), with the equivalent wheel
+    curvature over the patch of ``window``."""
     dy_values = np.atleast_1d(np.asarray(dy_values, dtype=float))
     n_samples = SAMPLES_PER_INTERVAL * (profile.wheel_dr.size - 1)
     y_s = np.arange(n_samples + 1) * (profile.tread_width / n_samples)
@@ -294,29 +386,32 @@ def contact_points(profile: WheelProfile, rail_offset: float, dy_values, search:
         start = stop
         g_best = min(g_min[c] for c in sel)
         chosen = sorted((c for c in sel if g_min[c] - g_best < search.gap_tolerance), key=lambda c: g_min[c])[:2]
+        shares = [(1.0 - (g_min[c] - g_best) / search.gap_tolerance) ** 1.5 for c in chosen]
+        total = sum(shares)
         points = []
-        for c in chosen:
+        for c, share in zip(chosen, shares):
             width = band_hi[c] - band_lo[c]
             conformal = width > search.conformal_width
             y_t = 0.5 * (band_lo[c] + band_hi[c]) if conformal else y_min[c]
             y_r = y_t - rail_offset + dy
+            gamma = math.atan(rail.rail_slope(y_r))
+            k_ry = float(rail.rail_curvature(y_r))
             edge = not interior[c]
             points.append(
                 _make_point(
                     yc=y_t,
                     y_rail=y_r,
-                    gamma=math.atan(rail.rail_slope(y_r)),
+                    gamma=gamma,
                     r_roll=float(profile.radius(y_t)),
-                    k_wy=float(profile.curvature(y_t)),
-                    k_ry=float(rail.rail_curvature(y_r)),
-                    share=(1.0 - (g_min[c] - g_best) / search.gap_tolerance) ** 1.5,
+                    k_wy=equivalent_wheel_curvature(profile, y_t, gamma, k_ry, share / total, window),
+                    k_ry=k_ry,
+                    share=share / total,
                     conformal=conformal,
                     band_width=width,
                     in_range=(not edge) and abs(y_r) <= rail.HEAD_HALF_WIDTH,
                 )
             )
-        total = sum(p.share for p in points)
-        results.append(sorted((replace(p, share=p.share / total) for p in points), key=lambda p: p.y_rail))
+        results.append(sorted(points, key=lambda p: p.y_rail))
     return results
 
 
@@ -343,12 +438,13 @@ def _sample_minima(g: np.ndarray, merge_tolerance: float) -> list[int]:
     return merged
 
 
-def find_contact(wheel_dr, dy: float, R0: float = 0.25, tread_width: float = 0.060, rail_offset: float = 0.030) -> ContactPoint:
+def find_contact(wheel_dr, dy: float, R0: float = 0.25, tread_width: float = 0.060, rail_offset: float = 0.030,
+                 window: CurvatureWindow = CurvatureWindow()) -> ContactPoint:
     """Contact of the worn wheel on the 60E1 head at lateral offset dy (m), searched directly
     (the table's reference); the result's ``points`` holds both points of a two-point contact."""
     profile = WheelProfile(wheel_dr, R0, tread_width)
     _check_offset(rail_offset, tread_width)
-    return _with_points(contact_points(profile, rail_offset, [dy])[0])
+    return _with_points(contact_points(profile, rail_offset, [dy], window=window)[0])
 
 
 def _check_offset(rail_offset: float, tread_width: float) -> None:
@@ -395,9 +491,11 @@ class ContactTable:
         dy_min: float = -0.020,
         dy_max: float = 0.020,
         n: int = 401,
+        window: CurvatureWindow = CurvatureWindow(),
     ) -> "ContactTable":
         """Search the contact at n evenly spaced offsets in [dy_min, dy_max] (m); the default
-        steps are 0.1 mm."""
+        steps are 0.1 mm.  Wheel curvatures are the equivalent ones over the patch of
+        ``window`` (module docstring)."""
         profile = WheelProfile(wheel_dr, R0, tread_width)
         _check_offset(rail_offset, tread_width)
         if not (math.isfinite(dy_min) and math.isfinite(dy_max) and dy_min < dy_max):
@@ -405,7 +503,7 @@ class ContactTable:
         if int(n) != n or n < 2:
             raise ValueError(f"n: needs an integer number of nodes >= 2, got {n!r}")
         dy_nodes = dy_min + (dy_max - dy_min) * np.arange(n) / (n - 1)
-        return cls(profile, rail_offset, dy_min, dy_max, contact_points(profile, rail_offset, dy_nodes))
+        return cls(profile, rail_offset, dy_min, dy_max, contact_points(profile, rail_offset, dy_nodes, window=window))
 
     def lookup(self, dy: float) -> ContactPoint:
         """Contact point(s) at lateral offset dy (m), interpolated; beyond the table the end
@@ -477,6 +575,10 @@ __all__ = [
     "ContactPoint",
     "ContactTable",
     "ContactSearch",
+    "CurvatureWindow",
+    "N_REF",
+    "CURVATURE_PASSES",
     "contact_points",
+    "equivalent_wheel_curvature",
     "find_contact",
 ]

@@ -18,6 +18,9 @@ Choices (documented here once):
 - V = 0 (standstill): the patch with zero creepage; nothing slides; static friction carries the
   demand up to mu N (Fx_c = clipped demand, gross_slip when |Fx| > mu N).
 - dy beyond the contact table: in_range = False, the table's end point is used (finite outputs).
+- The table's wheel curvature is the equivalent one over the Hertz patch of the reference load
+  N_ref (the static wheel load; the table is built once per profile, before N is known), not the
+  spline's local value (geometry module docstring; Piotrowski and Kik 2008).
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import numpy as np
 
 from components.contact.creep import WarmStart, solve_longitudinal_creepage
 from components.contact.fastsim import FastsimResult, fastsim
-from components.contact.geometry import ContactPoint, ContactTable
+from components.contact.geometry import ContactPoint, ContactTable, CurvatureWindow
 from components.contact.hertz import hertz_patch
 from components.contact.kalker import kalker_coefficients
 from components.variables import MAX_STRIPS, TREAD_POINTS
@@ -50,6 +53,7 @@ class ContactParameters:
     nu: float = 0.3
     mu: float = 0.2
     v_slip_drive: float = 0.1
+    N_ref: float = 68000.0
     n_strips: int = 12
     n_elem: int = 12
     wheel_dr: tuple[float, ...] = (0.0,) * TREAD_POINTS
@@ -78,6 +82,8 @@ class ContactParameters:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > low):
                 out.append(f"{name}: must be finite and > {low}, got {value!r}")
+        if not (math.isfinite(self.N_ref) and self.N_ref >= 0.0):
+            out.append(f"N_ref: reference normal force must be finite and >= 0 N, got {self.N_ref!r}")
         if not (math.isfinite(self.nu) and 0.0 <= self.nu <= 0.5):
             out.append(f"nu: Poisson's ratio must lie in [0, 0.5] (Kalker's table), got {self.nu!r}")
         if not (math.isfinite(self.rail_offset) and 0.0 <= self.rail_offset <= self.tread_width):
@@ -133,7 +139,8 @@ class ContactModel:
         self.shear_modulus = 0.5 * params.E / (1.0 + params.nu)
         self._warm: WarmStart | None = None
         self.table = ContactTable.build(np.array(params.wheel_dr), params.R0, params.tread_width,
-                                        params.rail_offset, n=table_nodes)
+                                        params.rail_offset, n=table_nodes,
+                                        window=CurvatureWindow(params.N_ref, params.E, params.nu))
 
     def _patch(self, point: ContactPoint, normal_force: float) -> _Patch:
         p = self.params

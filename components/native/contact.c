@@ -1,5 +1,6 @@
 /* Contact FMU kernel: Kalker's linear-theory coefficients, FASTSIM and the inverse creep problem
- * on the patch that contact_geometry.c finds (contact table lookup by dy, Hertz).
+ * on the patch that contact_geometry.c finds (contact table lookup by dy, Hertz with the
+ * equivalent transverse curvature over the patch of the reference load N_ref).
  *
  * The C twin of components/contact/model.py (with kalker.py, fastsim.py, creep.py), which is
  * its test oracle and documents the conventions: creepages normalised by |V|, xi = (V - omega
@@ -387,6 +388,10 @@ static int check_parameters(cw_instance *inst) {
             ok = 0;
         }
     }
+    if (!(isfinite(r[CW_R_N_ref]) && r[CW_R_N_ref] >= 0.0)) {
+        cw_log(inst, CW_ERROR, "N_ref: reference normal force must be finite and >= 0 N, got %g", r[CW_R_N_ref]);
+        ok = 0;
+    }
     if (!(isfinite(r[CW_R_nu]) && r[CW_R_nu] >= 0.0 && r[CW_R_nu] <= 0.5)) {
         cw_log(inst, CW_ERROR, "nu: Poisson's ratio must lie in [0, 0.5] (Kalker's table), got %g", r[CW_R_nu]);
         ok = 0;
@@ -427,7 +432,8 @@ int cw_setup(cw_instance *inst) {
     }
     inst->model = m;
     if (cg_table_build(&m->table, inst->r + CW_R_wheel_dr, CW_N_wheel_dr, inst->r[CW_R_R0],
-                       inst->r[CW_R_tread_width], inst->r[CW_R_rail_offset], err, sizeof err) != 0) {
+                       inst->r[CW_R_tread_width], inst->r[CW_R_rail_offset], inst->r[CW_R_N_ref],
+                       inst->r[CW_R_E], inst->r[CW_R_nu], err, sizeof err) != 0) {
         cw_log(inst, CW_ERROR, "contact table: %s", err[0] ? err : "could not be built");
         return CW_ERROR;
     }

@@ -1,8 +1,8 @@
 /* Wheel-rail contact geometry and Hertz normal contact (DESIGN 4.3); see contact_geometry.h.
  *
  * Mirrors components/contact/rail.py (60E1 head from its arcs, EN 13674-1),
- * components/contact/geometry.py (spline wheel profile, minimum-gap contact search, contact
- * table) and components/contact/hertz.py (Hertz 1882; Johnson, Contact Mechanics, 1985, 4.2).
+ * components/contact/geometry.py (spline wheel profile, minimum-gap contact search, equivalent
+ * transverse curvature over the patch, contact table) and components/contact/hertz.py (Hertz 1882; Johnson, Contact Mechanics, 1985, 4.2).
  * The Python modules are the oracle and document the method; this file follows them step by
  * step so that both give the same numbers to rounding.
  */
@@ -21,6 +21,7 @@
 #define HEAD_HALF_WIDTH 0.036
 #define FLANK_INCLINATION (1.0 / 20.0)
 #define MIN_CURVATURE_RATIO 1.0e-2
+#define CURVATURE_PASSES 4
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
@@ -221,13 +222,75 @@ static void make_spot(const cg_table *t, double dy, double y_t, double share, in
     s->in_range = !edge && fabs(y_r) <= HEAD_HALF_WIDTH;
 }
 
+/* Equivalent transverse curvature of the tread (1/m) over |y - y_t| <= half_width, clipped to
+ * the tread: 2 c2 / (1 + dr'^2)^(3/2) of the least-squares fit dr(y_t + u) - dr(y_t) ~ c1 u +
+ * c2 u^2, integrated exactly on the spline pieces by 3-point Gauss-Legendre (Piotrowski and Kik
+ * 2008; WheelProfile.fitted_curvature). */
+static double fitted_curvature(const cg_table *t, double y_t, double half_width)
+{
+    static const double node[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+    static const double weight[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+    profile_value at = wheel_eval(t, y_t);
+    double lo = y_t - half_width > 0.0 ? y_t - half_width : 0.0;
+    double hi = y_t + half_width < t->tread_width ? y_t + half_width : t->tread_width;
+    if (!(hi - lo > 0.0))
+        return at.second / pow(1.0 + at.slope * at.slope, 1.5);
+    double h = t->spacing, i1 = 0.0, i2 = 0.0, left = lo;
+    int k = (int)floor(lo / h) + 1, last = (int)ceil(hi / h) - 1;
+    for (;; k++) {
+        double right = hi;
+        if (k <= last && k * h < hi) {
+            if (!(k * h > lo))
+                continue;
+            right = k * h;
+        }
+        double mid = 0.5 * (right + left), half = 0.5 * (right - left);
+        for (int q = 0; q < 3; q++) {
+            double y = mid + half * node[q], u = y - y_t;
+            double f = wheel_eval(t, y).value - at.value;
+            i1 += half * weight[q] * f * u;
+            i2 += half * weight[q] * f * u * u;
+        }
+        if (right == hi)
+            break;
+        left = right;
+    }
+    double u_lo = lo - y_t, u_hi = hi - y_t;
+    double m2 = (u_hi * u_hi * u_hi - u_lo * u_lo * u_lo) / 3.0;
+    double m3 = (u_hi * u_hi * u_hi * u_hi - u_lo * u_lo * u_lo * u_lo) / 4.0;
+    double m4 = (pow(u_hi, 5) - pow(u_lo, 5)) / 5.0;
+    double c2 = (m2 * i2 - m3 * i1) / (m2 * m4 - m3 * m3);
+    return 2.0 * c2 / pow(1.0 + at.slope * at.slope, 1.5);
+}
+
+/* Replace the spot's local wheel curvature by the equivalent one over the half-width of its own
+ * Hertz patch under N_ref share: CURVATURE_PASSES fixed-point passes from the local curvature
+ * (geometry.equivalent_wheel_curvature).  N_ref = 0 keeps the local curvature. */
+static void equivalent_curvature(const cg_table *t, double N_ref, double E, double nu, cg_spot *s)
+{
+    double normal_force = N_ref * s->share;
+    if (!(normal_force > 0.0))
+        return;
+    double k_ry = isinf(s->R_ry) ? 0.0 : 1.0 / s->R_ry;
+    double k_wy = isinf(s->R_wy) ? 0.0 : 1.0 / s->R_wy;
+    double cos_gamma = cos(s->gamma);
+    for (int pass = 0; pass < CURVATURE_PASSES; pass++) {
+        double a, b, p0;
+        cg_hertz(normal_force, s->A, 0.5 * (k_wy + k_ry), E, nu, &a, &b, &p0);
+        k_wy = fitted_curvature(t, s->yc, b * cos_gamma);
+    }
+    s->R_wy = k_wy == 0.0 ? INFINITY : 1.0 / k_wy;
+    s->B = 0.5 * (k_wy + k_ry);
+}
+
 typedef struct search_work {
     double *y_s, *g, *y_min, *g_min; /* ns + 1 each */
     int *minima;
 } search_work;
 
 /* Contact points (1..2, sorted by y_rail) at offset dy (geometry.contact_points). */
-static int contact_points(const cg_table *t, double dy, search_work *wk, cg_spot *spots)
+static int contact_points(const cg_table *t, double dy, double N_ref, double E, double nu, search_work *wk,
+                          cg_spot *spots)
 {
     int ns = SAMPLES_PER_INTERVAL * (t->m - 1);
     double *y_s = wk->y_s, *g = wk->g;
@@ -284,8 +347,10 @@ static int contact_points(const cg_table *t, double dy, search_work *wk, cg_spot
         chosen_y[s] = spots[s].y_rail;
         total += share;
     }
-    for (int s = 0; s < count; s++)
+    for (int s = 0; s < count; s++) {
         spots[s].share /= total;
+        equivalent_curvature(t, N_ref, E, nu, &spots[s]);
+    }
     if (count == 2 && chosen_y[1] < chosen_y[0]) {
         cg_spot tmp = spots[0];
         spots[0] = spots[1];
@@ -317,7 +382,8 @@ void cg_table_free(cg_table *t)
 }
 
 int cg_table_build_range(cg_table *t, const double *wheel_dr, int m, double R0, double tread_width,
-                         double rail_offset, double dy_min, double dy_max, int n, char *err, size_t nerr)
+                         double rail_offset, double N_ref, double E, double nu, double dy_min, double dy_max,
+                         int n, char *err, size_t nerr)
 {
     memset(t, 0, sizeof(*t));
     if (!wheel_dr || m < 4)
@@ -340,6 +406,12 @@ int cg_table_build_range(cg_table *t, const double *wheel_dr, int m, double R0, 
     }
     if (!(isfinite(rail_offset) && rail_offset >= 0.0 && rail_offset <= tread_width))
         return fail(err, nerr, "rail_offset: must lie on the tread (0 .. tread_width), got %g m", rail_offset);
+    if (!(isfinite(N_ref) && N_ref >= 0.0))
+        return fail(err, nerr, "N_ref: reference normal force must be finite and >= 0 N, got %g", N_ref);
+    if (!(isfinite(E) && E > 0.0))
+        return fail(err, nerr, "E: Young's modulus must be finite and > 0 Pa, got %g", E);
+    if (!(isfinite(nu) && nu > -1.0 && nu < 0.5))
+        return fail(err, nerr, "nu: Poisson's ratio must lie in (-1, 0.5), got %g", nu);
     if (!(isfinite(dy_min) && isfinite(dy_max) && dy_min < dy_max))
         return fail(err, nerr, "dy_min, dy_max: need finite dy_min < dy_max, dy_min is %g", dy_min);
     if (n < 2)
@@ -379,7 +451,7 @@ int cg_table_build_range(cg_table *t, const double *wheel_dr, int m, double R0, 
     for (int k = 0; k < n; k++) {
         double dy = dy_min + (dy_max - dy_min) * k / (n - 1);
         cg_spot spots[CG_MAX_POINTS];
-        int count = contact_points(t, dy, &wk, spots);
+        int count = contact_points(t, dy, N_ref, E, nu, &wk, spots);
         t->count[k] = count;
         for (int s = 0; s < count; s++) {
             double *v = t->values + ((size_t)k * CG_MAX_POINTS + s) * CG_NFIELDS;
@@ -403,10 +475,10 @@ int cg_table_build_range(cg_table *t, const double *wheel_dr, int m, double R0, 
 }
 
 int cg_table_build(cg_table *t, const double *wheel_dr, int m, double R0, double tread_width,
-                   double rail_offset, char *err, size_t nerr)
+                   double rail_offset, double N_ref, double E, double nu, char *err, size_t nerr)
 {
-    return cg_table_build_range(t, wheel_dr, m, R0, tread_width, rail_offset, CG_DY_MIN, CG_DY_MAX,
-                                CG_TABLE_NODES, err, nerr);
+    return cg_table_build_range(t, wheel_dr, m, R0, tread_width, rail_offset, N_ref, E, nu, CG_DY_MIN,
+                                CG_DY_MAX, CG_TABLE_NODES, err, nerr);
 }
 
 static const double *node_values(const cg_table *t, int k, int s)

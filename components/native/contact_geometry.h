@@ -9,6 +9,13 @@
  * wheel_dr[0..m-1]) on the 60E1 head at CG_TABLE_NODES offsets dy in [CG_DY_MIN, CG_DY_MAX]
  * once per profile; cg_lookup interpolates that table (continuous in dy); cg_hertz gives the
  * Hertz ellipse (elliptic integrals by the arithmetic-geometric mean).
+ *
+ * The wheel's transverse curvature in the table (R_wy, and B = (1/R_wy + 1/R_ry)/2) is the
+ * equivalent one over the contact width, not the spline's local value: the least-squares
+ * parabola of the tread over the half-width of the point's own Hertz patch under the reference
+ * load N_ref times its load share, found by a fixed number of fixed-point passes (Piotrowski and
+ * Kik 2008; the method is documented in components/contact/geometry.py).  An approximation
+ * within Hertz, not a non-Hertzian solver.  N_ref = 0 keeps the local curvature.
  */
 #ifndef CONTACT_GEOMETRY_H
 #define CONTACT_GEOMETRY_H
@@ -68,13 +75,16 @@ typedef struct cg_table {
     int *flags;            /* [n][2][2]: conformal, in_range */
 } cg_table;
 
-/* Build the table for the default offsets.  Returns 0, or -1 with a message in err naming the
- * parameter and the reason (the table is then empty; cg_table_free is still safe). */
+/* Build the table for the default offsets; N_ref (N, >= 0), E (Pa) and nu set the window of the
+ * equivalent curvature (the Hertz patch of the static wheel load).  Returns 0, or -1 with a
+ * message in err naming the parameter and the reason (the table is then empty; cg_table_free is
+ * still safe). */
 int cg_table_build(cg_table *t, const double *wheel_dr, int m, double R0, double tread_width,
-                   double rail_offset, char *err, size_t nerr);
+                   double rail_offset, double N_ref, double E, double nu, char *err, size_t nerr);
 /* The same for n offsets evenly spaced in [dy_min, dy_max]. */
 int cg_table_build_range(cg_table *t, const double *wheel_dr, int m, double R0, double tread_width,
-                         double rail_offset, double dy_min, double dy_max, int n, char *err, size_t nerr);
+                         double rail_offset, double N_ref, double E, double nu, double dy_min, double dy_max,
+                         int n, char *err, size_t nerr);
 void cg_table_free(cg_table *t);
 
 /* Contact at offset dy (m), interpolated.  Returns CG_OK, CG_OUT_OF_RANGE (out->in_range == 0;

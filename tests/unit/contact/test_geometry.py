@@ -210,16 +210,16 @@ def native(tmp_path_factory):
         check=True,
     )
     lib = ctypes.CDLL(str(lib_path))
-    lib.cg_table_build.argtypes = [ctypes.POINTER(CTable), _PD, ctypes.c_int, _D, _D, _D, ctypes.c_char_p, ctypes.c_size_t]
+    lib.cg_table_build.argtypes = [ctypes.POINTER(CTable), _PD, ctypes.c_int, _D, _D, _D, _D, _D, _D, ctypes.c_char_p, ctypes.c_size_t]
     lib.cg_lookup.argtypes = [ctypes.POINTER(CTable), _D, ctypes.POINTER(CPoint)]
     lib.cg_table_free.argtypes = [ctypes.POINTER(CTable)]
     return lib
 
 
-def build_native(lib, wheel_dr, R0=R0, width=WIDTH, offset=OFFSET):
+def build_native(lib, wheel_dr, R0=R0, width=WIDTH, offset=OFFSET, N_ref=geometry.N_REF, E=2.1e11, nu=0.3):
     table, err = CTable(), ctypes.create_string_buffer(256)
     dr = (ctypes.c_double * len(wheel_dr))(*wheel_dr)
-    rc = lib.cg_table_build(ctypes.byref(table), dr, len(wheel_dr), R0, width, offset, err, len(err))
+    rc = lib.cg_table_build(ctypes.byref(table), dr, len(wheel_dr), R0, width, offset, N_ref, E, nu, err, len(err))
     return rc, table, err.value.decode()
 
 
