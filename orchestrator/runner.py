@@ -180,16 +180,27 @@ def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, Wh
     seed = study.wear.seed + iteration  # one seed per iteration, the same in every chunk (combine exactly)
     for c, (offset, count) in enumerate(_chunks(s.cycles_per_iteration, s.chunks)):
         first = iteration * s.cycles_per_iteration + offset
-        motion = study.motion_parameters(first, count)
-        duration = schedule(**motion).duration
+        if s.warmup:
+            # cycles first .. first + count: the first one warms up (the crane starts at rest, centred on
+            # the rail, mast at rest) and wears nothing, so each chunk wears cycles first + 1 .. first + count
+            motion = study.motion_parameters(first, count + 1)
+            plan = schedule(**motion)
+            wear_from = float(plan.cycle_starts[1])
+        else:
+            motion = study.motion_parameters(first, count)
+            plan = schedule(**motion)
+            wear_from = 0.0
+        duration = plan.duration
         stop = math.ceil(duration / h - 1e-9) * h
         grid_dir = grid_root / f"{variant}-{iteration}-{c}"
         grid_dir.mkdir(parents=True, exist_ok=True)
-        wear = {w: study.wear_parameters(states[w].profile, seed, output_path=str(grid_dir / f"wear_{w}.npy")) for w in WHEELS}
+        wear = {w: study.wear_parameters(states[w].profile, seed, output_path=str(grid_dir / f"wear_{w}.npy"), wear_from=wear_from)
+                for w in WHEELS}
         extra = {}
         if compare:
             extra = {f"wear_{w}_{other}": study.wear_parameters(states[w].profile, seed, method=other,
-                                                                 output_path=str(grid_dir / f"wear_{w}_{other}.npy"))
+                                                                 output_path=str(grid_dir / f"wear_{w}_{other}.npy"),
+                                                                 wear_from=wear_from)
                      for w in WHEELS}
         system = crane_system(
             motion, study.crane_parameters(), {w: study.contact_parameters(states[w].profile) for w in WHEELS},

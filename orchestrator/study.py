@@ -4,7 +4,8 @@ Sections (every field optional but those marked; units SI):
 
 ``[study]``   name, output, iterations, cycles_per_iteration, chunks, workers, step, scheme,
               profile_update (true, false or "both"), compare_methods, wear_limit (m),
-              max_update (m: Braghin's limit of one profile update, 0 = off), stage_bounds
+              max_update (m: Braghin's limit of one profile update, 0 = off), stage_bounds,
+              warmup (one uncounted cycle before each chunk)
 ``[crane]``   parameter_set (a named set of ``components.crane_params``) and overrides
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
@@ -53,6 +54,7 @@ class StudySection(_Section):
     profile_update: bool | Literal["both"] = True
     compare_methods: bool = False
     wear_limit: float = Field(1.0e-3, gt=0.0, description="wear depth limit for maintenance planning, m")
+    warmup: bool = Field(False, description="one extra cycle before each chunk whose wear is not counted (start-up transients)")
     max_update: float = Field(0.0, ge=0.0, description="largest profile update of one iteration, m (0: off); "
                               "above it the iteration's amplification N is lowered and it stands for fewer real cycles")
     stage_bounds: list[float] = Field(default_factory=lambda: [0.0, 3.0e4, 7.0e4], description="real cycles where the wear-rate stages begin")
@@ -132,9 +134,10 @@ class Study:
         p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
         return p
 
-    def wear_parameters(self, wheel_dr, seed: int, method: str | None = None, output_path: str = "") -> dict[str, Any]:
+    def wear_parameters(self, wheel_dr, seed: int, method: str | None = None, output_path: str = "",
+                        wear_from: float = 0.0) -> dict[str, Any]:
         w = self.wear
-        p = {"method": METHODS[method or w.method], "amplification": AMPLIFICATIONS[w.amplification], "N_amp": w.N_amp,
+        p = {"wear_from": float(wear_from), "method": METHODS[method or w.method], "amplification": AMPLIFICATIONS[w.amplification], "N_amp": w.N_amp,
              "sigma": w.sigma, "seed": int(seed), "smoothing": w.smoothing, "volume_conserving": w.volume_conserving,
              "hardness": w.hardness, "k1": w.k1, "k2": w.k2, "k3": w.k3, "k4": w.k4, "vs_12": w.vs_12,
              "vs_23": w.vs_23, "p_ratio": w.p_ratio, "cell": w.cell, "R0": self.wheel.R0,

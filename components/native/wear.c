@@ -165,6 +165,7 @@ int cw_setup(cw_instance *inst) {
                  "amplification: must be 0 none, 1 linear, 2 normal or 3 gaussian");
     bad += check(inst, n_amp >= 1, "N_amp: the amplification factor must be >= 1");
     bad += check(inst, sigma >= 0.0 && isfinite(sigma), "sigma: must be >= 0 and finite (m)");
+    bad += check(inst, isfinite(inst->r[CW_R_wear_from]), "wear_from: must be finite (s)");
     bad += check(inst, r[CW_R_hardness] > 0.0 && isfinite(r[CW_R_hardness]), "hardness: must be positive and finite (Pa)");
     bad += check(inst, r[CW_R_k1] >= 0.0 && isfinite(r[CW_R_k1]), "k1: a wear coefficient must be >= 0 and finite");
     bad += check(inst, r[CW_R_k2] >= 0.0 && isfinite(r[CW_R_k2]), "k2: a wear coefficient must be >= 0 and finite");
@@ -451,6 +452,7 @@ int cw_step(cw_instance *inst, double h) {
     s_end = inst->r[CW_R_s_roll];
     m->s_prev = s_end;
     m->stepped = 1;
+    if (inst->time + h <= inst->r[CW_R_wear_from] + 1e-12) return CW_OK; /* warm-up: nothing is counted */
     if (m->method == STRIP) {
         if (s_end == s_start) return CW_OK;
         strip_step(m, inst->r, s_start, s_end);

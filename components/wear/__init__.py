@@ -41,6 +41,8 @@ VARIABLES = table(
              description="seed of the lateral shifts of the normal amplification (splitmix64)"),
     Variable("smoothing", "parameter", unit="m", start=0.0,
              description="lateral moving-average window of the profile update (volume kept); 0 off"),
+    Variable("wear_from", "parameter", unit="s", start=0.0,
+             description="no wear is counted in steps ending at or before this time (a warm-up whose transients are not wear)"),
     Variable("volume_conserving", "parameter", type="Boolean", start=False,
              description="paper method: rescale each stamp to carry exactly the Archard volume"),
     array("wheel_dr", TREAD_POINTS, "parameter", unit="m", start=0.0,

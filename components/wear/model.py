@@ -47,6 +47,7 @@ class WearParameters:
     seed: int = 0
     smoothing: float = 0.0
     volume_conserving: bool = False
+    wear_from: float = 0.0
     wheel_dr: tuple[float, ...] = field(default=(0.0,) * TREAD_POINTS)
     output_path: str = ""
 
@@ -58,6 +59,8 @@ class WearParameters:
             problems.append(f"amplification = {self.amplification!r}: must be 0 none, 1 linear, 2 normal or 3 gaussian")
         if self.N_amp < 1:
             problems.append(f"N_amp = {self.N_amp!r}: the amplification factor must be >= 1")
+        if not math.isfinite(self.wear_from):
+            problems.append(f"wear_from = {self.wear_from!r}: must be finite (s)")
         if not (self.sigma >= 0.0 and math.isfinite(self.sigma)):
             problems.append(f"sigma = {self.sigma!r}: must be >= 0 and finite (m)")
         if len(self.wheel_dr) != TREAD_POINTS or not all(math.isfinite(v) for v in self.wheel_dr):
@@ -106,6 +109,7 @@ class WearModel:
         self.s_roll = float(s_roll)
         self.volume_archard = 0.0
         self.volume = 0.0
+        self.time = 0.0
 
     def step(self, inputs: dict, h: float) -> None:
         """Advance one communication step of length h (s) with the inputs at its end."""
@@ -114,6 +118,9 @@ class WearModel:
                 raise ValueError(f"input {name} is not finite: {inputs[name]!r}")
         s_start, s_end = self.s_roll, float(inputs["s_roll"])
         self.s_roll = s_end
+        self.time += h
+        if self.time <= self.params.wear_from + 1e-12:
+            return  # warm-up: the wheel rolls, nothing is counted
         if self.params.method == STRIP:
             archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end, inputs["b"],
                                       inputs["strip_y"], inputs["strip_work"], inputs["strip_p"], inputs["strip_vs"])
