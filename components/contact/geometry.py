@@ -75,8 +75,10 @@ _REFINE_ITERATIONS = 60
 #: the paper crane (DESIGN 5).
 N_REF = 68.0e3
 #: Fixed-point passes (fit over the Hertz half-width, recompute the half-width); a fixed count so
-#: that the C kernel makes the same passes (module docstring).
-CURVATURE_PASSES = 4
+#: that the C kernel makes the same passes.  From the local patch of a rippled tread (b 1 mm)
+#: the half-width grows over 4-5 passes, then converges linearly: after 8 passes it is within
+#: 0.05 % of the fixed point on 2 mm ripples, within 1e-5 on a worn shoulder.
+CURVATURE_PASSES = 8
 _GAUSS_NODES = (-math.sqrt(0.6), 0.0, math.sqrt(0.6))
 _GAUSS_WEIGHTS = (5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0)
 

@@ -224,12 +224,24 @@ def build_native(lib, wheel_dr, R0=R0, width=WIDTH, offset=OFFSET, N_ref=geometr
 
 
 BUMPY = 2e-4 * np.exp(-(((Y_T - 0.027) / 0.006) ** 2)) + 1e-4 * np.exp(-(((Y_T - 0.040) / 0.004) ** 2)) + 3e-5 * np.sin(300 * Y_T)
+#: A worn tread of the paper study (groove with a sharp shoulder) and 5 um ripples of 4 mm wavelength.
+WORN = np.concatenate([np.zeros(15), 1e-3 * np.array([0.0, 0.0, 0.01, 0.02, 0.03, 0.09, 0.19, 0.3, 0.39, 0.42, 0.44, 0.44,
+                                                      0.42, 0.37, 0.32, 0.29, 0.29, 0.29, 0.29, 0.29, 0.28, 0.25, 0.22,
+                                                      0.19, 0.17, 0.15, 0.12, 0.08, 0.04, 0.01, 0.0]), np.zeros(15)])
+RIPPLED = 5e-6 * np.sin(0.5 * np.pi * (np.arange(61) - 30))
 
 
-@pytest.mark.parametrize("name, dr", [("new", NEW), ("shallow", SHALLOW), ("deep", DEEP), ("bumpy", BUMPY)])
-def test_c_table_agrees_with_python(native, tables, name, dr):
-    table = tables[name] if name in tables else ContactTable.build(dr, R0, WIDTH, OFFSET)
-    rc, c_table, err = build_native(native, dr)
+@pytest.mark.parametrize("name, dr, N_ref", [("new", NEW, geometry.N_REF), ("shallow", SHALLOW, geometry.N_REF),
+                                             ("deep", DEEP, geometry.N_REF), ("bumpy", BUMPY, geometry.N_REF),
+                                             ("worn", WORN, geometry.N_REF), ("rippled", RIPPLED, geometry.N_REF),
+                                             ("worn local", WORN, 0.0), ("bumpy light", BUMPY, 2.0e4)])
+def test_c_table_agrees_with_python(native, tables, name, dr, N_ref):
+    """The C table (equivalent curvature over the patch of N_ref included) is the Python one."""
+    if name in tables:
+        table = tables[name]
+    else:
+        table = ContactTable.build(dr, R0, WIDTH, OFFSET, window=geometry.CurvatureWindow(N_ref))
+    rc, c_table, err = build_native(native, dr, N_ref=N_ref)
     assert rc == 0, err
     try:
         for dy in np.linspace(-0.021, 0.021, 421) + 1.3e-6:
@@ -262,6 +274,10 @@ def test_c_lookup_of_nan_is_refused(native):
         (dict(R0=0.0), "R0"),
         (dict(width=-1.0), "tread_width"),
         (dict(offset=0.1), "rail_offset"),
+        (dict(N_ref=-1.0), "N_ref"),
+        (dict(N_ref=math.nan), "N_ref"),
+        (dict(E=0.0), "E"),
+        (dict(nu=0.5), "nu"),
     ],
 )
 def test_c_table_refuses_bad_parameters_naming_them(native, args, field):
