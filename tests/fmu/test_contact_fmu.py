@@ -121,11 +121,22 @@ def assert_outputs_match(fmu_out, oracle, context):
             assert got == pytest.approx(expected, rel=1e-6, abs=1e-9 * (1.0 + abs(expected))), (name, context)
 
 
-@pytest.mark.parametrize("profile", ["new", "grooved"])
-def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, profile):
-    wheel_dr = np.zeros(TREAD_POINTS) if profile == "new" else grooved_profile()
+#: A tread of the paper study after a few profile updates: a 0.44 mm groove whose sharp shoulder
+#: at 19-20 mm carries the contact (equivalent curvature over the patch, not the local one).
+WORN = np.concatenate([np.zeros(15), 1e-3 * np.array([0.0, 0.0, 0.01, 0.02, 0.03, 0.09, 0.19, 0.3, 0.39, 0.42, 0.44, 0.44,
+                                                      0.42, 0.37, 0.32, 0.29, 0.29, 0.29, 0.29, 0.29, 0.28, 0.25, 0.22,
+                                                      0.19, 0.17, 0.15, 0.12, 0.08, 0.04, 0.01, 0.0]), np.zeros(15)])
+
+
+@pytest.mark.parametrize("profile, N_ref", [("new", None), ("grooved", None), ("worn", None), ("worn", 0.0),
+                                            ("worn", 40000.0)])
+def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, profile, N_ref):
+    wheel_dr = {"new": np.zeros(TREAD_POINTS), "grooved": grooved_profile(), "worn": WORN}[profile]
     reals = {f"wheel_dr[{k}]": wheel_dr[k] for k in range(TREAD_POINTS)}
-    model = ContactModel({"wheel_dr": wheel_dr})
+    params = {"wheel_dr": wheel_dr}
+    if N_ref is not None:
+        reals["N_ref"] = params["N_ref"] = N_ref
+    model = ContactModel(params)
     slave = Slave(contact_fmu, reals)
     steps = crane_inputs(60)
     try:
@@ -168,6 +179,8 @@ def test_nan_input_makes_do_step_fail_with_a_message(contact_fmu):
     ({"nu": 0.7}, {}, "nu"),
     ({"rail_offset": 0.08}, {}, "rail_offset"),
     ({"wheel_dr[5]": math.nan}, {}, "wheel_dr[5]"),
+    ({"N_ref": -1.0}, {}, "N_ref"),
+    ({"N_ref": math.inf}, {}, "N_ref"),
     ({}, {"n_strips": 21}, "n_strips"),
     ({}, {"n_elem": 1}, "n_elem"),
 ])
