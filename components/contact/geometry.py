@@ -23,15 +23,15 @@ flagged ``in_range = False``.  The rigid profiles always have a closest point: l
 The wheel profile is the natural cubic spline through the M points (C2, so that the transverse
 curvature dr''/(1+dr'^2)^(3/2) exists everywhere; its ends are straight).
 
-Equivalent transverse curvature.  A worn tread carries features (groove shoulders, ripples)
-shorter than the contact patch; the spline's local second derivative at the contact point then
-sets the Hertz curvature and gives patches far too narrow and pressures far too high.  Instead
-the wheel's part of the gap is fitted over the contact width, after the idea of the equivalent
-ellipse taken from the gap over the contact area (Piotrowski and Kik 2008, "A simplified model
-of wheel/rail contact mechanics for non-Hertzian problems and its application in rail vehicle
-dynamic simulations", Vehicle System Dynamics 46; Ayasse and Chollet 2005, semi-Hertzian
-STRIPES): in least squares over the window |u| <= w cos(gamma), u = y_t - yc (clipped to the
-tread),
+Equivalent transverse curvature.  A worn tread can carry features (ripples, kinks between the
+1 mm points) shorter than the contact patch; the spline's local second derivative at the
+contact point would then set the Hertz curvature alone and give patches too narrow and
+pressures too high.  Instead the wheel's part of the gap is fitted over the contact width,
+after the idea of the equivalent ellipse taken from the gap over the contact area (Piotrowski
+and Kik 2008, "A simplified model of wheel/rail contact mechanics for non-Hertzian problems and
+its application in rail vehicle dynamic simulations", Vehicle System Dynamics 46; Ayasse and
+Chollet 2005, semi-Hertzian STRIPES): in least squares over the window |u| <= w cos(gamma),
+u = y_t - yc (clipped to the tread),
 
     wheel_dr(yc + u) - wheel_dr(yc) ~ c1 u + c2 u^2,
 
@@ -39,14 +39,17 @@ integrated exactly on the spline pieces (3-point Gauss-Legendre is exact for the
 integrands), and k_wy = 2 c2 / (1 + wheel_dr'(yc)^2)^(3/2) replaces the local curvature.  The
 gap is linear in the two profiles, so this is the gap's fit with the rail's part kept at the
 exact curvature of its circular arc (the 60E1 head is a chain of arcs; a parabola fitted to a
-circle would bias it by 5 w^2 / (28 R^2)).  An exactly quadratic tread gives its local curvature
-whatever the window, so a new wheel on the R300 crown keeps its patch exactly.  The half-width w
-is that of the Hertz patch itself under the reference load ``N_ref`` times the point's load
-share (the table is built once per profile, before the load is known): w = b(local curvature),
-then CURVATURE_PASSES times fit and recompute b.  N_ref = 0 keeps the local curvature.  This is
-an approximation within Hertz (one ellipse per point), not a non-Hertzian solver.  The C kernel
-``components/native/contact_geometry.c`` implements the same construction; this module is its
-oracle.
+circle would bias it by 5 w^2 / (28 R^2)).  An exactly quadratic tread gives its local
+curvature whatever the window, so a new wheel on the R300 crown keeps its patch exactly.  The
+half-width w is that of the Hertz patch itself under the reference load ``N_ref`` times the
+point's load share (the table is built once per profile, before the load is known):
+w = b(local curvature), then CURVATURE_PASSES times fit and recompute b.  A feature as wide as
+the patch (a groove shoulder over 2-3 mm) keeps its curvature: the fit over its own half-width
+measures it.  N_ref = 0 keeps the local curvature.  This is an approximation within Hertz (one
+ellipse per point), not a non-Hertzian solver.
+
+The C kernel ``components/native/contact_geometry.c`` implements the same construction; this
+module is its oracle.
 """
 
 from __future__ import annotations
