@@ -10,7 +10,7 @@ Sections (every field optional but those marked; units SI):
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
-``[contact]`` E, nu, n_strips, n_elem, v_slip_drive
+``[contact]`` E, nu, n_strips, n_elem, v_slip_drive, N_ref
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma, seed, smoothing, volume_conserving, hardness, k1..k4,
               vs_12, vs_23, p_ratio, cell
@@ -73,6 +73,7 @@ class ContactSection(_Section):
     n_strips: int = Field(12, ge=1)
     n_elem: int = Field(12, ge=2)
     v_slip_drive: float = Field(0.1, gt=0.0)
+    N_ref: float = Field(68000.0, ge=0.0, description="reference wheel load of the contact table's equivalent curvature, N (0: local curvature)")
 
 
 class WearSection(_Section):
@@ -130,7 +131,7 @@ class Study:
         c = self.contact
         p = {"R0": self.wheel.R0, "tread_width": self.wheel.tread_width, "rail_offset": self.wheel.rail_offset,
              "mu": self.wheel.friction, "E": c.E, "nu": c.nu, "n_strips": c.n_strips, "n_elem": c.n_elem,
-             "v_slip_drive": c.v_slip_drive}
+             "v_slip_drive": c.v_slip_drive, "N_ref": c.N_ref}
         p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
         return p
 
