@@ -2,7 +2,9 @@
 
 Each case is a small study (4 iterations x 8 double cycles, about 5-10 s on one core), long
 enough that dask's per-task overhead stays small.  Each cluster is started and its workers
-warmed up (imports) before the clock starts; the start-up is printed apart.  Last line:
+warmed up (imports) before the clock starts; the start-up is printed apart.  The sizes
+alternate (1, 2, 1, 2, ...) and the best run of each counts, which keeps other load on the
+machine from deciding the result.  Last line:
 ``sweep speedup: Z (1 worker: X s, 2 workers: Y s)``.
 """
 
@@ -53,13 +55,23 @@ def timed(workers: int) -> tuple[float, float]:
 
 
 def main() -> None:
+    import argparse
+
     from fmus.build import build_all
 
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=2, help="runs of each cluster size, alternating; the best counts")
+    args = ap.parse_args()
     build_all()
-    one, s1 = timed(1)
-    print(f"1 worker: {one:.1f} s for 4 cases ({one / 4:.1f} s per case), cluster start and warm-up {s1:.1f} s", flush=True)
-    two, s2 = timed(2)
-    print(f"2 workers: {two:.1f} s, cluster start and warm-up {s2:.1f} s", flush=True)
+    times: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(max(1, args.repeat)):
+        for workers in (1, 2):
+            load = os.getloadavg()[0]
+            wall, startup = timed(workers)
+            times[workers].append(wall)
+            print(f"{workers} worker{'s' if workers > 1 else ''}: {wall:.1f} s for 4 cases, cluster start and warm-up "
+                  f"{startup:.1f} s, load average before {load:.2f}", flush=True)
+    one, two = min(times[1]), min(times[2])
     print(f"sweep speedup: {one / two:.2f} (1 worker: {one:.1f} s, 2 workers: {two:.1f} s)")
 
 
