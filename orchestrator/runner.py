@@ -287,6 +287,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     y = tread_positions(study)
     n_amp = real_cycles_per_iteration(study) // s.cycles_per_iteration
     cycles = {v: 0 for v in variants}
+    warned: set[tuple[str, str]] = set()
     iterations: list[dict] = []
     profiles: list[dict] = [
         {"variant": v, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk), "wheel_dr": 0.0, "wear": 0.0}
@@ -334,9 +335,11 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                     st = states[v][w]
                     comb = combs[w]
                     inc = comb["increment"]
-                    if float(inc.max()) > UPDATE_LIMIT:
+                    if float(inc.max()) > UPDATE_LIMIT and (v, w) not in warned:
+                        warned.add((v, w))  # once per variant and wheel; the table flags every iteration
                         warnings.warn(f"{v}, wheel {w}, iteration {it + 1}: one update of {inc.max() * 1e3:.3f} mm exceeds "
-                                      f"Braghin's 0.1 mm; consider fewer cycles per iteration or a smaller N", stacklevel=2)
+                                      f"Braghin's 0.1 mm (see update_exceeds_0_1mm in iterations.parquet; [study] max_update "
+                                      f"limits it)", stacklevel=2)
                     previous = float(st.accumulated.max())
                     st.accumulated = st.accumulated + inc
                     amp = _amplified_grid(study, comb["grid"], seed, n_eff)
