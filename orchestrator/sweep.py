@@ -505,6 +505,10 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
             build_all()
             guids = fmu_guids()
             todo = [dataclasses.replace(c, fmu_guids=guids) for c in todo]
+            other = [c for c, meta in finished.items() if json.loads(meta.get("cranewear.fmus", "{}")) != guids]
+            if other:
+                warnings.warn(f"{out}: finished cases {', '.join(map(str, other[:10]))} ran with other FMUs than the cases "
+                              "run now (their GUIDs are in each file's metadata); remove them to rerun them", stacklevel=2)
         if todo and (not own or scheduler or n_workers > 0 or _configured_scheduler()):
             if own:
                 client, cluster = _client(max(1, min(n_workers, len(todo))), scheduler)
