@@ -326,10 +326,10 @@ def write_sweep_report(out: str | Path) -> Path:
         table[f"{wheel} depth / mm"] = table["case"].map(g["depth_max_mm"])
         table[f"{wheel} cycles to limit"] = table["case"].map(
             lambda c, g=g: "-" if c not in g.index else _cycles(g.loc[c, "cycles_to_limit"]) + (" (extrapolated)" if g.loc[c, "extrapolated"] else ""))
-    notes = {e["case"]: len([w for w in e.get("warnings", []) if "Braghin" in w]) for e in entries.values()}
-    table["updates above 0.1 mm"] = table["case"].map(notes)
-    lines += ["## Cases", "", "The last column counts the profile updates above Braghin et al.'s 0.1 mm (the case's warnings, in "
-              "manifest.json): there fewer cycles per iteration or a smaller N would follow the wear more closely.", "",
+    if "update_exceeds_0_1mm" in it.columns:
+        table["updates above 0.1 mm"] = table["case"].map(it.groupby("case")["update_exceeds_0_1mm"].sum().astype(int))
+    lines += ["## Cases", "", "The last column counts the iterations and wheels whose profile update exceeds Braghin et al.'s "
+              "0.1 mm: there fewer cycles per iteration or a smaller N would follow the wear more closely.", "",
               _markdown(table.sort_values("case")), ""]
     failed = [e for e in entries.values() if e["status"] == "failed"]
     if failed:
