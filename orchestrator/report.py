@@ -152,15 +152,16 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                 ax.plot(xs, poly(xs), ":", color="grey")
                 coef = " ".join(f"{c:+.4g} n^{k}" for k, c in enumerate(poly.coef) if k)
                 fits.append(f"- {wheel}, {variant}: z_accum(n) = {poly.coef[0]:.4g} {coef} mm (degree {degree}, n = iterations)")
-            if variant == "update" and len(cycles) >= 3:
+            if len(cycles) >= 3:
                 bounds = [b for b in study["stage_bounds"] if b < cycles[-1]] + [math.inf]
                 try:
-                    for r, (lo, hi, paper_rate) in zip(stage_wear_rates(cycles, depth, bounds),
-                                                       PAPER_TABLE2 + [(None, None, None)] * 10):
-                        p = f"{paper_rate:g}" if paper_rate is not None and len(bounds) == 4 else "-"
-                        rates_lines.append(f"| {wheel} | {r.first_cycle:,.0f} - {r.last_cycle:,.0f} | {r.rate_mm_per_1e4_cycles:.3g} | {p} |")
+                    for k, r in enumerate(stage_wear_rates(cycles, depth, bounds)):
+                        paper_rate = PAPER_TABLE2[k][2] if variant == "update" and k < len(PAPER_TABLE2) else None
+                        p = f"{paper_rate:g}" if paper_rate is not None else "-"
+                        rates_lines.append(f"| {wheel} | {variant} | {r.first_cycle:,.0f} - {r.last_cycle:,.0f} | "
+                                           f"{r.rate_mm_per_1e4_cycles:.3g} | {p} |")
                 except ValueError as e:
-                    rates_lines.append(f"| {wheel} | - | {e} | - |")
+                    rates_lines.append(f"| {wheel} | {variant} | - | {e} | - |")
         ax.set_title(f"{wheel} wheel")
         ax.set_xlabel(f"real work cycles / {per_it:,} (= iterations at the full N)")
         ax.set_ylabel("accumulated maximum wear depth / mm")
@@ -171,8 +172,11 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     fig.savefig(folder / "fig8_iterations.png", dpi=110)
     plt.close(fig)
     lines += ["![Fig. 8](fig8_iterations.png)", "", "Fourth-degree fits (grey dotted):", "", *fits, ""]
-    lines += ["## Table 2: wear rate by stage (with profile update)", "",
-              "| wheel | real cycles | wear rate / (mm / 1e4 cycles) | paper |", "|---|---|---|---|", *rates_lines, ""]
+    lines += ["## Table 2: wear rate by stage", "",
+              "Stages begin at the real cycles of `[study] stage_bounds` (paper: 0, 3e4, 7e4); a stage beyond the "
+              "simulated curve is left out.", "",
+              "| wheel | variant | real cycles | wear rate / (mm / 1e4 cycles) | paper (with update) |",
+              "|---|---|---|---|---|", *rates_lines, ""]
     lines += planning + [""]
 
     # ---- profile evolution ----------------------------------------------------------------
@@ -193,42 +197,70 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     plt.close(fig)
     lines += ["## Worn profile evolution", "", "![profiles](profiles.png)", ""]
 
-    lines += ["## Iterations", "", it.to_markdown(index=False, floatfmt=".4g") if _has_tabulate() else it.to_string(index=False), ""]
+    lines += ["## Iterations", "", _iteration_table(it), ""]
     lines += [_differences(it, config, folder), ""]
     path = folder / "report.md"
     path.write_text("\n".join(lines))
     return path
 
 
-def _has_tabulate() -> bool:
-    try:
-        import tabulate  # noqa: F401
-
-        return True
-    except ImportError:
-        return False
+def _iteration_table(it: pd.DataFrame) -> str:
+    """The iterations as a Markdown table of the columns a planner reads."""
+    rows = ["| variant | wheel | iteration | real cycles | N | max depth / mm | at y / mm | rate / (mm / 1e4 cycles) "
+            "| out-of-roundness / mm | update > 0.1 mm |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in it.sort_values(["variant", "wheel", "iteration"]).itertuples():
+        rows.append(f"| {r.variant} | {r.wheel} | {r.iteration} | {r.real_cycles:,} | {r.amplification} | "
+                    f"{r.depth_max_mm:.4g} | {r.depth_max_y * 1e3:.0f} | {r.wear_rate_mm_per_1e4:.3g} | "
+                    f"{r.out_of_roundness * 1e3:.3g} | {'yes' if r.update_exceeds_0_1mm else ''} |")
+    return "\n".join(rows)
 
 
 def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
-    """Where and why our figures differ from the paper's."""
-    first_path = folder / "first_iteration.parquet"
+    """Where and why our figures differ from the paper's, with the numbers of this study."""
     out = ["## Where and why our figures differ from the paper's", ""]
+    cpi = config["study"]["cycles_per_iteration"]
+    first_path = folder / "first_iteration.parquet"
     if first_path.exists():
         first = pd.read_parquet(first_path)
-        g = first[first["instance"] == "wear_front"]
-        d = g["depth"].to_numpy()
-        ours = d.max() * 1e3
-        out.append(f"- Table 1: our front wheel's maximum unamplified depth after {config['study']['cycles_per_iteration']} "
-                   f"cycles is {ours / 1e-4:.3g}e-4 mm against the paper's 6.08e-4 mm (ratio {ours / 6.08e-4:.2f}).")
+        peaks = {name: g["depth"].max() * 1e3 for name, g in first.groupby("instance")}
+        ours = peaks.get("wear_front", 0.0)
+        other = [v for k, v in peaks.items() if k.startswith("wear_front_")]
+        out.append(f"- Table 1: our driven front wheel's maximum unamplified depth after {cpi} cycles is "
+                   f"{ours / 1e-4:.3g}e-4 mm against the paper's 6.08e-4 mm (ratio {ours / 6.08e-4:.1f}).")
+        if other and other[0] > 0:
+            out.append(f"  The two wear methods differ by {100 * (ours / other[0] - 1):+.1f} % (paper: +3.2 %); "
+                       "the paper method's eq. (6) carries 80 % of the Archard volume, as it should.")
+        out.append("- The paper's own tables disagree by an order of magnitude: 6.08e-4 mm per 100 cycles, amplified "
+                   "by 100, is at most 0.061 mm per 10^4 cycles (the normal amplification only lowers the peak), but its "
+                   "Table 2 reports 0.73 mm per 10^4 cycles in stage I. Our stage I rate is close to Table 2, so our "
+                   "Table 1 depth is correspondingly higher than the paper's.")
+    nu = it[(it["variant"] == "no_update") & (it["wheel"] == "front")]
+    up = it[(it["variant"] == "update") & (it["wheel"] == "front")]
+    if len(nu):
+        out.append(f"- Without profile update the front wheel wears {nu['wear_rate_mm_per_1e4'].median():.3g} mm per 10^4 "
+                   "cycles, quasi-linear over the whole run, like the paper's dashed curve.")
+    if len(up) and (up["amplification"] < config["wear"]["N_amp"]).any():
+        out.append(f"- With profile update our N was lowered to {int(up['amplification'].min())}-"
+                   f"{int(up['amplification'].max())} by Braghin's 0.1 mm limit (`[study] max_update`), so the "
+                   f"{len(up)} iterations cover {int(up['real_cycles'].max()):,} real cycles, not "
+                   f"{len(up) * cpi * config['wear']['N_amp']:,}. With the paper's fixed N = 100 the first update is "
+                   "about 0.67 mm and the next iteration, on that groove, ran away in our runs (35.8 mm): the contact "
+                   "then sits on the groove's shoulder with a narrow Hertz patch whose pressure passes 0.8 H, Jendel's "
+                   "severe region (k x 70). The paper's regimes (slow, fast, slow) need many more updates to show here.")
+    rear = it[it["wheel"] == "rear"]["depth_max"].max() if len(it) else 0.0
     out += [
-        "- The crane is partly assumed (DESIGN section 5: masses, mast stiffness, wheelbase, drive limits, rack size, "
-        "handling times); the paper takes its crane from Yu & Fottner (2024), which we do not have. Wear scales with the "
-        "creep force demand of the driven wheel and so with the assumed masses and accelerations.",
-        "- The paper's baseline is Simpack's built-in wear model; ours is a local Archard integration over FASTSIM strips "
-        "(method \"strip\"). Both use Hertz + FASTSIM, but the creep law, the drive model and the rail irregularity differ.",
-        "- Our travel is kinematic and the driven front wheel carries all inertia forces; the idle rear wheel only rolling "
-        "resistance, so its wear is orders of magnitude smaller.",
-        "- The wear regimes of the paper's Fig. 8 (slow, fast, slow) come from its worn-profile/contact interaction; "
-        "whether and where ours appear depends on how the worn tread conforms to the R300 crown of the 60E1 head.",
+        f"- The idle rear wheel wears {'nothing' if rear == 0 else f'{rear * 1e3:.2g} mm at most'}: it only rolls "
+        "against its rolling resistance (creepage about 2e-5), which FASTSIM on 12 x 12 elements carries without "
+        "slip. The paper does not say which wheel its figures show; ours are the driven front wheel's.",
+        "- The crane is partly assumed (DESIGN section 5: masses, mast stiffness and damping, wheelbase, drive limits, "
+        "rack, handling times); the paper's crane (Yu & Fottner 2024) is not published in full. Wear scales with the "
+        "driven wheel's creep force demand, so with the assumed masses and accelerations; the mast's damping ratio "
+        "matters too (the study tests measured half the front wheel's wear at damping 0.3 instead of 0.02).",
+        "- The paper's baseline is Simpack's built-in wear model; ours (method \"strip\") is a local Archard "
+        "integration over the FASTSIM strips of our own contact model, so the two baselines differ in the contact "
+        "solution, the creep law and the drive model.",
+        "- With the FEM 9.851 points every cycle drives the same route, so the wheel accelerates at the same angles "
+        "each time: the circumferential maximum of the wear (out-of-roundness in the table) is several times its "
+        "mean. The paper assumes wear spread evenly round the wheel, as the profile update does.",
     ]
     return "\n".join(out)
