@@ -375,17 +375,7 @@ int cw_step(cw_instance *inst, double h) {
     return CW_OK;
 }
 
-int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
-    (void)inst;
-    (void)vr;
-    (void)nvr;
-    return CW_OK;
-}
 
-int cw_terminate(cw_instance *inst) {
-    (void)inst;
-    return CW_OK;
-}
 
 void cw_teardown(cw_instance *inst) {
     motion_model *m = (motion_model *)inst->model;

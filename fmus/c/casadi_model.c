@@ -152,15 +152,7 @@ int cw_step(cw_instance *inst, double step) {
     return evaluate_outputs(inst, h);
 }
 
-int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
-    (void)inst; (void)vr; (void)nvr;
-    return CW_OK;
-}
 
-int cw_terminate(cw_instance *inst) {
-    (void)inst;
-    return CW_OK;
-}
 
 void cw_teardown(cw_instance *inst) {
     host *h = (host *)inst->model;

@@ -1,7 +1,8 @@
 /* cranewear model interface: what one FMU's C code provides to the shared FMI 2.0 CS wrapper.
  *
  * The wrapper (fmi2_cosim.c) owns the variable storage, the FMI state machine, logging and
- * error statuses.  A model implements the five cw_* functions below.  Variable slots come from
+ * error statuses.  A model implements the cw_* functions below; cw_refresh and cw_terminate are
+ * optional (the wrapper's weak defaults return CW_OK).  Variable slots come from
  * the generated header cw_vars.h (one per FMU, made from the component's variable table):
  *   CW_R_<base>  first slot of a Real variable or array in inst->r, CW_N_<base> its length,
  *   CW_I_<base>  Integer slot in inst->i, CW_B_<base> Boolean slot in inst->b,

@@ -135,6 +135,19 @@ static void teardown(wrapper *w) {
     w->set_up = 0;
 }
 
+/* Defaults for a model with nothing to do in these calls; a model's own definition wins. */
+__attribute__((weak)) int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
+    (void)inst;
+    (void)vr;
+    (void)nvr;
+    return CW_OK;
+}
+
+__attribute__((weak)) int cw_terminate(cw_instance *inst) {
+    (void)inst;
+    return CW_OK;
+}
+
 /* ---- inquiry and instance life cycle ---------------------------------------------------- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
