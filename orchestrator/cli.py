@@ -96,8 +96,15 @@ def _summary(result) -> None:
 
 
 def _report(args) -> int:
+    from pathlib import Path
+
     from .report import write_report
 
+    if (Path(args.results) / "manifest.json").exists():  # a sweep's folder
+        from .sweep_report import write_sweep_report
+
+        print(write_sweep_report(args.results))
+        return 0
     print(write_report(args.results))
     return 0
 
@@ -146,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     sw.add_argument("--list", action="store_true", help="only list the cases, their seeds and which are done")
     sw.set_defaults(func=_sweep)
 
-    rep = sub.add_parser("report", help="redo the plots and report.md of a results folder")
+    rep = sub.add_parser("report", help="redo the plots and report.md of a study's or a sweep's results folder")
     rep.add_argument("results")
     rep.set_defaults(func=_report)
 

@@ -305,15 +305,21 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw)
 
 
-def load_study(path: str | Path, output: str | Path | None = None) -> Study:
-    """Read and check a TOML study file (``output`` overrides ``[study] output``)."""
+def read_toml(path: str | Path) -> dict:
+    """A study file's TOML document; a missing or malformed file is a ConfigError."""
     path = Path(path)
     try:
-        raw = tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text())
     except FileNotFoundError:
         raise ConfigError([f"no study file at {path}"], str(path)) from None
     except tomllib.TOMLDecodeError as e:
         raise ConfigError([f"not valid TOML: {e}"], str(path)) from None
+
+
+def load_study(path: str | Path, output: str | Path | None = None) -> Study:
+    """Read and check a TOML study file (``output`` overrides ``[study] output``)."""
+    path = Path(path)
+    raw = read_toml(path)
     if output is not None:
         raw.setdefault("study", {})
         if isinstance(raw["study"], dict):

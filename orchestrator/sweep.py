@@ -28,7 +28,6 @@ import json
 import math
 import os
 import time
-import tomllib
 import traceback
 import warnings
 from dataclasses import dataclass, field
@@ -40,7 +39,7 @@ import pandas as pd
 
 from . import dataset
 from .errors import ConfigError
-from .study import Study, parse_study
+from .study import Study, parse_study, read_toml
 
 SWEEP_MODES = ("grid", "zip", "random", "lhs")
 SECTIONS = ("study", "crane", "motion", "wheel", "contact", "wear")
@@ -361,13 +360,7 @@ def parse_sweep_study(raw: dict, source: str = "<study>", output: str | Path | N
 def load_sweep(path: str | Path, output: str | Path | None = None) -> Sweep:
     """Read and check a sweep study file (``output`` overrides ``[study] output``)."""
     path = Path(path)
-    try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise ConfigError([f"no study file at {path}"], str(path)) from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError([f"not valid TOML: {e}"], str(path)) from None
-    return parse_sweep_study(raw, str(path), output)
+    return parse_sweep_study(read_toml(path), str(path), output)
 
 
 def seeds_of(study: Study) -> dict[str, Any]:
