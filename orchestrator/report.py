@@ -196,12 +196,43 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     fig.savefig(folder / "profiles.png", dpi=110)
     plt.close(fig)
     lines += ["## Worn profile evolution", "", "![profiles](profiles.png)", ""]
+    lines += _tread_map(folder, plt, config)
 
     lines += ["## Iterations", "", _iteration_table(it), ""]
     lines += [_differences(it, config, folder), ""]
     path = folder / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _tread_map(folder: Path, plt, config: dict) -> list[str]:
+    """The first iteration's wear on the unrolled tread (circumference x width, 1 x 1 mm cells)."""
+    path = folder / "first_iteration_grids.npz"
+    if not path.exists():
+        return []
+    grids = np.load(path)
+    cell = config["wear"]["cell"] * 1e3
+    main = config["wear"]["method"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    for ax, wheel in zip(axes, ("front", "rear")):
+        g = grids[f"wear_{wheel}"] * 1e3
+        n_x, n_y = g.shape
+        im = ax.imshow(g.T, origin="lower", aspect="auto", cmap="inferno", vmin=0.0, vmax=max(float(g.max()), 1e-9),
+                       extent=(0.0, n_x * cell, 0.0, n_y * cell))
+        ax.set_title(f"{wheel} wheel: first iteration, {main} method")
+        ax.set_xlabel("circumferential position / mm")
+        fig.colorbar(im, ax=ax, label="wear depth / mm")
+    axes[0].set_ylabel("lateral position on the tread / mm")
+    fig.tight_layout()
+    fig.savefig(folder / "tread_map.png", dpi=110)
+    plt.close(fig)
+    g = grids["wear_front"]
+    mean = g.mean(axis=0)
+    ratio = g.max() / mean.max() if mean.max() > 0 else float("nan")
+    return ["## Wear on the unrolled tread", "",
+            f"The first iteration's unamplified wear on the {cell:g} x {cell:g} mm grid. On the front wheel the largest "
+            f"cell is {ratio:.1f} times the largest circumferential mean: the wheel accelerates at the same angles in "
+            "every cycle of a fixed route.", "", "![tread map](tread_map.png)", ""]
 
 
 def _iteration_table(it: pd.DataFrame) -> str:
