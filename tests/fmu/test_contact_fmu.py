@@ -8,13 +8,12 @@ import math
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 from fmpy.fmi1 import FMICallException
 
 from components.contact.model import ContactModel, output_names
 from components.variables import TREAD_POINTS
 from fmus.build import build_fmu
+from support import logged_slave
 
 INPUTS = ("N", "V", "dy", "yaw", "Fx", "eta")
 H = 0.005
@@ -41,17 +40,7 @@ class Slave:
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.types = {v.name: v.type for v in md.modelVariables}
         self.messages: list[str] = []
-
-        def logger(env, name, status, category, message):
-            self.messages.append(message.decode())
-
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
-                             instanceName="contact_front")
-        self.fmu.instantiate(callbacks=self.callbacks)
+        self.fmu, self.callbacks = logged_slave(md, unzipped, "contact_front", self.messages)
         self.fmu.setupExperiment(startTime=0.0)
         for name, value in (reals or {}).items():
             self.fmu.setReal([self.vr[name]], [float(value)])

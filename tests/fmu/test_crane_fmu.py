@@ -9,12 +9,12 @@ from ctypes import byref
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+from fmpy.fmi2 import FMU2Slave
 from fmpy.logging import addLoggerProxy
 
 from components.crane import build_casadi_model
 from fmus.build import build_fmu
+from support import logging_callbacks
 
 MODEL = build_casadi_model()
 
@@ -64,15 +64,9 @@ class Slave:
         self.rows = [self.fmu.getReal(self.y_vr)]
 
     def _callbacks(self, messages):
-        def logger(env, instance, status, category, message):
-            messages.append((status, message.decode()))
-
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        callbacks = logging_callbacks(lambda status, message: messages.append((status, message)))
         addLoggerProxy(byref(callbacks))
-        self._keep = (callbacks, logger)
+        self._keep = callbacks
         return callbacks
 
     def run(self, t_stop: float, h: float) -> dict[str, np.ndarray]:

@@ -3,18 +3,16 @@ and every amplification, writes its grid as .npy and refuses bad parameters and 
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 
 from components.variables import MAX_STRIPS, TREAD_POINTS
 from components.wear.grid import read_grid
 from components.wear.model import PAPER, STRIP, WearModel, WearParameters, zero_inputs
 from fmus.build import build_fmu
+from support import logged_slave, rolling_inputs as _rolling_inputs
 
 SCALARS = ("s_roll", "V", "N", "yc", "a", "b", "p0", "v_slide")
 STRIPS = ("strip_y", "strip_work", "strip_p", "strip_vs")
@@ -23,24 +21,9 @@ PROFILES = ("depth_profile", "depth_profile_max", "wheel_dr_new")
 INTEGERS = ("method", "amplification", "N_amp", "seed")
 
 
-def rolling_inputs(t, v_max=4.0, t_ramp=0.5, a=6e-3, b=4e-3, normal_force=3e4, yc=0.0305, creep=0.003, n_strips=12):
-    """A wheel accelerating to v_max, then rolling on, under a constant Hertz patch whose strips
-    carry p_j |s| pi a_j / 2 (elliptic pressure, uniform creep)."""
-    if t < t_ramp:
-        s = v_max * (t / 2 - t_ramp * math.sin(math.pi * t / t_ramp) / (2 * math.pi))
-        v = v_max * (1 - math.cos(math.pi * t / t_ramp)) / 2
-    else:
-        s, v = v_max * t_ramp / 2 + v_max * (t - t_ramp), v_max
-    inp = zero_inputs()
-    p0 = 3 * normal_force / (2 * math.pi * a * b)
-    inp.update(s_roll=s, V=v, N=normal_force, yc=yc, a=a, b=b, p0=p0, v_slide=creep * v)
-    eta = (np.arange(n_strips) + 0.5) / n_strips * 2 - 1
-    pj = p0 * np.sqrt(1 - eta ** 2)
-    inp["strip_y"][:n_strips] = yc + eta * b
-    inp["strip_p"][:n_strips] = pj
-    inp["strip_work"][:n_strips] = pj * creep * math.pi * a * np.sqrt(1 - eta ** 2) / 2
-    inp["strip_vs"][:n_strips] = creep * v
-    return inp
+def rolling_inputs(t, **kw):
+    """The shared rolling wheel, ramping up in 0.5 s."""
+    return _rolling_inputs(t, **{"t_ramp": 0.5, **kw})
 
 
 @pytest.fixture(scope="module")
@@ -57,17 +40,7 @@ class Slave:
         md, unzipped = wear_fmu
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages: list[str] = []
-
-        def logger(env, name, status, category, message):
-            self.messages.append(message.decode())
-
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = fmi2CallbackLoggerTYPE(logger)
-        self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self.callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
-                             instanceName="wear_front")
-        self.fmu.instantiate(callbacks=self.callbacks)
+        self.fmu, self.callbacks = logged_slave(md, unzipped, "wear_front", self.messages)
         self.fmu.setupExperiment(startTime=0.0)
         for name in WearParameters.names():
             value = getattr(params, name)

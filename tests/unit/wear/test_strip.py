@@ -1,8 +1,6 @@
 """Local Archard over the FASTSIM strips (DESIGN 4.4 "strip") and the step independence of both
 methods."""
 
-import math
-
 import numpy as np
 import pytest
 
@@ -11,27 +9,7 @@ from components.wear.archard import JendelMap
 from components.wear.grid import TreadGrid
 from components.wear.model import PAPER, STRIP, WearModel, WearParameters, zero_inputs
 from components.wear.strip import lateral_depth, strip_step, swept_cover
-
-
-def rolling_inputs(t, v_max=4.0, t_ramp=1.0, a=6e-3, b=4e-3, normal_force=3e4, yc=0.0305, creep=0.003,
-                   n_strips=12):
-    """A wheel accelerating smoothly to v_max over t_ramp, then rolling on, under a constant
-    Hertz patch; strips carry p_j |s| pi a_j / 2 (elliptic pressure, uniform creep)."""
-    if t < t_ramp:
-        s = v_max * (t / 2 - t_ramp * math.sin(math.pi * t / t_ramp) / (2 * math.pi))
-        v = v_max * (1 - math.cos(math.pi * t / t_ramp)) / 2
-    else:
-        s, v = v_max * t_ramp / 2 + v_max * (t - t_ramp), v_max
-    inp = zero_inputs()
-    p0 = 3 * normal_force / (2 * math.pi * a * b)
-    inp.update(s_roll=s, V=v, N=normal_force, yc=yc, a=a, b=b, p0=p0, v_slide=creep * v)
-    eta = (np.arange(n_strips) + 0.5) / n_strips * 2 - 1
-    pj = p0 * np.sqrt(1 - eta ** 2)
-    inp["strip_y"][:n_strips] = yc + eta * b
-    inp["strip_p"][:n_strips] = pj
-    inp["strip_work"][:n_strips] = pj * creep * math.pi * a * np.sqrt(1 - eta ** 2) / 2
-    inp["strip_vs"][:n_strips] = creep * v
-    return inp
+from support import rolling_inputs
 
 
 def run(params, h, t_end=2.0):
