@@ -183,15 +183,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for ax, wheel in zip(axes, ("front", "rear")):
         g = prof[(prof["wheel"] == wheel) & (prof["variant"] == prof["variant"].iloc[0])]
-        for n_it, gi in g.groupby("iteration"):
-            if n_it == 0:
-                continue
-            ax.plot(gi["y"] * 1e3, -gi["wear"] * 1e3, lw=0.9, label=f"{int(gi['real_cycles'].iloc[0]):,} cycles")
-        ax.set_title(f"{wheel} wheel: worn profile ({g['variant'].iloc[0]})")
-        ax.set_xlabel("lateral position on the tread / mm")
-        ax.set_ylabel("radius change / mm")
-        if g["iteration"].nunique() <= 9:
-            ax.legend(fontsize=7)
+        plot_profile_evolution(ax, g, f"{wheel} wheel: worn profile ({g['variant'].iloc[0]})", legend_max=9)
     fig.tight_layout()
     fig.savefig(folder / "profiles.png", dpi=110)
     plt.close(fig)
@@ -203,6 +195,20 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     path = folder / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def plot_profile_evolution(ax, g: pd.DataFrame, title: str, legend_max: int) -> None:
+    """The worn transverse profile after each iteration of one wheel (rows of profiles.parquet);
+    a legend when at most ``legend_max`` iterations are drawn."""
+    for n_it, gi in g.groupby("iteration"):
+        if n_it == 0:
+            continue
+        ax.plot(gi["y"] * 1e3, -gi["wear"] * 1e3, lw=0.9, label=f"{int(gi['real_cycles'].iloc[0]):,} cycles")
+    ax.set_title(title)
+    ax.set_xlabel("lateral position on the tread / mm")
+    ax.set_ylabel("radius change / mm")
+    if g["iteration"].nunique() <= legend_max:
+        ax.legend(fontsize=7)
 
 
 def _tread_map(folder: Path, plt, config: dict) -> list[str]:

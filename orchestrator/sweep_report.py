@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from . import dataset
+from .report import plot_profile_evolution
 
 WHEELS = ("front", "rear")
 BAND = (5.0, 95.0)
@@ -201,15 +202,7 @@ def _profile_plot(plt, prof: pd.DataFrame, case: int, path: Path) -> None:
         ax = axes[0, col]
         g = prof[(prof["case"] == case) & (prof["wheel"] == wheel)]
         g = g[g["variant"] == _variant(g)]
-        for n_it, gi in g.groupby("iteration"):
-            if n_it == 0:
-                continue
-            ax.plot(gi["y"] * 1e3, -gi["wear"] * 1e3, lw=0.9, label=f"{int(gi['real_cycles'].iloc[0]):,} cycles")
-        ax.set_title(f"{wheel} wheel, case {case}: worn profile evolution")
-        ax.set_xlabel("lateral position on the tread / mm")
-        ax.set_ylabel("radius change / mm")
-        if g["iteration"].nunique() <= 10:
-            ax.legend(fontsize=7)
+        plot_profile_evolution(ax, g, f"{wheel} wheel, case {case}: worn profile evolution", legend_max=10)
         ax = axes[1, col]
         for k, (c, gc) in enumerate(prof[prof["wheel"] == wheel].groupby("case")):
             gc = gc[gc["variant"] == _variant(gc)]
