@@ -556,34 +556,30 @@ class _FastLoop:
         filled = 0
         rec_calls = self.rec_calls
         row_np = self.row_np
+        def exchange(name, outs, t_next):
+            """Each output group of ``name`` into its destination, checked for NaN first
+            (as the native loop does); values not yet updated this step were checked before."""
+            for get, cs, vs, n, buf, put, cd, vd, dname in outs:
+                if get(cs, vs, n, buf) > 1:
+                    self._fail(name, t_next, 3, "fmi2GetReal")
+                v = reduce(ex)
+                if v != v:
+                    self._nan_source(t_next)
+                if put(cd, vd, n, buf) > 1:
+                    self._fail(dname, t_next, 3, "fmi2SetReal")
+
         try:
             for k in range(n_steps):
                 t = t0 + k * h
+                for name, do, comp, outs in seq:
+                    st = do(comp, t, h, 1)
+                    if st > 1:
+                        self._fail(name, t, st, "fmi2DoStep")
+                    if not jacobi:
+                        exchange(name, outs, t + h)
                 if jacobi:
                     for name, do, comp, outs in seq:
-                        st = do(comp, t, h, 1)
-                        if st > 1:
-                            self._fail(name, t, st, "fmi2DoStep")
-                    for name, do, comp, outs in seq:
-                        for get, cs, vs, n, buf, put, cd, vd, dname in outs:
-                            if get(cs, vs, n, buf) > 1 or put(cd, vd, n, buf) > 1:
-                                self._fail(name, t + h, 3, "fmi2GetReal/fmi2SetReal")
-                else:
-                    for name, do, comp, outs in seq:
-                        st = do(comp, t, h, 1)
-                        if st > 1:
-                            self._fail(name, t, st, "fmi2DoStep")
-                        for get, cs, vs, n, buf, put, cd, vd, dname in outs:
-                            if get(cs, vs, n, buf) > 1:
-                                self._fail(name, t + h, 3, "fmi2GetReal")
-                            v = reduce(ex)  # values not yet updated this step were checked before
-                            if v != v:
-                                self._nan_source(t + h)
-                            if put(cd, vd, n, buf) > 1:
-                                self._fail(dname, t + h, 3, "fmi2SetReal")
-                s = reduce(ex)
-                if s != s:
-                    self._nan_source(t + h)
+                        exchange(name, outs, t + h)
                 self.steps_done = k + 1
                 if (k + 1) % every == 0:
                     for get, comp, vrs, n, buf, name in rec_calls:
