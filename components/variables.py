@@ -8,7 +8,7 @@ imports FMI tooling.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal, Sequence
 
 Causality = Literal["parameter", "input", "output", "local"]

@@ -12,7 +12,6 @@ accumulated.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
 
 from __future__ import annotations
 
-import json
 import math
 import shutil
 import tempfile
@@ -217,9 +216,9 @@ def variants_of(study: Study) -> list[str]:
     return ["update", "no_update"] if pu == "both" else (["update"] if pu else ["no_update"])
 
 
-def real_cycles_per_iteration(study: Study) -> int:
-    factor = 1 if AMPLIFICATIONS[study.wear.amplification] == 0 else study.wear.N_amp
-    return study.study.cycles_per_iteration * factor
+def amplification_factor(study: Study) -> int:
+    """The study's N: how many real cycles one simulated cycle stands for (1 without amplification)."""
+    return 1 if AMPLIFICATIONS[study.wear.amplification] == 0 else study.wear.N_amp
 
 
 def _combine(study: Study, results: list[ChunkResult], name: str, profile: np.ndarray) -> dict[str, Any]:
@@ -264,7 +263,7 @@ def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, 
 def _capped_amplification(study: Study, variant: str, combs: dict[str, dict]) -> int:
     """N of this iteration: the study's N, or lower so that no wheel's profile update exceeds
     ``max_update`` (Braghin et al. 2006 recommend 0.1 mm); only where the profile is updated."""
-    n = real_cycles_per_iteration(study) // study.study.cycles_per_iteration
+    n = amplification_factor(study)
     cap = study.study.max_update
     worst = max(float(c["increment"].max()) for c in combs.values())
     if cap <= 0.0 or variant != "update" or n == 1 or worst <= cap:
@@ -285,7 +284,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     variants = variants_of(study)
     states = {v: {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS} for v in variants}
     y = tread_positions(study)
-    n_amp = real_cycles_per_iteration(study) // s.cycles_per_iteration
+    n_amp = amplification_factor(study)
     cycles = {v: 0 for v in variants}
     warned: set[tuple[str, str]] = set()
     iterations: list[dict] = []

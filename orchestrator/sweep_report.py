@@ -273,7 +273,7 @@ def write_sweep_report(out: str | Path) -> Path:
              f"- axes: {', '.join(f'`{a}`' for a in axes_names)}",
              f"- {len(entries)} cases: {int((status == 'done').sum())} done, {int((status == 'failed').sum())} failed, "
              f"{int((status == 'pending').sum())} pending",
-             f"- dataset: `dataset/iterations/case=NNNN/part-0.parquet`, `dataset/profiles/...` (hive partitions), `manifest.json`", ""]
+             "- dataset: `dataset/iterations/case=NNNN/part-0.parquet`, `dataset/profiles/...` (hive partitions), `manifest.json`", ""]
     if it.empty:
         lines += ["No finished case yet.", ""]
         path = out / "report.md"
