@@ -28,6 +28,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .recorder import read_metadata as read_meta
+
 TABLES = ("profiles", "iterations")  # write order: the iterations partition marks a finished case
 PART = "part-0.parquet"
 MANIFEST = "manifest.json"
@@ -92,9 +94,6 @@ def remove_temporaries(root: str | Path) -> None:
                     shutil.rmtree(entry, ignore_errors=True)
 
 
-def read_meta(path: str | Path) -> dict[str, str]:
-    md = pq.read_metadata(str(path)).metadata or {}
-    return {k.decode(): v.decode() for k, v in md.items() if k.startswith(b"cranewear.")}
 
 
 def read_table(root: str | Path, name: str) -> pd.DataFrame:

@@ -20,6 +20,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .recorder import read_metadata as read_meta  # noqa: F401  (re-exported for the readers of study folders)
+
 
 def versions() -> dict[str, str]:
     import casadi
@@ -96,8 +98,3 @@ def write_first_iteration(study, first: dict) -> None:
                          "volume": comb["volume"], "volume_archard": comb["volume_archard"]})
     _write(pd.DataFrame(rows), study.output / "first_iteration.parquet", metadata(study, True, ""))
     np.savez_compressed(study.output / "first_iteration_grids.npz", **{k: v["grid"] for k, v in first.items()})
-
-
-def read_meta(path: str | Path) -> dict[str, str]:
-    md = pq.read_metadata(str(path)).metadata or {}
-    return {k.decode(): v.decode() for k, v in md.items() if k.startswith(b"cranewear.")}
