@@ -17,8 +17,14 @@ VarType = Literal["Real", "Integer", "Boolean", "String"]
 #: Points of the transverse wheel profile handed between contact and wear FMUs (y_k, k = 0..M-1,
 #: evenly spaced over the tread width; 1 mm apart on the default 60 mm tread).
 TREAD_POINTS = 61
-#: Largest number of lateral FASTSIM strips that the contact FMU publishes (n_strips <= this).
-MAX_STRIPS = 20
+#: Largest number of separate contact patches of one wheel (separate interpenetration regions of
+#: the worn tread and the rail head, e.g. a two-point contact on a grooved tread).
+MAX_PATCHES = 3
+#: Largest number of lateral strips per patch (the contact FMU's n_strips <= this).
+STRIPS_PER_PATCH = 16
+#: Strip slots the contact FMU publishes: STRIPS_PER_PATCH for each of MAX_PATCHES patches, patch
+#: i in slots i * STRIPS_PER_PATCH .. (i+1) * STRIPS_PER_PATCH - 1 (unused slots are all zero).
+MAX_STRIPS = MAX_PATCHES * STRIPS_PER_PATCH
 
 
 @dataclass(frozen=True)
