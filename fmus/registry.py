@@ -62,9 +62,9 @@ FMUS: dict[str, NativeSpec | CasadiSpec] = {
     ),
     "contact": NativeSpec(
         "contact",
-        "Wheel-rail contact: 60E1 rail, worn wheel, Hertz, Kalker, FASTSIM",
+        "Wheel-rail contact: 60E1 rail, worn wheel, Hertz or Kik-Piotrowski patches, Kalker, strip-exact FASTSIM",
         "components.contact",
-        ("contact.c", "contact_geometry.c"),
+        ("contact.c", "contact_geometry.c", "normal_table.c", "normal_contact.c", "strip_tangential.c"),
     ),
     "wear": NativeSpec(
         "wear",

@@ -10,7 +10,7 @@ Sections (every field optional but those marked; units SI):
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
-``[contact]`` E, nu, n_strips, n_elem, v_slip_drive, N_ref
+``[contact]`` E, nu, normal, bound, n_strips, v_slip_drive, N_ref
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma, seed, smoothing, volume_conserving, hardness, k1..k4,
               vs_12, vs_23, p_ratio, cell
@@ -30,6 +30,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import ConfigError
+from components.contact import NORMAL_MODELS, TRACTION_BOUNDS
 
 MODES = {"single": 1, "double": 2, "quadruple": 4}
 PLACEMENTS = {"fem": 0, "random": 1}
@@ -70,8 +71,12 @@ class WheelSection(_Section):
 class ContactSection(_Section):
     E: float = Field(2.1e11, gt=0.0)
     nu: float = Field(0.3, ge=0.0, le=0.5)
-    n_strips: int = Field(12, ge=1)
-    n_elem: int = Field(12, ge=2)
+    normal: Literal["hertz", "kik_piotrowski"] = Field(
+        "kik_piotrowski", description="normal contact: a Hertz ellipse per contact point, or Kik-Piotrowski "
+                                     "non-Hertzian patches on the real gap of the worn tread")
+    bound: Literal["parabolic", "elliptic"] = Field(
+        "elliptic", description="traction bound of the strip-exact tangential solution")
+    n_strips: int = Field(12, ge=1, description="lateral strips per contact patch")
     v_slip_drive: float = Field(0.1, gt=0.0)
     N_ref: float = Field(68000.0, ge=0.0, description="reference wheel load of the contact table's equivalent curvature, N (0: local curvature)")
 
@@ -130,8 +135,8 @@ class Study:
     def contact_parameters(self, wheel_dr) -> dict[str, Any]:
         c = self.contact
         p = {"R0": self.wheel.R0, "tread_width": self.wheel.tread_width, "rail_offset": self.wheel.rail_offset,
-             "mu": self.wheel.friction, "E": c.E, "nu": c.nu, "n_strips": c.n_strips, "n_elem": c.n_elem,
-             "v_slip_drive": c.v_slip_drive, "N_ref": c.N_ref}
+             "mu": self.wheel.friction, "E": c.E, "nu": c.nu, "n_strips": c.n_strips,
+             "normal": NORMAL_MODELS.index(c.normal), "bound": TRACTION_BOUNDS.index(c.bound), "v_slip_drive": c.v_slip_drive, "N_ref": c.N_ref}
         p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
         return p
 
@@ -295,11 +300,11 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     s = checkable("study", "stage_bounds")
     if s is not None and sorted(s.stage_bounds) != s.stage_bounds:
         problems.append("[study] stage_bounds: must be increasing")
-    from components.variables import MAX_STRIPS
+    from components.variables import STRIPS_PER_PATCH
 
     c = checkable("contact", "n_strips")
-    if c is not None and c.n_strips > MAX_STRIPS:
-        problems.append(f"[contact] n_strips: at most {MAX_STRIPS}, got {c.n_strips}")
+    if c is not None and c.n_strips > STRIPS_PER_PATCH:
+        problems.append(f"[contact] n_strips: at most {STRIPS_PER_PATCH} per patch, got {c.n_strips}")
     if problems:
         raise ConfigError(problems, source)
     return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw)

@@ -13,7 +13,12 @@ Fx_c = -f11 xi > 0 in the linear limit (Kalker: Fx = -G c^2 C11 xi).
 
 from __future__ import annotations
 
-from components.variables import MAX_STRIPS, TREAD_POINTS, Variable, array, table
+from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS, Variable, array, table
+
+#: Normal contact models (FMU parameter ``normal``).
+NORMAL_MODELS = ("hertz", "kik_piotrowski")
+#: Traction bounds of the tangential solution (FMU parameter ``bound``).
+TRACTION_BOUNDS = ("parabolic", "elliptic")
 
 #: Inputs that fix the contact patch (position, size, pressure): the normal force and the offset.
 _PATCH_INPUTS = ("N", "dy")
@@ -50,10 +55,14 @@ VARIABLES = table(
     Variable("N_ref", "parameter", unit="N", start=68000.0,
              description="reference (static) wheel load whose Hertz patch sets the window of the equivalent "
                          "transverse curvature of the worn tread (0: local curvature)"),
+    Variable("normal", "parameter", type="Integer", start=1,
+             description="normal contact: 0 Hertz ellipse per contact point, 1 Kik-Piotrowski non-Hertzian "
+                         "patches on the real gap"),
+    Variable("bound", "parameter", type="Integer", start=1,
+             description="traction bound of the strip-exact tangential solution: 0 parabolic (Kalker's "
+                         "FASTSIM), 1 elliptic (mu times the normal pressure)"),
     Variable("n_strips", "parameter", type="Integer", start=12,
-             description=f"lateral FASTSIM strips across the patch (1..{MAX_STRIPS})"),
-    Variable("n_elem", "parameter", type="Integer", start=12,
-             description="FASTSIM elements per strip in the rolling direction (>= 2)"),
+             description=f"lateral strips per contact patch (1..{STRIPS_PER_PATCH})"),
     array("wheel_dr", TREAD_POINTS, "parameter", unit="m", start=0.0,
           description="radius loss of the worn tread at y_k = k tread_width / (TREAD_POINTS - 1)"),
     Variable("N", "input", unit="N", start=0.0, description="normal force on the wheel"),
@@ -66,11 +75,13 @@ VARIABLES = table(
              description="demanded tangential force of the rail on the wheel in the rolling direction"),
     Variable("eta", "input", start=0.0, description="lateral creepage (from the crane, yaw included)"),
     Variable("yc", "output", unit="m", depends_on=_PATCH_INPUTS,
-             description="tread position of the contact (patch centre)"),
-    Variable("a", "output", unit="m", depends_on=_PATCH_INPUTS, description="semi-axis in the rolling direction"),
-    Variable("b", "output", unit="m", depends_on=_PATCH_INPUTS, description="lateral semi-axis"),
-    Variable("p0", "output", unit="Pa", depends_on=_PATCH_INPUTS, description="peak Hertz pressure"),
-    Variable("area", "output", unit="m2", depends_on=_PATCH_INPUTS, description="patch area pi a b"),
+             description="tread position of the primary (most loaded) patch's reference point"),
+    Variable("a", "output", unit="m", depends_on=_PATCH_INPUTS,
+             description="semi-axis in the rolling direction of the primary patch (equivalent ellipse)"),
+    Variable("b", "output", unit="m", depends_on=_PATCH_INPUTS,
+             description="lateral semi-axis of the primary patch (equivalent ellipse)"),
+    Variable("p0", "output", unit="Pa", depends_on=_PATCH_INPUTS, description="peak pressure of the primary patch"),
+    Variable("area", "output", unit="m2", depends_on=_PATCH_INPUTS, description="area of the primary patch"),
     Variable("xi", "output", depends_on=_CREEP_INPUTS,
              description="longitudinal creepage (V - omega r)/V that carries the demand Fx"),
     Variable("eta_c", "output", depends_on=("V", "eta"), description="lateral creepage used"),
@@ -89,16 +100,40 @@ VARIABLES = table(
              description="demand above what the patch can carry: the wheel slips"),
     Variable("in_range", "output", type="Boolean", depends_on=("dy",),
              description="false when dy is beyond the rail head (contact table)"),
-    Variable("f11", "output", unit="N", depends_on=_PATCH_INPUTS, description="creep coefficient G a b C11"),
-    Variable("f22", "output", unit="N", depends_on=_PATCH_INPUTS, description="creep coefficient G a b C22"),
+    Variable("f11", "output", unit="N", depends_on=_PATCH_INPUTS,
+             description="creep coefficient G a b C11, summed over the patches"),
+    Variable("f22", "output", unit="N", depends_on=_PATCH_INPUTS,
+             description="creep coefficient G a b C22, summed over the patches"),
+    Variable("n_patches", "output", type="Integer", depends_on=_PATCH_INPUTS,
+             description=f"number of separate contact patches (0..{MAX_PATCHES})"),
+    Variable("hertz_fallback", "output", type="Boolean", depends_on=_PATCH_INPUTS,
+             description="a Hertz patch had no Hertz solution (conformal point, smaller relative curvature <= 0) "
+                         "and took the documented fallback"),
+    array("patch_N", MAX_PATCHES, "output", unit="N", depends_on=_PATCH_INPUTS,
+          description="normal force of patch i (0: no patch), patches by decreasing load"),
+    array("patch_yc", MAX_PATCHES, "output", unit="m", depends_on=_PATCH_INPUTS,
+          description="tread position of patch i's reference point (largest interpenetration)"),
+    array("patch_a", MAX_PATCHES, "output", unit="m", depends_on=_PATCH_INPUTS,
+          description="rolling-direction semi-axis of patch i's equivalent ellipse (same area)"),
+    array("patch_b", MAX_PATCHES, "output", unit="m", depends_on=_PATCH_INPUTS,
+          description="lateral semi-axis of patch i's equivalent ellipse (same area)"),
+    array("patch_p0", MAX_PATCHES, "output", unit="Pa", depends_on=_PATCH_INPUTS,
+          description="peak normal pressure of patch i"),
+    array("patch_area", MAX_PATCHES, "output", unit="m2", depends_on=_PATCH_INPUTS,
+          description="area of patch i"),
+    array("patch_v_slide", MAX_PATCHES, "output", unit="m/s", depends_on=_CREEP_INPUTS,
+          description="mean sliding velocity of patch i, its friction power over its tangential force"),
     array("strip_y", MAX_STRIPS, "output", unit="m", depends_on=_PATCH_INPUTS,
-          description="tread position of the FASTSIM strip centre (0 beyond n_strips)"),
+          description=f"tread position of the strip centre; patch i in slots {STRIPS_PER_PATCH} i .. "
+                      f"{STRIPS_PER_PATCH} i + n_strips - 1 (unused slots 0)"),
+    array("strip_w", MAX_STRIPS, "output", unit="m", depends_on=_PATCH_INPUTS,
+          description="width of the strip on the tread (0 in unused slots)"),
     array("strip_work", MAX_STRIPS, "output", unit="N/m", depends_on=_CREEP_INPUTS,
-          description="integral over the strip of p |s| dx, FASTSIM pressure (0 beyond n_strips)"),
+          description="integral over the strip of p |s| dx, p the pressure of the traction bound (0 in unused slots)"),
     array("strip_p", MAX_STRIPS, "output", unit="Pa", depends_on=_PATCH_INPUTS,
-          description="largest Hertz pressure in the strip (0 beyond n_strips)"),
+          description="largest normal pressure in the strip (0 in unused slots)"),
     array("strip_vs", MAX_STRIPS, "output", unit="m/s", depends_on=_CREEP_INPUTS,
-          description="traction-weighted mean sliding velocity in the strip (0 beyond n_strips)"),
+          description="traction-weighted mean sliding velocity in the strip (0 in unused slots)"),
 )
 
-__all__ = ["VARIABLES", "nominal_creep_coefficients"]
+__all__ = ["VARIABLES", "NORMAL_MODELS", "TRACTION_BOUNDS", "nominal_creep_coefficients"]

@@ -1,26 +1,25 @@
-"""One communication step of the contact FMU: geometry table lookup, Hertz, Kalker, FASTSIM and
-the inverse creep problem (DESIGN 4.3).  ``ContactModel.step`` (and ``evaluate``, which does
-not advance the warm start) is the oracle of ``components/native/contact.c``'s cw_step (and
-cw_outputs).
+"""One communication step of the contact FMU: normal contact (Hertz per contact point, or Kik and
+Piotrowski's non-Hertzian patches on the real gap), the strip-exact tangential solution on every
+patch and the inverse creep problem (docs/DESIGN.md, contact chapter).  ``ContactModel.step``
+(and ``evaluate``, which does not advance the warm start) is the oracle of
+``components/native/contact.c``'s cw_step (and cw_outputs).
 
 Choices (documented here once):
-- Creepages are normalised by |V|; xi = (V - omega r) / |V| at the primary contact point, so
-  Fx_c = -f11 xi in the linear limit for both travel directions.  eta is the crane's lateral
+- Creepages are normalised by |V|; xi = (V - omega r) / |V| at the primary (most loaded) patch,
+  so Fx_c = -f11 xi in the linear limit for both travel directions.  eta is the crane's lateral
   creepage and already holds the yaw angle; ``yaw`` is not used otherwise (a rimless wheel on a
-  straight rail: the yaw's shift of the contact point is negligible).  Spin from the contact
-  angle: phi = sign(V) sin(gamma) / r_roll (DESIGN 4.3; Omega_z / |V|).
-- Two-point contact: the normal force is shared by the table's load shares; each point has
-  its own Hertz patch and FASTSIM solution, with the creepage of its own rolling radius
-  (xi_i = sign(V) (1 - r_i/r_1) + xi r_i/r_1); forces, moments and friction power are summed,
-  and the inverse problem solves the sum for the demand.  The patch outputs (yc, a, b, p0,
-  area, f11, f22) and the strips describe the primary point (largest share).
+  straight rail: the yaw's shift of the contact point is negligible).  Spin from each patch's
+  contact angle: phi_i = sign(V) sin(gamma_i) / r_i (Omega_z / |V|).
+- Several patches (a two-point contact on a grooved tread, or separate interpenetration regions):
+  each has its own strips, equivalent ellipse, Kalker coefficients and tangential solution, with
+  the creepage of its own rolling radius (xi_i = sign(V) (1 - r_i/r_1) + xi r_i/r_1, the wheel
+  turns as one body); forces, moments and friction power are summed, and the inverse problem
+  solves the sum for the demand.  The scalar patch outputs (yc, a, b, p0, area) describe the
+  primary patch; the per-patch arrays and the strips describe every patch.
 - N <= 0: no patch, all outputs zero (yc and in_range still from the geometry).
-- V = 0 (standstill): the patch with zero creepage; nothing slides; static friction carries the
-  demand up to mu N (Fx_c = clipped demand, gross_slip when |Fx| > mu N).
-- dy beyond the contact table: in_range = False, the table's end point is used (finite outputs).
-- The table's wheel curvature is the equivalent one over the Hertz patch of the reference load
-  N_ref (the static wheel load; the table is built once per profile, before N is known), not the
-  spline's local value (geometry module docstring; Piotrowski and Kik 2008).
+- V = 0 (standstill): the patches with zero creepage; nothing slides; static friction carries
+  the demand up to mu N (Fx_c = clipped demand, gross_slip when |Fx| > mu N).
+- dy beyond the contact table: in_range = False, the table's end is used (finite outputs).
 """
 
 from __future__ import annotations
@@ -31,14 +30,15 @@ from typing import Mapping
 
 import numpy as np
 
+from components.contact import NORMAL_MODELS, TRACTION_BOUNDS
 from components.contact.creep import WarmStart, solve_longitudinal_creepage
-from components.contact.fastsim import FastsimResult, fastsim
-from components.contact.geometry import ContactPoint, ContactTable, CurvatureWindow
-from components.contact.hertz import hertz_patch
-from components.contact.kalker import kalker_coefficients
-from components.variables import MAX_STRIPS, TREAD_POINTS
+from components.contact.fastsim import flexibilities
+from components.contact.geometry import ContactTable, CurvatureWindow
+from components.contact.patches import StripPatch, hertz_strip_patch
+from components.contact.strip_tangential import strip_tangential
+from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS
 
-#: Load share below which a second contact point is ignored.
+#: Load share below which a further Hertz contact point is ignored.
 MIN_SHARE = 1.0e-9
 
 
@@ -54,8 +54,9 @@ class ContactParameters:
     mu: float = 0.2
     v_slip_drive: float = 0.1
     N_ref: float = 68000.0
+    normal: int = 1
+    bound: int = 1
     n_strips: int = 12
-    n_elem: int = 12
     wheel_dr: tuple[float, ...] = (0.0,) * TREAD_POINTS
 
     @classmethod
@@ -88,10 +89,13 @@ class ContactParameters:
             out.append(f"nu: Poisson's ratio must lie in [0, 0.5] (Kalker's table), got {self.nu!r}")
         if not (math.isfinite(self.rail_offset) and 0.0 <= self.rail_offset <= self.tread_width):
             out.append(f"rail_offset: must lie on the tread, 0 .. tread_width, got {self.rail_offset!r}")
-        if int(self.n_strips) != self.n_strips or not 1 <= self.n_strips <= MAX_STRIPS:
-            out.append(f"n_strips: must be an integer in 1..{MAX_STRIPS}, got {self.n_strips!r}")
-        if int(self.n_elem) != self.n_elem or self.n_elem < 2:
-            out.append(f"n_elem: must be an integer >= 2, got {self.n_elem!r}")
+        for name, names in (("normal", NORMAL_MODELS), ("bound", TRACTION_BOUNDS)):
+            value = getattr(self, name)
+            if int(value) != value or not 0 <= value < len(names):
+                choices = ", ".join(f"{k} {n}" for k, n in enumerate(names))
+                out.append(f"{name}: must be one of {choices}; got {value!r}")
+        if int(self.n_strips) != self.n_strips or not 1 <= self.n_strips <= STRIPS_PER_PATCH:
+            out.append(f"n_strips: must be an integer in 1..{STRIPS_PER_PATCH}, got {self.n_strips!r}")
         if len(self.wheel_dr) != TREAD_POINTS:
             out.append(f"wheel_dr: needs {TREAD_POINTS} radius losses, got {len(self.wheel_dr)}")
         else:
@@ -110,22 +114,21 @@ def output_names() -> list[str]:
 
 
 @dataclass(frozen=True)
-class _Patch:
-    """Hertz patch and Kalker coefficients of one contact point."""
+class TangentialSum:
+    """The tangential solution summed over the patches, and each patch's own."""
 
-    point: ContactPoint
-    normal_force: float
-    a: float
-    b: float
-    p0: float
-    c11: float
-    c22: float
-    c23: float
+    Fx: float
+    Fy: float
+    Mz: float
+    slip_fraction: float
+    P_fric: float
+    v_slide: float
+    per_patch: tuple
 
 
 class ContactModel:
-    """The contact FMU in Python: parameters checked and the contact table built once, then
-    ``evaluate`` per communication step."""
+    """The contact FMU in Python: parameters checked and the normal-contact tables built once,
+    then ``evaluate`` per communication step."""
 
     def __init__(self, params: ContactParameters | Mapping[str, object] | None = None, table_nodes: int = 401):
         if params is None:
@@ -137,45 +140,55 @@ class ContactModel:
             raise ValueError("contact parameters: " + "; ".join(problems))
         self.params = params
         self.shear_modulus = 0.5 * params.E / (1.0 + params.nu)
+        self.bound = TRACTION_BOUNDS[params.bound]
         self._warm: WarmStart | None = None
         self.table = ContactTable.build(np.array(params.wheel_dr), params.R0, params.tread_width,
                                         params.rail_offset, n=table_nodes,
                                         window=CurvatureWindow(params.N_ref, params.E, params.nu))
+        self.normal_table = None
+        if NORMAL_MODELS[params.normal] == "kik_piotrowski":
+            from components.contact.normal_table import NormalTable
 
-    def _patch(self, point: ContactPoint, normal_force: float) -> _Patch:
-        p = self.params
-        a, b, p0 = hertz_patch(normal_force, point.A, point.B, p.E, p.nu)
-        c11, c22, c23 = kalker_coefficients(a / b, p.nu) if a > 0.0 else (0.0, 0.0, 0.0)
-        return _Patch(point, normal_force, a, b, p0, c11, c22, c23)
+            self.normal_table = NormalTable.build(self.table.profile, params, n=table_nodes)
 
-    def _tangential(self, patches: list[_Patch], xi: float, eta: float, speed: float) -> FastsimResult:
-        """FASTSIM on every patch at the primary point's creepage xi, summed (strips: primary)."""
+    def patches(self, N: float, dy: float) -> list[StripPatch]:
+        """The contact patches at normal force N > 0 (N) and lateral offset dy (m), by decreasing
+        load (at most MAX_PATCHES)."""
         p = self.params
-        r1 = patches[0].point.r_roll
+        if self.normal_table is not None:
+            return self.normal_table.patches(N, dy)
+        point = self.table.lookup(dy)
+        candidates = point.points or (point,)
+        primary = max(candidates, key=lambda q: q.share)
+        ordered = [primary] + sorted((q for q in candidates if q is not primary and q.share > MIN_SHARE),
+                                     key=lambda q: -q.share)
+        return [hertz_strip_patch(q, N * q.share, p.E, p.nu, p.n_strips) for q in ordered[:MAX_PATCHES]]
+
+    def tangential(self, patches: list[StripPatch], xi: float, eta: float, speed: float) -> TangentialSum:
+        """The strip-exact tangential solution on every patch at the primary patch's creepage xi
+        (each patch at its own rolling radius and spin), summed."""
+        p = self.params
+        sign = math.copysign(1.0, speed)
+        r1 = patches[0].r_roll
         results = []
-        for patch in patches:
-            ratio = patch.point.r_roll / r1
-            xi_i = math.copysign(1.0, speed) * (1.0 - ratio) + xi * ratio
-            phi_i = math.copysign(1.0, speed) * math.sin(patch.point.gamma) / patch.point.r_roll
-            results.append(fastsim(patch.a, patch.b, patch.normal_force, p.mu, self.shear_modulus,
-                                   patch.c11, patch.c22, patch.c23, xi_i, eta, phi_i, speed,
-                                   p.n_strips, p.n_elem))
-        if len(results) == 1:
-            return results[0]
-        first = results[0]
+        for q in patches:
+            ratio = q.r_roll / r1
+            L1, L2, L3 = flexibilities(q.a, q.b, self.shear_modulus, q.c11, q.c22, q.c23)
+            results.append(strip_tangential(q.y, q.w, q.xl, q.p_peak, q.q_peak, L1, L2, L3, p.mu,
+                                            sign * (1.0 - ratio) + xi * ratio, eta,
+                                            sign * math.sin(q.gamma) / q.r_roll, speed, self.bound))
         Fx = sum(r.Fx for r in results)
         Fy = sum(r.Fy for r in results)
         P_fric = sum(r.P_fric for r in results)
-        areas = [math.pi * q.a * q.b for q in patches]
-        slip = sum(r.slip_fraction * s for r, s in zip(results, areas)) / sum(areas)
+        area = sum(q.area for q in patches)
+        slip = sum(r.slip_fraction * q.area for r, q in zip(results, patches)) / area
         tangential = math.hypot(Fx, Fy)
-        return FastsimResult(Fx, Fy, sum(r.Mz for r in results), slip, P_fric,
-                             P_fric / tangential if tangential > 0.0 else 0.0,
-                             first.strip_y, first.strip_work, first.strip_p, first.strip_vs)
+        return TangentialSum(Fx, Fy, sum(r.Mz for r in results), slip, P_fric,
+                             P_fric / tangential if tangential > 0.0 else 0.0, tuple(results))
 
     def evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
-        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3), the
-        inverse problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
+        """FMU outputs (name -> value, Booleans as bool) for one set of inputs, the inverse
+        problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
         return self._evaluate(N, V, dy, yaw, Fx, eta, advance=False)
 
     def step(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
@@ -189,29 +202,26 @@ class ContactModel:
                 raise ValueError(f"{name}: input must be finite, got {value!r}")
         p = self.params
         out = {name: 0.0 for name in output_names()}
-        out["gross_slip"] = False
+        out.update(gross_slip=False, hertz_fallback=False, n_patches=0)
         point = self.table.lookup(dy)
         out["in_range"] = bool(point.in_range)
         out["yc"] = point.yc
         if N <= 0.0:
             return out
 
-        candidates = point.points or (point,)
-        primary = max(candidates, key=lambda q: q.share)
-        ordered = [primary] + [q for q in candidates if q is not primary and q.share > MIN_SHARE]
-        patches = [self._patch(q, N * q.share) for q in ordered]
+        patches = self.patches(N, dy)
         first = patches[0]
         G = self.shear_modulus
-        f11 = G * first.a * first.b * first.c11
-        out.update(yc=primary.yc, a=first.a, b=first.b, p0=first.p0, area=math.pi * first.a * first.b,
-                   f11=f11, f22=G * first.a * first.b * first.c22)
-        n = p.n_strips
-        y_strip = first.b * (-1.0 + (2.0 * np.arange(n) + 1.0) / n)
-        strip_y = primary.yc + y_strip * math.cos(primary.gamma)
-        strip_p = first.p0 * np.sqrt(np.maximum(1.0 - (y_strip / first.b) ** 2, 0.0))
-        for j in range(n):
-            out[f"strip_y[{j}]"] = float(strip_y[j])
-            out[f"strip_p[{j}]"] = float(strip_p[j])
+        out.update(yc=first.yc, a=first.a, b=first.b, p0=first.p_max, area=first.area,
+                   f11=sum(G * q.a * q.b * q.c11 for q in patches), f22=sum(G * q.a * q.b * q.c22 for q in patches),
+                   n_patches=len(patches), hertz_fallback=any(q.hertz_fallback for q in patches))
+        for i, q in enumerate(patches):
+            out.update({f"patch_N[{i}]": q.normal_force, f"patch_yc[{i}]": q.yc, f"patch_a[{i}]": q.a,
+                        f"patch_b[{i}]": q.b, f"patch_p0[{i}]": q.p_max, f"patch_area[{i}]": q.area})
+            base = i * STRIPS_PER_PATCH
+            for j, (y, w, pj) in enumerate(zip(q.y_tread, q.w_tread, q.p_peak)):
+                out.update({f"strip_y[{base + j}]": float(y), f"strip_w[{base + j}]": float(w),
+                            f"strip_p[{base + j}]": float(pj)})
 
         if V == 0.0:
             limit = p.mu * N
@@ -219,20 +229,20 @@ class ContactModel:
             out["gross_slip"] = abs(Fx) > limit
             return out
 
-        f11_total = sum(G * q.a * q.b * q.c11 * q.point.r_roll / primary.r_roll for q in patches)
-        if not f11_total > 0.0:
-            return out
+        f11_total = sum(G * q.a * q.b * q.c11 * q.r_roll / first.r_roll for q in patches)
         solution = solve_longitudinal_creepage(
-            Fx, lambda xi: self._tangential(patches, xi, eta, V), f11_total, p.mu, N, V,
-            p.v_slip_drive, self._warm)
+            Fx, lambda xi: self.tangential(patches, xi, eta, V), f11_total, p.mu, N, V, p.v_slip_drive, self._warm)
         if advance:
             self._warm = solution.warm_start
         result = solution.result
         out.update(xi=solution.xi, eta_c=eta,
-                   phi=math.copysign(1.0, V) * math.sin(primary.gamma) / primary.r_roll,
+                   phi=math.copysign(1.0, V) * math.sin(first.gamma) / first.r_roll,
                    Fx_c=result.Fx, Fy_c=result.Fy, Mz=result.Mz, slip_fraction=result.slip_fraction,
                    P_fric=result.P_fric, v_slide=result.v_slide, gross_slip=solution.gross_slip)
-        for j in range(n):
-            out[f"strip_work[{j}]"] = float(result.strip_work[j])
-            out[f"strip_vs[{j}]"] = float(result.strip_vs[j])
+        for i, r in enumerate(result.per_patch):
+            out[f"patch_v_slide[{i}]"] = r.v_slide
+            base = i * STRIPS_PER_PATCH
+            for j in range(patches[i].n_strips):
+                out[f"strip_work[{base + j}]"] = float(r.strip_work[j])
+                out[f"strip_vs[{base + j}]"] = float(r.strip_vs[j])
         return out

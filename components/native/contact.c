@@ -1,14 +1,15 @@
-/* Contact FMU kernel: Kalker's linear-theory coefficients, FASTSIM and the inverse creep problem
- * on the patch that contact_geometry.c finds (contact table lookup by dy, Hertz with the
- * equivalent transverse curvature over the patch of the reference load N_ref).
+/* Contact FMU kernel: the contact patches (Hertz per contact point from contact_geometry.c's
+ * table, or Kik-Piotrowski non-Hertzian patches from normal_contact.c's table over offset and
+ * load), Kalker's linear-theory coefficients of each patch's equivalent ellipse, the strip-exact
+ * tangential solution (strip_tangential.c) on every patch and the inverse creep problem.
  *
- * The C twin of components/contact/model.py (with kalker.py, fastsim.py, creep.py), which is
+ * The C twin of components/contact/model.py (with patches.py, kalker.py, creep.py), which is
  * its test oracle and documents the conventions: creepages normalised by |V|, xi = (V - omega
- * r)/|V| at the primary point, Fx_c = -f11 xi in the linear limit, spin phi = sign(V)
- * sin(gamma)/r, the patch solved in the frame of the rolling direction, two-point contact as
- * two patches sharing N and the wheel's angular velocity, patch outputs and strips of the
- * primary point.  At standstill nothing slides and no FASTSIM runs; each rolling step solves
- * the inverse problem warm-started from the previous step's xi.
+ * r)/|V| at the primary patch, Fx_c = -f11 xi in the linear limit, spin phi_i = sign(V)
+ * sin(gamma_i)/r_i, several patches sharing N and the wheel's angular velocity, scalar patch
+ * outputs of the primary patch, per-patch arrays and strips of every patch.  At standstill
+ * nothing slides and no tangential solution runs; each rolling step solves the inverse problem
+ * warm-started from the previous step's xi.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -17,10 +18,12 @@
 #include "cw_model.h"
 #include "cw_vars.h"
 #include "contact_geometry.h"
+#include "normal_table.h"
+#include "strip_tangential.h"
 
 #define MAX_STRIPS CW_N_strip_y
-#define MAX_ELEMENTS 1000
-#define MAX_POINTS 2
+#define MAX_PATCHES CW_N_patch_N
+#define STRIPS_PER_PATCH (MAX_STRIPS / MAX_PATCHES)
 #define MIN_SHARE 1.0e-9
 #define FORCE_TOLERANCE 1.0e-6
 #define MAX_EVALUATIONS 60
@@ -140,140 +143,133 @@ static void kalker_coefficients(double a_over_b, double nu, double out[3]) {
     }
 }
 
-/* ---- FASTSIM (components.contact.fastsim, Kalker 1982) ------------------------------------ */
+/* ---- Patches cut into strips (components.contact.patches) --------------------------------- */
 
 typedef struct {
-    double Fx, Fy, Mz, slip_fraction, P_fric, v_slide;
-    double strip_work[MAX_STRIPS], strip_vs[MAX_STRIPS];
-} tangential;
-
-typedef struct {
-    double normal_force, a, b, p0, c11, c22, c23;
-    double r_roll, gamma, yc;
+    double normal_force, yc, gamma, r_roll, a, b, area, p_max, c11, c22, c23;
+    int n, fallback;
+    double y[STRIPS_PER_PATCH], w[STRIPS_PER_PATCH], xl[STRIPS_PER_PATCH];
+    double p_peak[STRIPS_PER_PATCH], q_peak[STRIPS_PER_PATCH];
 } patch;
 
 typedef struct {
     cg_table table;
     int table_built;
+    nt_table normal;  /* Kik-Piotrowski patches over offset and load (normal = 1) */
+    int normal_built;
     double shear_modulus;
-    int n_strips, n_elem;
-    double u_shape[MAX_ELEMENTS]; /* 1 - u_k^2 at the element centres, u_k = 1 - (2k+1)/n */
-    double shape_sum;             /* sum over k of 1 - u_k^2 */
+    int n_strips, bound;
     double warm_xi, warm_slope;   /* previous step's solution of the inverse problem */
 } contact_model;
 
-static void fastsim(const contact_model *m, const patch *q, double mu, double xi, double eta,
-                    double phi, double speed, tangential *out) {
-    const int ns = m->n_strips, ne = m->n_elem;
-    const int forward = speed >= 0.0;
-    const double a = q->a, b = q->b, N = q->normal_force, G = m->shear_modulus;
-    const double v_abs = fabs(speed);
-    const double dys = 2.0 * b / ns;
-    double L1, L2, L3, pressure_scale, total_area = 0.0, slip_area = 0.0, total_shape = 0.0;
-    double work[MAX_STRIPS], vs[MAX_STRIPS];
-    int j, k;
-    memset(out, 0, sizeof *out);
-    if (!(N > 0.0 && a > 0.0 && b > 0.0)) return;
-    if (!forward) {
-        xi = -xi;
-        eta = -eta;
+/* Normal and parabolic strip peaks carrying exactly the patch load (patches.strip_pressures):
+ * normal peaks proportional to shape[], parabolic ones to xl^2. */
+static void strip_pressures(patch *q, const double *shape) {
+    double elliptic = 0.0, parabolic = 0.0;
+    int j;
+    for (j = 0; j < q->n; j++) {
+        elliptic += 0.5 * M_PI * shape[j] * q->xl[j] * q->w[j];
+        parabolic += 4.0 / 3.0 * q->xl[j] * q->xl[j] * q->xl[j] * q->w[j];
     }
-    L1 = 8.0 * a / (3.0 * q->c11 * G);
-    L2 = 8.0 * a / (3.0 * q->c22 * G);
-    L3 = M_PI * a * sqrt(a / b) / (4.0 * q->c23 * G);
-    for (j = 0; j < ns; j++) {
-        const double y = b * (-1.0 + (2.0 * j + 1.0) / ns);
-        const double lateral = 1.0 - (y / b) * (y / b);
-        const double half = a * sqrt(lateral > 0.0 ? lateral : 0.0);
-        total_shape += lateral * m->shape_sum * (2.0 * half / ne);
-    }
-    pressure_scale = N / (total_shape * dys);
-    for (j = 0; j < ns; j++) {
-        const double y = b * (-1.0 + (2.0 * j + 1.0) / ns);
-        const double lateral = 1.0 - (y / b) * (y / b);
-        const double half = a * sqrt(lateral > 0.0 ? lateral : 0.0);
-        const double dx = 2.0 * half / ne;
-        const double rate_x = xi / L1 - phi * y / L3;
-        const double area = dx * dys;
-        double px = 0.0, py = 0.0, x_prev = half, traction_sum = 0.0, power_sum = 0.0, w = 0.0;
-        for (k = 0; k < ne; k++) {
-            const double x = half - (k + 0.5) * dx;
-            const double step = x_prev - x;
-            const double x_mid = 0.5 * (x_prev + x);
-            const double pxt = px - rate_x * step;
-            const double pyt = py - (eta / L2 + phi * x_mid / L3) * step;
-            const double pressure = pressure_scale * lateral * m->u_shape[k];
-            const double bound = mu * pressure;
-            const double magnitude = sqrt(pxt * pxt + pyt * pyt);
-            double slip = 0.0, traction;
-            if (magnitude > bound) {
-                const double scale = bound / magnitude;
-                const double ex = L1 * (pxt - pxt * scale), ey = L2 * (pyt - pyt * scale);
-                px = pxt * scale;
-                py = pyt * scale;
-                slip = sqrt(ex * ex + ey * ey) / step;
-                slip_area += area;
-            } else {
-                px = pxt;
-                py = pyt;
-            }
-            out->Fx += px * area;
-            out->Fy += py * area;
-            out->Mz += (x * py - y * px) * area;
-            traction = sqrt(px * px + py * py);
-            w += pressure * slip * dx;
-            traction_sum += traction * dx;
-            power_sum += traction * v_abs * slip * dx;
-            x_prev = x;
-        }
-        total_area += 2.0 * half * dys;
-        work[j] = w;
-        vs[j] = traction_sum > 0.0 ? power_sum / traction_sum : 0.0;
-        out->P_fric += power_sum * dys;
-    }
-    out->slip_fraction = slip_area / total_area;
-    {
-        const double ft = sqrt(out->Fx * out->Fx + out->Fy * out->Fy);
-        out->v_slide = ft > 0.0 ? out->P_fric / ft : 0.0;
-    }
-    for (j = 0; j < ns; j++) {
-        const int src = forward ? j : ns - 1 - j;
-        out->strip_work[j] = work[src];
-        out->strip_vs[j] = vs[src];
-    }
-    if (!forward) {
-        out->Fx = -out->Fx;
-        out->Fy = -out->Fy;
+    for (j = 0; j < q->n; j++) {
+        q->p_peak[j] = elliptic > 0.0 ? shape[j] * q->normal_force / elliptic : 0.0;
+        q->q_peak[j] = parabolic > 0.0 ? q->xl[j] * q->xl[j] * q->normal_force / parabolic : 0.0;
     }
 }
 
-/* FASTSIM on every patch at the primary point's creepage xi, summed (strips: primary). */
+/* Strip pressures, equivalent ellipse (area kept, ratio max xl / half-width; Piotrowski and Kik
+ * 2008) unless a > 0 is given (the Hertz ellipse), peak pressure and Kalker's coefficients. */
+static void finish_patch(patch *q, const double *shape, double half_width, double nu, double p_max) {
+    double c[3] = {0.0, 0.0, 0.0}, xl_max = 0.0;
+    int j;
+    strip_pressures(q, shape);
+    if (!(q->a > 0.0)) {
+        double area = 0.0, ratio;
+        for (j = 0; j < q->n; j++) {
+            area += 2.0 * q->xl[j] * q->w[j];
+            if (q->xl[j] > xl_max) xl_max = q->xl[j];
+        }
+        ratio = xl_max / half_width;
+        q->area = area;
+        q->a = sqrt(area * ratio / M_PI);
+        q->b = sqrt(area / (M_PI * ratio));
+    } else {
+        q->area = M_PI * q->a * q->b;
+    }
+    if (p_max > 0.0) {
+        q->p_max = p_max;
+    } else {
+        q->p_max = 0.0;
+        for (j = 0; j < q->n; j++)
+            if (q->p_peak[j] > q->p_max) q->p_max = q->p_peak[j];
+    }
+    if (q->a > 0.0 && q->b > 0.0) kalker_coefficients(q->a / q->b, nu, c);
+    q->c11 = c[0];
+    q->c22 = c[1];
+    q->c23 = c[2];
+}
+
+/* The Hertz ellipse of one contact point cut into n equal strips (patches.hertz_strip_patch). */
+static void hertz_strip_patch(const cg_spot *spot, double normal_force, double E, double nu, int n, patch *q) {
+    double shape[STRIPS_PER_PATCH], p0;
+    int j;
+    memset(q, 0, sizeof *q);
+    q->normal_force = normal_force;
+    q->yc = spot->yc;
+    q->gamma = spot->gamma;
+    q->r_roll = spot->r_roll;
+    q->n = n;
+    q->fallback = cg_hertz(normal_force, spot->A, spot->B, E, nu, &q->a, &q->b, &p0) == CG_CLIPPED;
+    for (j = 0; j < n; j++) {
+        const double y = q->b * (-1.0 + (2.0 * j + 1.0) / n);
+        const double lateral = 1.0 - (y / q->b) * (y / q->b);
+        shape[j] = sqrt(lateral > 0.0 ? lateral : 0.0);
+        q->y[j] = y;
+        q->w[j] = 2.0 * q->b / n;
+        q->xl[j] = q->a * shape[j];
+    }
+    finish_patch(q, shape, q->b, nu, p0);
+}
+
+/* ---- Tangential solution on every patch (strip_tangential.c) ------------------------------ */
+
+typedef struct {
+    double Fx, Fy, Mz, slip_fraction, P_fric, v_slide;
+    double patch_v_slide[MAX_PATCHES];
+    double work[MAX_PATCHES][STRIPS_PER_PATCH], vs[MAX_PATCHES][STRIPS_PER_PATCH];
+} tangential;
+
+/* Every patch at the primary patch's creepage xi, each at its own rolling radius and spin;
+ * summed (ContactModel.tangential). */
 static void tangential_sum(const contact_model *m, const patch *patches, int n_patches, double mu,
                            double xi, double eta, double speed, tangential *out) {
     const double sign = speed >= 0.0 ? 1.0 : -1.0;
-    const double r1 = patches[0].r_roll;
+    const double r1 = patches[0].r_roll, G = m->shear_modulus;
     double slip_weighted = 0.0, area_sum = 0.0, ft;
-    int i;
+    int i, j;
+    memset(out, 0, sizeof *out);
     for (i = 0; i < n_patches; i++) {
         const patch *q = &patches[i];
         const double ratio = q->r_roll / r1;
-        const double area = M_PI * q->a * q->b;
-        tangential t;
-        fastsim(m, q, mu, sign * (1.0 - ratio) + xi * ratio, eta, sign * sin(q->gamma) / q->r_roll,
-                speed, i == 0 ? out : &t);
-        if (i > 0) {
-            out->Fx += t.Fx;
-            out->Fy += t.Fy;
-            out->Mz += t.Mz;
-            out->P_fric += t.P_fric;
-            slip_weighted += t.slip_fraction * area;
-        } else {
-            slip_weighted += out->slip_fraction * area;
+        const double L1 = 8.0 * q->a / (3.0 * q->c11 * G), L2 = 8.0 * q->a / (3.0 * q->c22 * G);
+        const double L3 = M_PI * q->a * sqrt(q->a / q->b) / (4.0 * q->c23 * G);
+        st_result t;
+        st_tangential(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu,
+                      sign * (1.0 - ratio) + xi * ratio, eta, sign * sin(q->gamma) / q->r_roll, speed,
+                      m->bound, &t);
+        out->Fx += t.Fx;
+        out->Fy += t.Fy;
+        out->Mz += t.Mz;
+        out->P_fric += t.P_fric;
+        out->patch_v_slide[i] = t.v_slide;
+        for (j = 0; j < q->n; j++) {
+            out->work[i][j] = t.work[j];
+            out->vs[i][j] = t.vs[j];
         }
-        area_sum += area;
+        slip_weighted += t.slip_fraction * q->area;
+        area_sum += q->area;
     }
-    if (n_patches == 1) return;
-    out->slip_fraction = slip_weighted / area_sum;
+    out->slip_fraction = area_sum > 0.0 ? slip_weighted / area_sum : 0.0;
     ft = sqrt(out->Fx * out->Fx + out->Fy * out->Fy);
     out->v_slide = ft > 0.0 ? out->P_fric / ft : 0.0;
 }
@@ -400,12 +396,16 @@ static int check_parameters(cw_instance *inst) {
         cw_log(inst, CW_ERROR, "rail_offset: must lie on the tread, 0 .. tread_width, got %g", r[CW_R_rail_offset]);
         ok = 0;
     }
-    if (inst->i[CW_I_n_strips] < 1 || inst->i[CW_I_n_strips] > MAX_STRIPS) {
-        cw_log(inst, CW_ERROR, "n_strips: must be an integer in 1..%d, got %d", MAX_STRIPS, inst->i[CW_I_n_strips]);
+    if (inst->i[CW_I_n_strips] < 1 || inst->i[CW_I_n_strips] > STRIPS_PER_PATCH) {
+        cw_log(inst, CW_ERROR, "n_strips: must be an integer in 1..%d, got %d", STRIPS_PER_PATCH, inst->i[CW_I_n_strips]);
         ok = 0;
     }
-    if (inst->i[CW_I_n_elem] < 2 || inst->i[CW_I_n_elem] > MAX_ELEMENTS) {
-        cw_log(inst, CW_ERROR, "n_elem: must be an integer in 2..%d, got %d", MAX_ELEMENTS, inst->i[CW_I_n_elem]);
+    if (inst->i[CW_I_normal] < 0 || inst->i[CW_I_normal] > 1) {
+        cw_log(inst, CW_ERROR, "normal: must be one of 0 hertz, 1 kik_piotrowski; got %d", inst->i[CW_I_normal]);
+        ok = 0;
+    }
+    if (inst->i[CW_I_bound] < 0 || inst->i[CW_I_bound] > 1) {
+        cw_log(inst, CW_ERROR, "bound: must be one of 0 parabolic, 1 elliptic; got %d", inst->i[CW_I_bound]);
         ok = 0;
     }
     for (k = 0; k < CW_N_wheel_dr; k++) {
@@ -440,12 +440,14 @@ int cw_setup(cw_instance *inst) {
     m->table_built = 1;
     m->shear_modulus = 0.5 * inst->r[CW_R_E] / (1.0 + inst->r[CW_R_nu]);
     m->n_strips = inst->i[CW_I_n_strips];
-    m->n_elem = inst->i[CW_I_n_elem];
-    m->shape_sum = 0.0;
-    for (k = 0; k < m->n_elem; k++) {
-        const double u = 1.0 - (2.0 * k + 1.0) / m->n_elem;
-        m->u_shape[k] = 1.0 - u * u;
-        m->shape_sum += m->u_shape[k];
+    m->bound = inst->i[CW_I_bound];
+    if (inst->i[CW_I_normal] == 1) {
+        if (nt_table_build(&m->normal, &m->table, inst->r[CW_R_N_ref], inst->r[CW_R_E], inst->r[CW_R_nu],
+                           m->n_strips, err, sizeof err) != 0) {
+            cw_log(inst, CW_ERROR, "normal contact table: %s", err[0] ? err : "could not be built");
+            return CW_ERROR;
+        }
+        m->normal_built = 1;
     }
     return CW_OK;
 }
@@ -455,6 +457,8 @@ static void clear_outputs(cw_instance *inst) {
     int k;
     for (k = CW_R_yc; k < CW_NR; k++) r[k] = 0.0;
     inst->b[CW_B_gross_slip] = 0;
+    inst->b[CW_B_hertz_fallback] = 0;
+    inst->i[CW_I_n_patches] = 0;
 }
 
 /* One evaluation of the outputs from the inputs (components.contact.model.ContactModel.evaluate). */
@@ -466,8 +470,8 @@ static int evaluate(cw_instance *inst, int advance) {
     const double G = m->shear_modulus;
     const char *names[] = {"N", "V", "dy", "yaw", "Fx", "eta"};
     const double values[] = {N, V, dy, r[CW_R_yaw], Fx, eta};
-    patch patches[MAX_POINTS];
-    int n_patches = 0, k, j;
+    patch patches[MAX_PATCHES];
+    int n_patches = 0, k, j, i;
     cg_point point;
     for (k = 0; k < 6; k++) {
         if (!isfinite(values[k])) {
@@ -481,8 +485,26 @@ static int evaluate(cw_instance *inst, int advance) {
     r[CW_R_yc] = point.yc;
     if (N <= 0.0) return CW_OK;
 
-    {
-        int primary = 0, order[CG_MAX_POINTS], n_order = 0;
+    if (m->normal_built) {
+        nt_patch found[MAX_PATCHES];
+        n_patches = nt_patches(&m->normal, &m->table, N, dy, found, MAX_PATCHES);
+        for (i = 0; i < n_patches; i++) {
+            patch *q = &patches[i];
+            memset(q, 0, sizeof *q);
+            q->normal_force = found[i].normal_force;
+            q->yc = found[i].yc;
+            q->gamma = found[i].gamma;
+            q->r_roll = found[i].r_roll;
+            q->n = found[i].n;
+            for (j = 0; j < q->n; j++) {
+                q->y[j] = found[i].y[j];
+                q->w[j] = found[i].w[j];
+                q->xl[j] = found[i].xl[j];
+            }
+            finish_patch(q, found[i].shape, found[i].half_width, nu, 0.0);
+        }
+    } else {
+        int primary = 0, used[CG_MAX_POINTS] = {0};
         if (point.n_points < 1) {
             point.n_points = 1;
             point.points[0].yc = point.yc;
@@ -492,42 +514,50 @@ static int evaluate(cw_instance *inst, int advance) {
             point.points[0].B = point.B;
             point.points[0].share = 1.0;
         }
-        for (k = 1; k < point.n_points; k++)
-            if (point.points[k].share > point.points[primary].share) primary = k;
-        order[n_order++] = primary;
-        for (k = 0; k < point.n_points; k++)
-            if (k != primary && point.points[k].share > MIN_SHARE) order[n_order++] = k;
-        for (k = 0; k < n_order && k < MAX_POINTS; k++) {
-            const cg_spot *spot = &point.points[order[k]];
-            patch *q = &patches[n_patches++];
-            double c[3] = {0.0, 0.0, 0.0};
-            q->normal_force = N * spot->share;
-            q->r_roll = spot->r_roll;
-            q->gamma = spot->gamma;
-            q->yc = spot->yc;
-            cg_hertz(q->normal_force, spot->A, spot->B, E, nu, &q->a, &q->b, &q->p0);
-            if (q->a > 0.0) kalker_coefficients(q->a / q->b, nu, c);
-            q->c11 = c[0];
-            q->c22 = c[1];
-            q->c23 = c[2];
+        /* by decreasing share, the primary first (ContactModel.patches) */
+        while (n_patches < MAX_PATCHES && n_patches < point.n_points) {
+            primary = -1;
+            for (k = 0; k < point.n_points; k++)
+                if (!used[k] && (primary < 0 || point.points[k].share > point.points[primary].share)) primary = k;
+            if (n_patches > 0 && !(point.points[primary].share > MIN_SHARE)) break;
+            used[primary] = 1;
+            hertz_strip_patch(&point.points[primary], N * point.points[primary].share, E, nu, m->n_strips,
+                              &patches[n_patches++]);
         }
     }
+    if (n_patches < 1) return CW_OK;
     {
+        double f11 = 0.0, f22 = 0.0;
+        int fallback = 0;
         const patch *q = &patches[0];
-        const double cos_gamma = cos(q->gamma);
         r[CW_R_yc] = q->yc;
         r[CW_R_a] = q->a;
         r[CW_R_b] = q->b;
-        r[CW_R_p0] = q->p0;
-        r[CW_R_area] = M_PI * q->a * q->b;
-        r[CW_R_f11] = G * q->a * q->b * q->c11;
-        r[CW_R_f22] = G * q->a * q->b * q->c22;
-        for (j = 0; j < m->n_strips; j++) {
-            const double y = q->b * (-1.0 + (2.0 * j + 1.0) / m->n_strips);
-            const double lateral = 1.0 - (y / q->b) * (y / q->b);
-            r[CW_R_strip_y + j] = q->yc + y * cos_gamma;
-            r[CW_R_strip_p + j] = q->p0 * sqrt(lateral > 0.0 ? lateral : 0.0);
+        r[CW_R_p0] = q->p_max;
+        r[CW_R_area] = q->area;
+        for (i = 0; i < n_patches; i++) {
+            const patch *qi = &patches[i];
+            const double cos_gamma = cos(qi->gamma);
+            f11 += G * qi->a * qi->b * qi->c11;
+            f22 += G * qi->a * qi->b * qi->c22;
+            fallback |= qi->fallback;
+            r[CW_R_patch_N + i] = qi->normal_force;
+            r[CW_R_patch_yc + i] = qi->yc;
+            r[CW_R_patch_a + i] = qi->a;
+            r[CW_R_patch_b + i] = qi->b;
+            r[CW_R_patch_p0 + i] = qi->p_max;
+            r[CW_R_patch_area + i] = qi->area;
+            for (j = 0; j < qi->n; j++) {
+                const int slot = i * STRIPS_PER_PATCH + j;
+                r[CW_R_strip_y + slot] = qi->yc + qi->y[j] * cos_gamma;
+                r[CW_R_strip_w + slot] = qi->w[j] * cos_gamma;
+                r[CW_R_strip_p + slot] = qi->p_peak[j];
+            }
         }
+        r[CW_R_f11] = f11;
+        r[CW_R_f22] = f22;
+        inst->i[CW_I_n_patches] = n_patches;
+        inst->b[CW_B_hertz_fallback] = fallback;
     }
     if (V == 0.0) {
         const double limit = mu * N;
@@ -561,9 +591,12 @@ static int evaluate(cw_instance *inst, int advance) {
         r[CW_R_P_fric] = t.P_fric;
         r[CW_R_v_slide] = t.v_slide;
         inst->b[CW_B_gross_slip] = gross;
-        for (j = 0; j < m->n_strips; j++) {
-            r[CW_R_strip_work + j] = t.strip_work[j];
-            r[CW_R_strip_vs + j] = t.strip_vs[j];
+        for (i = 0; i < n_patches; i++) {
+            r[CW_R_patch_v_slide + i] = t.patch_v_slide[i];
+            for (j = 0; j < patches[i].n; j++) {
+                r[CW_R_strip_work + i * STRIPS_PER_PATCH + j] = t.work[i][j];
+                r[CW_R_strip_vs + i * STRIPS_PER_PATCH + j] = t.vs[i][j];
+            }
         }
     }
     return CW_OK;
@@ -582,6 +615,7 @@ void cw_teardown(cw_instance *inst) {
     contact_model *m = (contact_model *)inst->model;
     if (m) {
         if (m->table_built) cg_table_free(&m->table);
+        if (m->normal_built) nt_table_free(&m->normal);
         free(m);
     }
     inst->model = NULL;

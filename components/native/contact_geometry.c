@@ -700,3 +700,16 @@ int cg_hertz(double N, double A, double B, double E, double nu, double *a, doubl
     *p0 = 3.0 * N / (2.0 * M_PI * *a * *b);
     return clipped ? CG_CLIPPED : CG_OK;
 }
+
+/* ---- the gap and the wheel for the non-Hertzian normal contact (normal_table.c) --------- */
+
+double cg_gap(const cg_table *t, double dy, double y_t) { return gap(t, dy, y_t); }
+
+double cg_wheel_radius(const cg_table *t, double y_t) { return t->R0 - wheel_eval(t, y_t).value; }
+
+double cg_rail_slope(const cg_table *t, double y_rail)
+{
+    double z, dz, d2z, k;
+    cg_rail_eval(&t->rail, y_rail, &z, &dz, &d2z, &k);
+    return dz;
+}

@@ -11,7 +11,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 
 from components.contact.model import ContactModel, output_names
-from components.variables import TREAD_POINTS
+from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS
 from fmus.build import build_fmu
 from support import logged_slave
 
@@ -67,6 +67,8 @@ class Slave:
         for name in self.outputs:
             if self.types[name] == "Boolean":
                 out[name] = bool(self.fmu.getBoolean([self.vr[name]])[0])
+            elif self.types[name] == "Integer":
+                out[name] = self.fmu.getInteger([self.vr[name]])[0]
             else:
                 out[name] = self.fmu.getReal([self.vr[name]])[0]
         return out
@@ -103,7 +105,7 @@ def crane_inputs(n_steps, seed=3):
 def assert_outputs_match(fmu_out, oracle, context):
     for name, expected in oracle.items():
         got = fmu_out[name]
-        if isinstance(expected, bool):
+        if isinstance(expected, (bool, int)):
             assert got == expected, (name, context)
         else:
             assert math.isfinite(got), (name, context)
@@ -117,16 +119,18 @@ WORN = np.concatenate([np.zeros(15), 1e-3 * np.array([0.0, 0.0, 0.01, 0.02, 0.03
                                                       0.19, 0.17, 0.15, 0.12, 0.08, 0.04, 0.01, 0.0]), np.zeros(15)])
 
 
-@pytest.mark.parametrize("profile, N_ref", [("new", None), ("grooved", None), ("worn", None), ("worn", 0.0),
-                                            ("worn", 40000.0)])
-def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, profile, N_ref):
+@pytest.mark.parametrize("normal, profile, N_ref, bound", [
+    (0, "new", None, 1), (0, "grooved", None, 0), (0, "worn", None, 1), (0, "worn", 0.0, 1), (0, "worn", 40000.0, 0),
+    (1, "new", None, 1), (1, "grooved", None, 0), (1, "worn", None, 1), (1, "worn", 40000.0, 1),
+])
+def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, normal, profile, N_ref, bound):
     wheel_dr = {"new": np.zeros(TREAD_POINTS), "grooved": grooved_profile(), "worn": WORN}[profile]
     reals = {f"wheel_dr[{k}]": wheel_dr[k] for k in range(TREAD_POINTS)}
-    params = {"wheel_dr": wheel_dr}
+    params = {"wheel_dr": wheel_dr, "normal": normal, "bound": bound}
     if N_ref is not None:
         reals["N_ref"] = params["N_ref"] = N_ref
     model = ContactModel(params)
-    slave = Slave(contact_fmu, reals)
+    slave = Slave(contact_fmu, reals, {"normal": normal, "bound": bound})
     steps = crane_inputs(60)
     try:
         slave.initialize(steps[0])
@@ -139,15 +143,16 @@ def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, profile, N_ref):
 
 
 def test_fmu_grid_parameters_and_unused_strips(contact_fmu):
-    slave = Slave(contact_fmu, {"mu": 0.3}, {"n_strips": 7, "n_elem": 20})
-    model = ContactModel({"mu": 0.3, "n_strips": 7, "n_elem": 20})
+    slave = Slave(contact_fmu, {"mu": 0.3}, {"n_strips": 7, "normal": 0})
+    model = ContactModel({"mu": 0.3, "n_strips": 7, "normal": 0})
     inp = dict(N=50000.0, V=-1.5, dy=-0.001, yaw=0.0, Fx=-4000.0, eta=3e-4)
     try:
         slave.initialize(inp)
         slave.step(inp)
         out = slave.read()
         assert_outputs_match(out, model.step(**inp), inp)
-        assert all(out[f"strip_y[{j}]"] == 0.0 for j in range(7, 20))
+        assert all(out[f"strip_y[{j}]"] == 0.0 for j in range(7, MAX_STRIPS))
+        assert out["n_patches"] == 1 and all(out[f"patch_N[{i}]"] == 0.0 for i in range(1, MAX_PATCHES))
     finally:
         slave.close()
 
@@ -170,8 +175,9 @@ def test_nan_input_makes_do_step_fail_with_a_message(contact_fmu):
     ({"wheel_dr[5]": math.nan}, {}, "wheel_dr[5]"),
     ({"N_ref": -1.0}, {}, "N_ref"),
     ({"N_ref": math.inf}, {}, "N_ref"),
-    ({}, {"n_strips": 21}, "n_strips"),
-    ({}, {"n_elem": 1}, "n_elem"),
+    ({}, {"n_strips": STRIPS_PER_PATCH + 1}, "n_strips"),
+    ({}, {"normal": 2}, "normal"),
+    ({}, {"bound": -1}, "bound"),
 ])
 def test_bad_parameters_are_refused_naming_the_field(contact_fmu, reals, integers, field):
     slave = Slave(contact_fmu, reals, integers)

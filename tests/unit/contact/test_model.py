@@ -13,16 +13,21 @@ from components.variables import MAX_STRIPS, TREAD_POINTS
 N = 68000.0
 
 
+#: The Hertz model (normal = 0): these tests check the Hertz patches, the inverse creep problem
+#: and the outputs; tests/unit/contact/test_model_patches.py checks the non-Hertzian patches.
+HERTZ = {"normal": 0}
+
+
 @pytest.fixture(scope="module")
 def new_wheel():
-    return ContactModel()
+    return ContactModel(HERTZ)
 
 
 @pytest.fixture(scope="module")
 def grooved_wheel():
     y = np.linspace(0.0, 0.060, TREAD_POINTS)
     dr = np.where(np.abs(y - 0.030) < 0.012, 3e-4 * (1.0 - ((y - 0.030) / 0.012) ** 2), 0.0)
-    return ContactModel({"wheel_dr": dr})
+    return ContactModel({"wheel_dr": dr, **HERTZ})
 
 
 def finite(out):
@@ -50,7 +55,7 @@ def test_new_cylindrical_wheel_touches_the_crown_of_the_r300_arc(new_wheel, dy):
 def test_spin_follows_the_contact_angle_of_a_conical_tread(V):
     """phi = sign(V) sin(gamma) / r (DESIGN 4.3); a 1:50 cone touches where the rail slope is 1/50."""
     y = np.linspace(0.0, 0.060, TREAD_POINTS)
-    model = ContactModel({"wheel_dr": 0.02 * (y - 0.030)})
+    model = ContactModel({"wheel_dr": 0.02 * (y - 0.030), **HERTZ})
     out = model.evaluate(N, V, 0.0, 0.0, 1000.0, 0.0)
     point = model.table.lookup(0.0)
     assert abs(math.tan(point.gamma)) == pytest.approx(0.02, rel=1e-3)
@@ -118,7 +123,9 @@ def test_strips_cover_the_patch_on_the_tread(new_wheel):
     assert y[-1] - y[0] == pytest.approx(2 * out["b"] * (1 - 1 / n), rel=1e-6)
     p = np.array([out[f"strip_p[{j}]"] for j in range(n)])
     assert p.max() < out["p0"] and p.max() > 0.99 * out["p0"]
-    assert all(out[f"strip_{s}[{j}]"] == 0.0 for s in ("y", "work", "p", "vs") for j in range(n, MAX_STRIPS))
+    assert all(out[f"strip_{s}[{j}]"] == 0.0 for s in ("y", "w", "work", "p", "vs") for j in range(n, MAX_STRIPS))
+    w = np.array([out[f"strip_w[{j}]"] for j in range(n)])
+    assert np.sum(w) == pytest.approx(2 * out["b"], rel=1e-6)
     work = np.array([out[f"strip_work[{j}]"] for j in range(n)])
     assert np.sum(work) * 2 * out["b"] / n * 0.2 * 3.0 == pytest.approx(out["P_fric"], rel=1e-9)
 
@@ -143,10 +150,10 @@ def test_outputs_are_continuous_in_the_offset(grooved_wheel):
 
 
 def test_step_warm_starts_and_agrees_with_a_cold_start():
-    model = ContactModel()
+    model = ContactModel(HERTZ)
     for demand in np.linspace(2000.0, 2600.0, 7):
         warm = model.step(N, 3.0, 0.0005, 0.0, demand, 1e-4)
-        cold = ContactModel().evaluate(N, 3.0, 0.0005, 0.0, demand, 1e-4)
+        cold = ContactModel(HERTZ).evaluate(N, 3.0, 0.0005, 0.0, demand, 1e-4)
         assert warm["xi"] == pytest.approx(cold["xi"], rel=1e-5)
         assert warm["Fx_c"] == pytest.approx(demand, abs=1e-6 * 0.2 * N)
 
@@ -158,8 +165,8 @@ def test_nan_input_is_refused_naming_it(new_wheel):
 
 def test_bad_parameters_are_all_reported_at_once():
     with pytest.raises(ValueError) as err:
-        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": 40, "n_elem": 1, "wheel_dr[3]": math.inf})
-    for field in ("mu", "nu", "n_strips", "n_elem", "wheel_dr[3]"):
+        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": 40, "normal": 3, "bound": 0.5, "wheel_dr[3]": math.inf})
+    for field in ("mu", "nu", "n_strips", "normal", "bound", "wheel_dr[3]"):
         assert field in str(err.value)
     with pytest.raises(ValueError, match="mass"):
         ContactParameters.from_mapping({"mass": 1.0})

@@ -1,0 +1,205 @@
+/* The non-Hertzian normal contact as a table over offset and load (normal_table.h); the C twin
+ * of components/contact/normal_table.py. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "normal_table.h"
+#include "normal_contact.h"
+
+static const double LOAD_FACTORS[NT_LOADS] = {0.1, 0.3, 0.6, 1.0, 1.5, 2.2};
+#define DEFAULT_N_REF 68.0e3
+
+void nt_table_free(nt_table *t)
+{
+    free(t->xl);
+    free(t->p);
+    free(t->lo);
+    free(t->hi);
+    t->xl = t->p = NULL;
+    t->lo = t->hi = NULL;
+}
+
+int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
+                   char *err, size_t nerr)
+{
+    const double n_ref = N_ref > 0.0 ? N_ref : DEFAULT_N_REF;
+    double y_cells[NT_CELLS], f[NT_CELLS], r[NT_CELLS];
+    size_t size;
+    int k, m, c;
+    memset(t, 0, sizeof *t);
+    t->n = g->n;
+    t->dy_min = g->dy_min;
+    t->dy_max = g->dy_max;
+    t->cell = g->tread_width / NT_CELLS;
+    t->rail_offset = g->rail_offset;
+    t->nu = nu;
+    t->n_strips = n_strips;
+    for (m = 0; m < NT_LOADS; m++) t->loads[m] = n_ref * LOAD_FACTORS[m];
+    size = (size_t)t->n * NT_LOADS * NT_CELLS;
+    t->xl = (double *)calloc(size, sizeof(double));
+    t->p = (double *)calloc(size, sizeof(double));
+    t->lo = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
+    t->hi = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
+    if (!t->xl || !t->p || !t->lo || !t->hi) {
+        nt_table_free(t);
+        snprintf(err, nerr, "out of memory for the normal contact table");
+        return -1;
+    }
+    for (c = 0; c < NT_CELLS; c++) {
+        y_cells[c] = (c + 0.5) * t->cell;
+        r[c] = cg_wheel_radius(g, y_cells[c]);
+    }
+    for (k = 0; k < t->n; k++) {
+        const double dy = t->dy_min + (t->dy_max - t->dy_min) * k / (t->n - 1);
+        for (c = 0; c < NT_CELLS; c++) f[c] = cg_gap(g, dy, y_cells[c]);
+        for (m = 0; m < NT_LOADS; m++) {
+            const size_t at = ((size_t)k * NT_LOADS + m) * NT_CELLS;
+            if (nc_cell_fields(f, r, NT_CELLS, t->cell, t->loads[m], E, nu, t->xl + at, t->p + at) != 0) {
+                nt_table_free(t);
+                snprintf(err, nerr, "no normal contact solution at dy = %g m, N = %g N", dy, t->loads[m]);
+                return -1;
+            }
+            {
+                int lo = NT_CELLS, hi = 0;
+                for (c = 0; c < NT_CELLS; c++) {
+                    if (t->xl[at + c] != 0.0 || t->p[at + c] != 0.0) {
+                        if (c < lo) lo = c;
+                        hi = c + 1;
+                    }
+                }
+                t->lo[k * NT_LOADS + m] = lo < hi ? lo : 0;
+                t->hi[k * NT_LOADS + m] = hi;
+            }
+        }
+    }
+    return 0;
+}
+
+/* Averages over [a, b] of cell-constant fields xl and load density (pi/2) p xl. */
+static void cell_average(const double *xl, const double *p, double h, double a, double b, double *xl_mean,
+                         double *load_mean)
+{
+    int c, c0 = (int)floor(a / h + 1e-9), c1 = (int)ceil(b / h - 1e-9);
+    double sx = 0.0, sl = 0.0;
+    for (c = c0; c < c1; c++) {
+        const double hi = (c + 1) * h < b ? (c + 1) * h : b, lo = c * h > a ? c * h : a;
+        const double overlap = hi - lo;
+        if (overlap > 0.0) {
+            sx += xl[c] * overlap;
+            sl += 0.5 * M_PI * p[c] * xl[c] * overlap;
+        }
+    }
+    *xl_mean = sx / (b - a);
+    *load_mean = sl / (b - a);
+}
+
+int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_patch *out, int max_patches)
+{
+    double xl[NT_CELLS], p[NT_CELLS], w[4], scale = 1.0, u, tk, v, s, total = 0.0;
+    double load[NT_CELLS / 2 + 1];
+    int lo[NT_CELLS / 2 + 1], hi[NT_CELLS / 2 + 1], order[NT_CELLS / 2 + 1];
+    int k, m, c, i, j, n_runs = 0, n_out, c_first, c_last;
+    const double *corner_xl[4], *corner_p[4];
+    const double h = t->cell;
+    /* bilinear in dy and ln N (normal_table.NormalTable.fields) */
+    u = ((dy < t->dy_min ? t->dy_min : (dy > t->dy_max ? t->dy_max : dy)) - t->dy_min) /
+        (t->dy_max - t->dy_min) * (t->n - 1);
+    k = (int)u;
+    if (k > t->n - 2) k = t->n - 2;
+    tk = u - k;
+    s = log(N);
+    if (s <= log(t->loads[0])) {
+        m = 0;
+        v = 0.0;
+        scale = cbrt(N / t->loads[0]);
+    } else if (s >= log(t->loads[NT_LOADS - 1])) {
+        m = NT_LOADS - 2;
+        v = 1.0;
+        scale = cbrt(N / t->loads[NT_LOADS - 1]);
+    } else {
+        m = 0;
+        while (m < NT_LOADS - 2 && s > log(t->loads[m + 1])) m++;
+        v = (s - log(t->loads[m])) / (log(t->loads[m + 1]) - log(t->loads[m]));
+    }
+    w[0] = (1 - tk) * (1 - v);
+    w[1] = (1 - tk) * v;
+    w[2] = tk * (1 - v);
+    w[3] = tk * v;
+    {
+        int c_lo = NT_CELLS, c_hi = 0;
+        for (i = 0; i < 4; i++) {
+            const int node = (k + i / 2) * NT_LOADS + m + i % 2;
+            const size_t at = (size_t)node * NT_CELLS;
+            corner_xl[i] = t->xl + at;
+            corner_p[i] = t->p + at;
+            if (t->hi[node] > t->lo[node]) {
+                if (t->lo[node] < c_lo) c_lo = t->lo[node];
+                if (t->hi[node] > c_hi) c_hi = t->hi[node];
+            }
+        }
+        for (c = 0; c < NT_CELLS; c++) xl[c] = p[c] = 0.0;
+        c_first = c_lo;
+        c_last = c_hi;
+    }
+    for (c = c_first; c < c_last; c++) {
+        double sx = 0.0, sp = 0.0;
+        for (i = 0; i < 4; i++) {
+            sx += w[i] * corner_xl[i][c];
+            sp += w[i] * corner_p[i][c];
+        }
+        xl[c] = sx * scale;
+        p[c] = sp * scale;
+    }
+    /* runs of cells with xl > 0 */
+    for (c = c_first; c < c_last;) {
+        if (!(xl[c] > 0.0)) {
+            c++;
+            continue;
+        }
+        lo[n_runs] = c;
+        load[n_runs] = 0.0;
+        while (c < c_last && xl[c] > 0.0) {
+            load[n_runs] += 0.5 * M_PI * p[c] * xl[c] * h;
+            c++;
+        }
+        hi[n_runs] = c;
+        order[n_runs] = n_runs;
+        n_runs++;
+    }
+    /* by decreasing load (stable, as Python's sorted) */
+    for (i = 1; i < n_runs; i++) {
+        const int key = order[i];
+        for (j = i - 1; j >= 0 && load[order[j]] < load[key]; j--) order[j + 1] = order[j];
+        order[j + 1] = key;
+    }
+    n_out = n_runs < max_patches ? n_runs : max_patches;
+    for (i = 0; i < n_out; i++) total += load[order[i]];
+    for (i = 0; i < n_out; i++) {
+        const int run = order[i], n = t->n_strips;
+        nt_patch *q = &out[i];
+        int ref = lo[run];
+        double cos_gamma;
+        for (c = lo[run]; c < hi[run]; c++)
+            if (p[c] > p[ref]) ref = c;
+        q->normal_force = N * load[run] / total;
+        q->yc = (ref + 0.5) * h;
+        q->gamma = atan(cg_rail_slope(g, q->yc - t->rail_offset + dy));
+        q->r_roll = cg_wheel_radius(g, q->yc);
+        cos_gamma = cos(q->gamma);
+        q->half_width = 0.5 * (hi[run] - lo[run]) * h / cos_gamma;
+        q->n = n;
+        for (j = 0; j < n; j++) {
+            const double a = lo[run] * h + (hi[run] - lo[run]) * h * j / n;
+            const double b = lo[run] * h + (hi[run] - lo[run]) * h * (j + 1) / n;
+            double xl_mean, load_mean;
+            cell_average(xl, p, h, a, b, &xl_mean, &load_mean);
+            q->xl[j] = xl_mean;
+            q->shape[j] = xl_mean > 0.0 ? load_mean / (0.5 * M_PI * xl_mean) : 0.0;
+            q->y[j] = (0.5 * (a + b) - q->yc) / cos_gamma;
+            q->w[j] = (b - a) / cos_gamma;
+        }
+    }
+    return n_out;
+}

@@ -1,0 +1,45 @@
+/* The non-Hertzian normal contact as a table over lateral offset and load: the C twin of
+ * components/contact/normal_table.py (its oracle and documentation).  Kik and Piotrowski's
+ * patches (normal_contact.c) are solved at setup at the contact table's offsets and at
+ * NT_LOADS multiples of the reference load, stored as the fields xl (half-length) and p (peak
+ * pressure) over NT_CELLS tread cells, and interpolated every step (bilinear in dy and ln N);
+ * each run of cells with xl > 0 is one patch, cut into n_strips strips of equal width. */
+#ifndef NORMAL_TABLE_H
+#define NORMAL_TABLE_H
+
+#include <stddef.h>
+
+#include "contact_geometry.h"
+
+#define NT_CELLS 240
+#define NT_LOADS 6
+#define NT_MAX_STRIPS 16
+
+typedef struct nt_table {
+    int n;                     /* offset nodes (those of the contact table) */
+    double dy_min, dy_max, cell, rail_offset, nu;
+    double loads[NT_LOADS];
+    int n_strips;
+    double *xl, *p;            /* [n][NT_LOADS][NT_CELLS] */
+    int *lo, *hi;              /* [n][NT_LOADS]: the node's nonzero cells lie in lo .. hi-1 */
+} nt_table;
+
+/* One patch of a step: load (N), reference point (tread position yc, contact angle gamma,
+ * rolling radius r_roll), half-width in the contact plane, and n strips in the contact plane
+ * (y from the reference point, width w, half-length xl, normal-pressure peak shape). */
+typedef struct nt_patch {
+    double normal_force, yc, gamma, r_roll, half_width;
+    int n;
+    double y[NT_MAX_STRIPS], w[NT_MAX_STRIPS], xl[NT_MAX_STRIPS], shape[NT_MAX_STRIPS];
+} nt_patch;
+
+/* Build the table for the profile and offsets of g (N_ref > 0, else 68 kN); 0, or -1 with a
+ * message in err. */
+int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
+                   char *err, size_t nerr);
+void nt_table_free(nt_table *t);
+
+/* The patches at normal force N > 0 and offset dy, by decreasing load; returns their number. */
+int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_patch *out, int max_patches);
+
+#endif
