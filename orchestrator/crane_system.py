@@ -5,8 +5,9 @@
     motion --(x_ref, v_ref, a_ref, z_ref, vz_ref, az_ref, m_payload)--> crane
     crane --(per wheel: N, V, dy, yaw, Fx, eta)--> contact_front, contact_rear
     contact_w --(f11, f22)--> crane                      (the one delayed feedback)
-    contact_w --(yc, a, b, p0, v_slide, strips)--> wear_w
-    crane --(s_roll_w, V_w, N_w)--> wear_w
+    contact_w --(per patch: patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide;
+                 per strip slot: strip_y, strip_w, strip_work, strip_p, strip_vs)--> wear_w
+    crane --(s_roll_w, V_w)--> wear_w
 
 Extra wear instances (``wear_<w>_<tag>``) may listen to the same contact, for example the other
 wear method of the paper's Table 1, at no cost to the dynamics.
@@ -14,13 +15,15 @@ wear method of the paper's Table 1, at no cost to the dynamics.
 
 from __future__ import annotations
 
-from components.variables import MAX_STRIPS
+from components.variables import MAX_PATCHES, MAX_STRIPS
 
 WHEELS = ("front", "rear")
 MOTION_TO_CRANE = ("x_ref", "v_ref", "a_ref", "z_ref", "vz_ref", "az_ref", "m_payload")
 CRANE_TO_CONTACT = ("N", "V", "dy", "yaw", "Fx", "eta")
-CONTACT_TO_WEAR = ("yc", "a", "b", "p0", "v_slide")
-STRIP_ARRAYS = ("strip_y", "strip_work", "strip_p", "strip_vs")
+#: Per contact patch (MAX_PATCHES slots) and per strip (MAX_STRIPS slots), same names on both sides.
+PATCH_ARRAYS = ("patch_N", "patch_yc", "patch_a", "patch_b", "patch_p0", "patch_v_slide")
+STRIP_ARRAYS = ("strip_y", "strip_w", "strip_work", "strip_p", "strip_vs")
+CRANE_TO_WEAR = ("s_roll", "V")
 
 
 def _c(src: str, dst: str) -> dict:
@@ -28,9 +31,9 @@ def _c(src: str, dst: str) -> dict:
 
 
 def wear_connections(wheel: str, contact: str, wear: str) -> list[dict]:
-    out = [_c(f"{contact}.{v}", f"{wear}.{v}") for v in CONTACT_TO_WEAR]
+    out = [_c(f"{contact}.{a}[{i}]", f"{wear}.{a}[{i}]") for a in PATCH_ARRAYS for i in range(MAX_PATCHES)]
     out += [_c(f"{contact}.{a}[{j}]", f"{wear}.{a}[{j}]") for a in STRIP_ARRAYS for j in range(MAX_STRIPS)]
-    out += [_c(f"crane.{v}_{wheel}", f"{wear}.{v}") for v in ("s_roll", "V", "N")]
+    out += [_c(f"crane.{v}_{wheel}", f"{wear}.{v}") for v in CRANE_TO_WEAR]
     return out
 
 

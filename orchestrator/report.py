@@ -99,7 +99,10 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
         fig.tight_layout()
         fig.savefig(folder / "fig6_methods.png", dpi=110)
         plt.close(fig)
-        lines += ["", "![Fig. 6](fig6_methods.png)", ""]
+        lines += ["", "Positions are the profile points y_k (1 mm apart), the grid's cell values read there from the "
+                  "cell centres (components/wear/grid.py); the paper's are the position of its deepest grid node "
+                  "(eq. (1) at the lower-left node), so a track centred at 30.00 mm reads 30.00 in both.", "",
+                  "![Fig. 6](fig6_methods.png)", ""]
 
         # Fig. 7: amplification by eq. (7) against a linear factor
         fig, axes = plt.subplots(1, 2, figsize=(11, 4))

@@ -2,7 +2,9 @@
  * worn-profile update (DESIGN 4.4; Yu, Zhang and Fottner 2025, eq. (1)-(7)).
  *
  * The oracle is components/wear (model.py and the modules it uses); every formula here is the
- * one documented there.  Storage:
+ * one documented there.  Every contact patch (patch_*[i], N > 0) and every used strip slot
+ * (strip_*[j]) wears.  Cell values belong to the cell centres; the profile points y_k read them
+ * by linear interpolation between column centres (components/wear/grid.py).  Storage:
  *   method 0 "paper": grid = the depth of each cell, stamped per step by eq. (1) and (6);
  *   method 1 "strip": grid = the differences along x of the depth, so a step that sweeps rows
  *     i1..i2 touches at most four rows of the columns the strips reach (plus row 0 for full
@@ -31,7 +33,6 @@
 #define AMP_GAUSSIAN 3
 #define UPDATE_LIMIT 1e-4            /* m, Braghin et al. 2006 */
 #define GAUSSIAN_HALF_WIDTH_SIGMAS 8.0
-#define NODE_TOLERANCE 1e-9
 #define MAX_CELLS 50000000L
 
 typedef struct {
@@ -39,7 +40,8 @@ typedef struct {
     double hardness, k[5], vs_12, vs_23, p_limit;
     int n_x, n_y;
     double circumference, dx, dy, area;
-    int col[CW_N_wheel_dr];          /* grid column of each profile point y_k */
+    int col_lo[CW_N_wheel_dr], col_hi[CW_N_wheel_dr]; /* profile point y_k reads (1 - w) v[lo] + w v[hi] */
+    double col_w[CW_N_wheel_dr];
     double *grid;                    /* depth (paper) or its x-differences (strip), n_x * n_y */
     double *colsum;                  /* sum over rows of the depth, n_y */
     double *dense;                   /* depth when read (strip only), n_x * n_y */
@@ -229,12 +231,15 @@ int cw_setup(cw_instance *inst) {
     m->dy = width / (double)n_y;
     m->area = m->dx * m->dy;
     m->smooth_half = (int)lround(smoothing / (2.0 * m->dy));
-    {
-        double ratio = (double)n_y / (double)(CW_N_wheel_dr - 1);
-        for (k = 0; k < CW_N_wheel_dr; k++) {
-            int c = (int)floor(k * ratio + NODE_TOLERANCE);
-            m->col[k] = c < n_y - 1 ? c : n_y - 1;
-        }
+    for (k = 0; k < CW_N_wheel_dr; k++) { /* grid.py TreadGrid.profile_weights */
+        double t = k * (width / (double)(CW_N_wheel_dr - 1)) / m->dy - 0.5, w;
+        int lo = (int)floor(t);
+        if (lo > m->n_y - 2) lo = m->n_y - 2;
+        if (lo < 0) lo = 0;
+        w = m->n_y > 1 ? t - lo : 0.0;
+        m->col_lo[k] = lo;
+        m->col_hi[k] = lo + 1 < m->n_y ? lo + 1 : m->n_y - 1;
+        m->col_w[k] = w < 0.0 ? 0.0 : (w > 1.0 ? 1.0 : w);
     }
     m->grid = (double *)calloc((size_t)(n_x * n_y), sizeof(double));
     m->amplified = (double *)calloc((size_t)(n_x * n_y), sizeof(double));
@@ -269,7 +274,7 @@ static double wrap_x(const wear_model *m, double x) {
 
 /* ---- method "paper" (components/wear/paper.py) ---- */
 
-/* Visit the nodes of eq. (1) for the ellipse at (x0, y0): per row only the columns within the
+/* Visit the cell centres of eq. (1) for the ellipse at (x0, y0): per row only the columns within the
  * ellipse's chord (one column of margin each side, then the exact test of eq. (1)).  With
  * add = 0 return the sum of the eq. (6) depths; with add = 1 add scale times them to the grid. */
 static double paper_nodes(wear_model *m, double x0, double y0, double a, double b, double volume, int add,
@@ -282,7 +287,7 @@ static double paper_nodes(wear_model *m, double x0, double y0, double a, double 
     if (j_min < 0) j_min = 0;
     if (j_max > m->n_y - 1) j_max = m->n_y - 1;
     for (i = i_lo; i <= i_hi; i++) {
-        double u = ((double)i * m->dx - x0) / a, chord, *cells = NULL;
+        double u = (((double)i + 0.5) * m->dx - x0) / a, chord, *cells = NULL;
         long j_lo, j_hi;
         if (u * u > 1.0) continue;
         chord = b * sqrt(1.0 - u * u);
@@ -292,7 +297,7 @@ static double paper_nodes(wear_model *m, double x0, double y0, double a, double 
         if (j_hi > j_max) j_hi = j_max;
         if (add) cells = m->grid + (((i % m->n_x) + m->n_x) % m->n_x) * m->n_y;
         for (j = j_lo; j <= j_hi; j++) {
-            double v = ((double)j * m->dy - y0) / b;
+            double v = (((double)j + 0.5) * m->dy - y0) / b;
             double rho2 = u * u + v * v, rest, z;
             if (rho2 > 1.0) continue;
             rest = 1.0 - sqrt(rho2);
@@ -318,18 +323,24 @@ static double paper_stamp(wear_model *m, double s, double y0, double a, double b
     return volume;
 }
 
+/* every patch i with N > 0 stamped at its own yc with its own a, b (paper.py paper_step) */
 static void paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
-    double a = r[CW_R_a], b = r[CW_R_b], normal_force = r[CW_R_N], v_slide = r[CW_R_v_slide];
-    double sliding = fabs(v_slide) * h, volume, ds, share, got = 0.0;
-    int n, s;
-    if (!(a > 0.0 && b > 0.0 && normal_force > 0.0 && sliding > 0.0)) return;
-    volume = jendel_k(m, r[CW_R_p0], v_slide) * normal_force * sliding / m->hardness;
-    if (volume == 0.0) return;
-    ds = s_end - s_start;
-    n = fabs(ds) <= a ? 1 : (int)ceil(fabs(ds) / a);
-    share = volume / n;
-    for (s = 1; s <= n; s++) got += paper_stamp(m, s_start + ds * ((double)s / n), r[CW_R_yc], a, b, share);
-    m->volume_archard += volume;
+    double archard = 0.0, got = 0.0;
+    int i;
+    for (i = 0; i < CW_N_patch_N; i++) {
+        double a = r[CW_R_patch_a + i], b = r[CW_R_patch_b + i], normal_force = r[CW_R_patch_N + i];
+        double v_slide = r[CW_R_patch_v_slide + i], sliding = fabs(v_slide) * h, volume, ds, share;
+        int n, s;
+        if (!(a > 0.0 && b > 0.0 && normal_force > 0.0 && sliding > 0.0)) continue;
+        volume = jendel_k(m, r[CW_R_patch_p0 + i], v_slide) * normal_force * sliding / m->hardness;
+        if (volume == 0.0) continue;
+        ds = s_end - s_start;
+        n = fabs(ds) <= a ? 1 : (int)ceil(fabs(ds) / a);
+        share = volume / n;
+        for (s = 1; s <= n; s++) got += paper_stamp(m, s_start + ds * ((double)s / n), r[CW_R_patch_yc + i], a, b, share);
+        archard += volume;
+    }
+    m->volume_archard += archard;
     m->volume += got;
 }
 
@@ -366,21 +377,17 @@ static void cover_interval(wear_model *m, double u, double v, int c_lo, int c_hi
 }
 
 static void strip_step(wear_model *m, const double *r, double s_start, double s_end) {
-    const double *sy = r + CW_R_strip_y, *sw = r + CW_R_strip_work, *sp = r + CW_R_strip_p, *sv = r + CW_R_strip_vs;
-    double length = fabs(s_end - s_start), b = r[CW_R_b], width, sum_d = 0.0, sum_q = 0.0;
+    const double *sy = r + CW_R_strip_y, *swidth = r + CW_R_strip_w, *sw = r + CW_R_strip_work;
+    const double *sp = r + CW_R_strip_p, *sv = r + CW_R_strip_vs;
+    double length = fabs(s_end - s_start), sum_dw = 0.0, sum_q = 0.0;
     double c = m->circumference, revolutions, rest, xa, xb, passes;
-    int n_active = 0, j, col, c_lo = m->n_y, c_hi = -1;
-    for (j = 0; j < CW_N_strip_y; j++)
-        if (sy[j] != 0.0 || sw[j] != 0.0 || sp[j] != 0.0 || sv[j] != 0.0) n_active++;
-    if (n_active == 0 || length == 0.0 || !(b > 0.0)) return;
-    width = 2.0 * b / n_active;
-    for (j = 0; j < CW_N_strip_y; j++) {
-        double d, lo, hi;
+    int j, col, c_lo = m->n_y, c_hi = -1;
+    if (length == 0.0) return;
+    for (j = 0; j < CW_N_strip_y; j++) { /* every slot with its own width; unused: zero width and work (strip.py) */
+        double d = jendel_k(m, sp[j], sv[j]) * sw[j] / m->hardness, lo, hi, width = swidth[j];
         int k_lo, k_hi;
-        if (!(sy[j] != 0.0 || sw[j] != 0.0 || sp[j] != 0.0 || sv[j] != 0.0)) continue;
-        d = jendel_k(m, sp[j], sv[j]) * sw[j] / m->hardness;
-        sum_d += d;
-        if (d == 0.0) continue;
+        if (d == 0.0 || !(width > 0.0)) continue;
+        sum_dw += d * width;
         lo = sy[j] - 0.5 * width;
         hi = sy[j] + 0.5 * width;
         k_lo = (int)floor(lo / m->dy);
@@ -397,7 +404,7 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
             }
         }
     }
-    m->volume_archard += length * sum_d * width;
+    m->volume_archard += length * sum_dw;
     if (c_hi < c_lo) return;
 
     revolutions = floor(length / c);
@@ -422,25 +429,34 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
 
 /* ---- step ---- */
 
-static const char *const scalar_inputs[] = {"s_roll", "V", "N", "yc", "a", "b", "p0", "v_slide"};
+static const char *const scalar_inputs[] = {"s_roll", "V"};
 
 static int check_inputs(cw_instance *inst) {
     const double *r = inst->r;
-    const int slots[] = {CW_R_s_roll, CW_R_V, CW_R_N, CW_R_yc, CW_R_a, CW_R_b, CW_R_p0, CW_R_v_slide};
-    const int arrays[] = {CW_R_strip_y, CW_R_strip_work, CW_R_strip_p, CW_R_strip_vs};
-    const char *const array_names[] = {"strip_y", "strip_work", "strip_p", "strip_vs"};
+    const int slots[] = {CW_R_s_roll, CW_R_V};
+    const int arrays[] = {CW_R_patch_N, CW_R_patch_yc, CW_R_patch_a, CW_R_patch_b, CW_R_patch_p0, CW_R_patch_v_slide,
+                          CW_R_strip_y, CW_R_strip_w, CW_R_strip_work, CW_R_strip_p, CW_R_strip_vs};
+    const int lengths[] = {CW_N_patch_N, CW_N_patch_yc, CW_N_patch_a, CW_N_patch_b, CW_N_patch_p0, CW_N_patch_v_slide,
+                           CW_N_strip_y, CW_N_strip_w, CW_N_strip_work, CW_N_strip_p, CW_N_strip_vs};
+    const char *const array_names[] = {"patch_N", "patch_yc", "patch_a", "patch_b", "patch_p0", "patch_v_slide",
+                                       "strip_y", "strip_w", "strip_work", "strip_p", "strip_vs"};
     int k, j;
-    for (k = 0; k < 8; k++)
+    for (k = 0; k < 2; k++)
         if (!isfinite(r[slots[k]])) {
             cw_log(inst, CW_ERROR, "input %s is not finite (%g) at t = %g", scalar_inputs[k], r[slots[k]], inst->time);
             return CW_ERROR;
         }
-    for (k = 0; k < 4; k++)
-        for (j = 0; j < CW_N_strip_y; j++)
+    for (k = 0; k < 11; k++)
+        for (j = 0; j < lengths[k]; j++)
             if (!isfinite(r[arrays[k] + j])) {
                 cw_log(inst, CW_ERROR, "input %s[%d] is not finite (%g) at t = %g", array_names[k], j, r[arrays[k] + j], inst->time);
                 return CW_ERROR;
             }
+    for (j = 0; j < CW_N_strip_w; j++)
+        if (r[CW_R_strip_w + j] < 0.0) {
+            cw_log(inst, CW_ERROR, "input strip_w[%d] is negative (%g) at t = %g", j, r[CW_R_strip_w + j], inst->time);
+            return CW_ERROR;
+        }
     return CW_OK;
 }
 
@@ -481,14 +497,27 @@ static const double *depth_grid(wear_model *m) {
     return m->dense;
 }
 
+/* column values (at the column centres) read at profile point y_k (grid.py at_profile_points) */
+static double at_point(const wear_model *m, const double *v, int k) {
+    return (1.0 - m->col_w[k]) * v[m->col_lo[k]] + m->col_w[k] * v[m->col_hi[k]];
+}
+
 static void refresh_profile(cw_instance *inst, wear_model *m) {
     double *r = inst->r;
     int k, c, c_max = 0;
     for (c = 1; c < m->n_y; c++)
         if (m->colsum[c] > m->colsum[c_max]) c_max = c;
     r[CW_R_depth_max] = m->colsum[c_max] / m->n_x;
-    r[CW_R_depth_max_y] = c_max * m->dy;
-    for (k = 0; k < CW_N_depth_profile; k++) r[CW_R_depth_profile + k] = m->colsum[m->col[k]] / m->n_x;
+    r[CW_R_depth_max_y] = (c_max + 0.5) * m->dy;
+    if (c_max > 0 && c_max < m->n_y - 1) { /* grid.py TreadGrid.peak_position */
+        const double *v = m->colsum + c_max;
+        double curvature = v[-1] - 2.0 * v[0] + v[1], offset;
+        if (curvature < 0.0) {
+            offset = 0.5 * (v[-1] - v[1]) / curvature;
+            r[CW_R_depth_max_y] += (offset > 0.5 ? 0.5 : (offset < -0.5 ? -0.5 : offset)) * m->dy;
+        }
+    }
+    for (k = 0; k < CW_N_depth_profile; k++) r[CW_R_depth_profile + k] = at_point(m, m->colsum, k) / m->n_x;
     r[CW_R_volume_archard] = m->volume_archard;
     r[CW_R_volume] = m->volume;
     m->fresh_profile = 1;
@@ -507,7 +536,7 @@ static void refresh_cells(cw_instance *inst, wear_model *m) {
     for (c = 1; c < m->n_y; c++)
         if (colmax[c] > best) best = colmax[c];
     inst->r[CW_R_depth_max_cell] = best;
-    for (k = 0; k < CW_N_depth_profile_max; k++) inst->r[CW_R_depth_profile_max + k] = colmax[m->col[k]];
+    for (k = 0; k < CW_N_depth_profile_max; k++) inst->r[CW_R_depth_profile_max + k] = at_point(m, colmax, k);
     m->fresh_cells = 1;
 }
 
@@ -559,7 +588,7 @@ static void refresh_update(cw_instance *inst, wear_model *m) {
         smoothed[c] = sum / (2 * h + 1);
     }
     for (k = 0; k < CW_N_wheel_dr_new; k++) {
-        double d = smoothed[m->col[k]];
+        double d = at_point(m, smoothed, k);
         r[CW_R_wheel_dr_new + k] = r[CW_R_wheel_dr + k] + d;
         if (k == 0 || d > increase) increase = d;
     }

@@ -3,15 +3,18 @@
 The tread is unrolled into a grid of cells (``grid``); Archard's law with Jendel's wear map
 (``archard``) gives the worn volume, distributed onto the grid either by the paper's parabolic
 stamp (``paper``, Yu, Zhang and Fottner 2025, eq. (1)-(6)) or by local Archard integration over
-the contact FMU's FASTSIM strips (``strip``).  After a run the grid is amplified (``amplify``,
-paper eq. (7)) and turned into the next wheel profile (``profile``).  ``model`` steps all of it
-like the FMU does and is the oracle of ``components/native/wear.c``; ``analysis`` evaluates the
-accumulated depth over iterations (fit, stage wear rates, cycles to a wear limit).
+the contact FMU's strips (``strip``), for every contact patch the contact FMU publishes
+(``MAX_PATCHES`` patches, their strips in ``MAX_STRIPS`` slots).  Cell values belong to the
+cell centres and are read at the profile points y_k by linear interpolation (``grid``).  After
+a run the grid is amplified (``amplify``, paper eq. (7)) and turned into the next wheel profile
+(``profile``).  ``model`` steps all of it like the FMU does and is the oracle of
+``components/native/wear.c``; ``analysis`` evaluates the accumulated depth over iterations
+(fit, stage wear rates, cycles to a wear limit, profile centroid).
 """
 
 from __future__ import annotations
 
-from components.variables import MAX_STRIPS, TREAD_POINTS, Variable, array, table
+from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS, Variable, array, table
 
 #: Outputs are functions of the accumulated grid only: no direct feedthrough from the inputs.
 _STATE_ONLY: tuple[str, ...] = ()
@@ -51,18 +54,23 @@ VARIABLES = table(
              description="if set, the run's unamplified grid is written here as .npy at terminate"),
     Variable("s_roll", "input", unit="m", start=0.0, description="rolled distance of the wheel (signed)"),
     Variable("V", "input", unit="m/s", start=0.0, description="rolling speed of the wheel (not needed: s_roll gives the path)"),
-    Variable("N", "input", unit="N", start=0.0, description="normal force of the contact"),
-    Variable("yc", "input", unit="m", start=0.030, description="tread position of the contact patch centre"),
-    Variable("a", "input", unit="m", start=0.0, description="semi-axis of the contact ellipse in rolling direction"),
-    Variable("b", "input", unit="m", start=0.0, description="lateral semi-axis of the contact ellipse"),
-    Variable("p0", "input", unit="Pa", start=0.0, description="maximum contact pressure"),
-    Variable("v_slide", "input", unit="m/s", start=0.0, description="mean sliding velocity P_fric / |F_t|"),
-    array("strip_y", MAX_STRIPS, "input", unit="m", start=0.0, description="tread position of the FASTSIM strip centre"),
+    array("patch_N", MAX_PATCHES, "input", unit="N", start=0.0, description="normal load of contact patch i (0: no patch)"),
+    array("patch_yc", MAX_PATCHES, "input", unit="m", start=0.0, description="tread position of the centre of contact patch i"),
+    array("patch_a", MAX_PATCHES, "input", unit="m", start=0.0,
+          description="semi-axis in rolling direction of the equivalent ellipse of contact patch i"),
+    array("patch_b", MAX_PATCHES, "input", unit="m", start=0.0,
+          description="lateral semi-axis of the equivalent ellipse of contact patch i"),
+    array("patch_p0", MAX_PATCHES, "input", unit="Pa", start=0.0, description="peak pressure of contact patch i"),
+    array("patch_v_slide", MAX_PATCHES, "input", unit="m/s", start=0.0,
+          description="mean sliding velocity P_i / |F_i| of contact patch i"),
+    array("strip_y", MAX_STRIPS, "input", unit="m", start=0.0,
+          description="tread position of the strip centre (patch i in slots 16 i .. 16 i + 15; unused slots 0)"),
+    array("strip_w", MAX_STRIPS, "input", unit="m", start=0.0, description="width of the strip on the tread"),
     array("strip_work", MAX_STRIPS, "input", unit="N/m", start=0.0,
           description="integral over the strip of p |s| dx (one passage)"),
     array("strip_p", MAX_STRIPS, "input", unit="Pa", start=0.0, description="largest pressure in the strip"),
     array("strip_vs", MAX_STRIPS, "input", unit="m/s", start=0.0,
-          description="traction-weighted mean sliding velocity in the strip"),
+          description="mean sliding velocity in the strip"),
     Variable("volume_archard", "output", unit="m3", depends_on=_STATE_ONLY,
              description="Archard volume of the run, V = k F_N s / H summed"),
     Variable("volume", "output", unit="m3", depends_on=_STATE_ONLY,
@@ -72,13 +80,13 @@ VARIABLES = table(
     Variable("depth_max", "output", unit="m", depends_on=_STATE_ONLY,
              description="largest circumferential-mean wear depth of the run (the transverse profile's maximum)"),
     Variable("depth_max_y", "output", unit="m", depends_on=_STATE_ONLY,
-             description="tread position (lower-left node) of depth_max"),
+             description="tread position of the largest circumferential-mean depth (parabola vertex through the deepest column centre and its neighbours)"),
     Variable("depth_max_cell", "output", unit="m", depends_on=_STATE_ONLY,
              description="largest wear depth of one cell in the run"),
     array("depth_profile", TREAD_POINTS, "output", unit="m", depends_on=_STATE_ONLY,
-          description="circumferential mean of the run's unamplified wear at y_k"),
+          description="circumferential mean of the run's unamplified wear at y_k (interpolated between column centres)"),
     array("depth_profile_max", TREAD_POINTS, "output", unit="m", depends_on=_STATE_ONLY,
-          description="circumferential maximum of the run's unamplified wear at y_k"),
+          description="circumferential maximum of the run's unamplified wear at y_k (interpolated between column centres)"),
     array("wheel_dr_new", TREAD_POINTS, "output", unit="m", depends_on=_STATE_ONLY,
           description="wheel_dr plus the run's amplified, smoothed circumferential-mean wear at y_k"),
     Variable("out_of_roundness", "output", unit="m", depends_on=_STATE_ONLY,

@@ -89,3 +89,18 @@ def cycles_of_iterations(iterations: Sequence[float], cycles_per_iteration: int 
                          amplification: int = 100) -> np.ndarray:
     """Real work cycles that ``iterations`` stand for (each cycles_per_iteration * N)."""
     return np.asarray(iterations, dtype=float) * (cycles_per_iteration * amplification)
+
+
+def profile_centroid(y, depth) -> float:
+    """Lateral centroid of a transverse wear profile sampled at the points y (m), trapezoidal rule
+    (on the default grid exactly the centroid of the grid columns, components.wear.grid)."""
+    y = np.asarray(y, dtype=float)
+    d = np.asarray(depth, dtype=float)
+    if y.ndim != 1 or y.shape != d.shape or y.size < 2:
+        raise ValueError(f"y and depth must be 1-D of equal length >= 2, got {y.shape} and {d.shape}")
+    dy = np.diff(y)
+    area = float(np.sum(0.5 * (d[1:] + d[:-1]) * dy))
+    if not area > 0.0:
+        raise ValueError("depth: the profile carries no wear, it has no centroid")
+    moment = float(np.sum(0.5 * (y[1:] * d[1:] + y[:-1] * d[:-1]) * dy))
+    return moment / area

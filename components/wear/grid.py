@@ -2,13 +2,27 @@
 
 x runs along the circumference (0 .. 2 pi R0, periodic), y across the tread (0 .. tread_width).
 Cell (i, j) spans [i dx, (i+1) dx) x [j dy, (j+1) dy) and is named by its lower-left node
-(i dx, j dy); its value is the wear depth z of that node, and the grid's volume is
-sum(z) dx dy.  The cell edges are the nominal ``cell`` size adjusted so that whole cells tile
-the circumference and the tread: n_x = round(2 pi R0 / cell), n_y = round(tread_width / cell).
+(i dx, j dy), as in the paper; its value is the wear depth z of the cell, which belongs to the
+cell's centre ((i + 1/2) dx, (j + 1/2) dy): the strip method puts the cell's mean depth there
+(overlap of a strip with the cell), the paper method evaluates eq. (1) and (6) there.  The
+grid's volume is sum(z) dx dy.  The cell edges are the nominal ``cell`` size adjusted so that
+whole cells tile the circumference and the tread: n_x = round(2 pi R0 / cell),
+n_y = round(tread_width / cell).
 
-The transverse profile points y_k = k tread_width / (TREAD_POINTS - 1) are read from the cell
-whose lower-left node is at or just below y_k (the last point from the last cell): with the
-default 1 mm grid on a 60 mm tread the profile points are exactly the grid nodes.
+The transverse profile points y_k = k tread_width / (TREAD_POINTS - 1) are read from the column
+values by linear interpolation between the two nearest column centres (constant beyond the
+outermost centres, i.e. within half a cell of a tread edge).  With the default 1 mm grid on a
+60 mm tread the y_k are the cell edges, y_k = k mm reads the mean of columns k - 1 and k, and
+the trapezoidal integral of the profile over the y_k is exactly the grid's volume per unit
+length of circumference, its centroid exactly the columns' centroid (tested).
+
+Position semantics of the paper's Table 1: the paper tests eq. (1) at the lower-left node and
+reports the lateral position of the deepest node; a stamp centred at yc = 30.00 mm has its
+deepest node at 30.00 mm.  Here the same stamp is symmetric about 30.00 mm on the column centres
+(29.5 and 30.5 mm equally deep), and its profile read at the y_k peaks at y_k = 30.00 mm: the
+positions in our Table 1 are profile points y_k, comparable to the paper's node positions.
+``depth_max_y`` is the vertex of the parabola through the deepest column and its neighbours
+(``TreadGrid.peak_position``): 30.00 mm for that stamp, as in the paper.
 """
 
 from __future__ import annotations
@@ -20,9 +34,6 @@ from pathlib import Path
 import numpy as np
 
 from components.variables import TREAD_POINTS
-
-#: Relative tolerance that keeps a profile point lying on a node in the cell above it.
-_NODE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -81,11 +92,42 @@ class TreadGrid:
         """Tread positions y_k of the transverse profile points, m."""
         return np.arange(TREAD_POINTS) * (self.tread_width / (TREAD_POINTS - 1))
 
-    def profile_columns(self) -> np.ndarray:
-        """Grid column read for each profile point y_k (module docstring)."""
-        k = np.arange(TREAD_POINTS)
-        cols = np.floor(k * (self.n_y / (TREAD_POINTS - 1)) + _NODE_TOLERANCE).astype(int)
-        return np.minimum(cols, self.n_y - 1)
+    def column_centres(self) -> np.ndarray:
+        """Lateral position (j + 1/2) dy of the centre of each grid column, m."""
+        return (np.arange(self.n_y) + 0.5) * self.dy
+
+    def profile_weights(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lo, hi, w): profile point y_k reads (1 - w) v[lo] + w v[hi] from column values v,
+        linear between the column centres, constant beyond the outermost ones (module docstring);
+        components/native/wear.c uses the same formula."""
+        t = self.profile_positions() / self.dy - 0.5
+        lo = np.clip(np.floor(t), 0, max(self.n_y - 2, 0)).astype(int)
+        hi = np.minimum(lo + 1, self.n_y - 1)
+        w = np.clip(t - lo, 0.0, 1.0) if self.n_y > 1 else np.zeros_like(t)
+        return lo, hi, w
+
+    def at_profile_points(self, column_values: np.ndarray) -> np.ndarray:
+        """Column values (one per grid column, at the column centres) read at the profile points
+        y_k by linear interpolation (module docstring)."""
+        v = np.asarray(column_values, dtype=float)
+        lo, hi, w = self.profile_weights()
+        return (1.0 - w) * v[lo] + w * v[hi]
+
+    def peak_position(self, column_values: np.ndarray) -> float:
+        """Tread position of the largest column value, m: the vertex of the parabola through the
+        deepest column and its two neighbours (at their centres), within half a cell of the
+        deepest column's centre; the centre itself at a tread edge or without curvature.  It is
+        continuous where two columns tie (both give their common edge)."""
+        v = np.asarray(column_values, dtype=float)
+        c = int(np.argmax(v))
+        centre = (c + 0.5) * self.dy
+        if c == 0 or c == self.n_y - 1:
+            return centre
+        curvature = v[c - 1] - 2.0 * v[c] + v[c + 1]
+        if not curvature < 0.0:
+            return centre
+        offset = 0.5 * (v[c - 1] - v[c + 1]) / curvature
+        return centre + min(0.5, max(-0.5, offset)) * self.dy
 
     def wrap(self, x: float) -> float:
         """Circumferential position x mod the circumference, in [0, 2 pi R0)."""

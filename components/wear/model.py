@@ -12,17 +12,20 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from components.variables import MAX_STRIPS, TREAD_POINTS
+from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS
 from components.wear.amplify import amplify
 from components.wear.archard import JendelMap
 from components.wear.grid import TreadGrid
-from components.wear.paper import stamp, stamp_positions
+from components.wear.paper import paper_step
 from components.wear.profile import profile_update, smoothing_half_width
 from components.wear.strip import strip_step
 
 PAPER, STRIP = 0, 1
-_SCALAR_INPUTS = ("s_roll", "V", "N", "yc", "a", "b", "p0", "v_slide")
-_STRIP_INPUTS = ("strip_y", "strip_work", "strip_p", "strip_vs")
+SCALAR_INPUTS = ("s_roll", "V")
+#: Per contact patch (MAX_PATCHES slots; N = 0: no patch).
+PATCH_INPUTS = ("patch_N", "patch_yc", "patch_a", "patch_b", "patch_p0", "patch_v_slide")
+#: Per strip (MAX_STRIPS slots, patch i in slots i STRIPS_PER_PATCH ..; unused slots all zero).
+STRIP_INPUTS = ("strip_y", "strip_w", "strip_work", "strip_p", "strip_vs")
 
 
 @dataclass(frozen=True)
@@ -91,9 +94,10 @@ class WearParameters:
 
 def zero_inputs() -> dict[str, float | np.ndarray]:
     """The wear FMU's inputs at their start values."""
-    inputs: dict[str, float | np.ndarray] = {name: 0.0 for name in _SCALAR_INPUTS}
-    inputs["yc"] = 0.030
-    for name in _STRIP_INPUTS:
+    inputs: dict[str, float | np.ndarray] = {name: 0.0 for name in SCALAR_INPUTS}
+    for name in PATCH_INPUTS:
+        inputs[name] = np.zeros(MAX_PATCHES)
+    for name in STRIP_INPUTS:
         inputs[name] = np.zeros(MAX_STRIPS)
     return inputs
 
@@ -113,42 +117,30 @@ class WearModel:
 
     def step(self, inputs: dict, h: float) -> None:
         """Advance one communication step of length h (s) with the inputs at its end."""
-        for name in _SCALAR_INPUTS + _STRIP_INPUTS:
+        for name in SCALAR_INPUTS + PATCH_INPUTS + STRIP_INPUTS:
             if not np.all(np.isfinite(inputs[name])):
                 raise ValueError(f"input {name} is not finite: {inputs[name]!r}")
+        negative = np.nonzero(np.asarray(inputs["strip_w"], dtype=float) < 0.0)[0]
+        if negative.size:
+            raise ValueError(f"input strip_w[{int(negative[0])}] is negative: {inputs['strip_w'][negative[0]]!r}")
         s_start, s_end = self.s_roll, float(inputs["s_roll"])
         self.s_roll = s_end
         self.time += h
         if self.time <= self.params.wear_from + 1e-12:
             return  # warm-up: the wheel rolls, nothing is counted
         if self.params.method == STRIP:
-            archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end, inputs["b"],
-                                      inputs["strip_y"], inputs["strip_work"], inputs["strip_p"], inputs["strip_vs"])
+            archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end,
+                                      *(inputs[name] for name in STRIP_INPUTS))
         else:
-            archard, got = self._paper_step(inputs, h, s_start, s_end)
+            archard, got = paper_step(self.depth, self.grid, self.jendel, h, s_start, s_end,
+                                      *(inputs[name] for name in PATCH_INPUTS),
+                                      volume_conserving=self.params.volume_conserving)
         self.volume_archard += archard
         self.volume += got
-
-    def _paper_step(self, inputs: dict, h: float, s_start: float, s_end: float) -> tuple[float, float]:
-        """V = k F_N v_slide h / H stamped by eq. (6) along the rolled path (paper eq. (2), (6))."""
-        a, b, normal_force = inputs["a"], inputs["b"], inputs["N"]
-        sliding = abs(inputs["v_slide"]) * h
-        if not (a > 0.0 and b > 0.0 and normal_force > 0.0 and sliding > 0.0):
-            return 0.0, 0.0
-        volume = self.jendel.volume(normal_force, sliding, inputs["p0"], inputs["v_slide"])
-        if volume == 0.0:
-            return 0.0, 0.0
-        positions = stamp_positions(s_start, s_end, a)
-        share = volume / positions.size
-        got = 0.0
-        for s in positions:
-            got += stamp(self.depth, self.grid, s, inputs["yc"], a, b, share, self.params.volume_conserving)
-        return volume, got
 
     def outputs(self) -> dict[str, float | np.ndarray | bool]:
         """All outputs of the FMU at the current state."""
         p, grid = self.params, self.grid
-        cols = grid.profile_columns()
         mean = self.depth.mean(axis=0)
         colmax = self.depth.max(axis=0)
         j_max = int(np.argmax(mean))
@@ -159,14 +151,15 @@ class WearModel:
             "volume": self.volume,
             "volume_lost": lost,
             "depth_max": float(mean[j_max]),
-            "depth_max_y": j_max * grid.dy,
+            "depth_max_y": grid.peak_position(mean),
             "depth_max_cell": float(colmax.max()),
-            "depth_profile": mean[cols],
-            "depth_profile_max": colmax[cols],
+            "depth_profile": grid.at_profile_points(mean),
+            "depth_profile_max": grid.at_profile_points(colmax),
             "wheel_dr_new": update.wheel_dr_new,
             "out_of_roundness": update.out_of_roundness,
             "update_exceeds_limit": update.exceeds_limit,
         }
 
 
-__all__ = ["PAPER", "STRIP", "WearModel", "WearParameters", "zero_inputs"]
+__all__ = ["PAPER", "STRIP", "SCALAR_INPUTS", "PATCH_INPUTS", "STRIP_INPUTS", "WearModel", "WearParameters",
+           "zero_inputs"]

@@ -1,11 +1,14 @@
 """The paper's wear distribution: contact cells by eq. (1), parabolic depth by eq. (6).
 
-Yu, Zhang and Fottner 2025, sections 3.3.3 and 3.4.2.  At a communication step the contact
-ellipse (semi-axes a along x, b along y) is centred at x0 = wheel position on the circumference,
-y0 = yc.  A cell is in contact when its lower-left node satisfies
-(x - x0)^2 / a^2 + (y - y0)^2 / b^2 <= 1 (eq. (1)); it gets the depth
-z = 1.5 (1 - rho)^(1/2) V / (pi a b) (eq. (6)), rho the node's normalised elliptic radius
-(the paper's d / d_max, 1 on the edge).  Over a continuous ellipse this carries
+Yu, Zhang and Fottner 2025, sections 3.3.3 and 3.4.2.  At a communication step every contact
+patch i (load N_i > 0) is stamped on its own: its equivalent ellipse (semi-axes a_i along x, b_i
+along y) is centred at x0 = wheel position on the circumference, y0 = yc_i, and carries the
+Archard volume V_i = k(p0_i, v_slide,i) N_i s_i / H with s_i = |v_slide,i| h (eq. (2)).  A cell
+is in contact when its point (x, y) satisfies (x - x0)^2 / a^2 + (y - y0)^2 / b^2 <= 1
+(eq. (1)); it gets the depth z = 1.5 (1 - rho)^(1/2) V / (pi a b) (eq. (6)), rho the point's
+normalised elliptic radius (the paper's d / d_max, 1 on the edge).  The paper takes the cell's
+lower-left node as its point; here it is the cell centre, where every cell value belongs
+(components.wear.grid), so that a stamp at yc is symmetric about yc.  Over a continuous ellipse this carries
 1.5 * 8/15 = 80 % of V; that is the paper's formula and it is kept, the volume it carries is
 reported, and a volume-conserving normalisation is an option.
 """
@@ -16,6 +19,7 @@ import math
 
 import numpy as np
 
+from components.wear.archard import JendelMap
 from components.wear.grid import TreadGrid
 
 #: Fraction of V that eq. (6) carries over a continuous ellipse: 1.5 * integral of
@@ -27,7 +31,7 @@ def contact_cells(grid: TreadGrid, x0: float, y0: float, a: float, b: float):
     """Cells in contact by eq. (1), searched in the ellipse's bounding box only.
 
     Returns (i, j, rho): circumferential and lateral cell indices (i wrapped onto the grid) and
-    the normalised elliptic radius of each cell's lower-left node.  Cells off the tread are left
+    the normalised elliptic radius of each cell's centre.  Cells off the tread are left
     out.
     """
     empty = (np.zeros(0, int), np.zeros(0, int), np.zeros(0))
@@ -41,23 +45,23 @@ def contact_cells(grid: TreadGrid, x0: float, y0: float, a: float, b: float):
     if j_hi < j_lo:
         return empty
     j = np.arange(j_lo, j_hi + 1)
-    u = (i_raw * dx - x0) / a
-    v = (j * dy - y0) / b
+    u = ((i_raw + 0.5) * dx - x0) / a
+    v = ((j + 0.5) * dy - y0) / b
     rho2 = u[:, None] ** 2 + v[None, :] ** 2
     ii, jj = np.nonzero(rho2 <= 1.0)
     return np.mod(i_raw[ii], grid.n_x), j[jj], np.sqrt(rho2[ii, jj])
 
 
 def contact_cells_brute_force(grid: TreadGrid, x0: float, y0: float, a: float, b: float):
-    """Eq. (1) tested on every node of the grid, the node taken at its nearest periodic image
-    of x0: the reference for :func:`contact_cells`."""
+    """Eq. (1) tested at the centre of every cell of the grid, taken at its periodic images next
+    to x0: the reference for :func:`contact_cells`."""
     dx, dy = grid.dx, grid.dy
     found = []
     for i in range(grid.n_x):
         for wrap in (-1, 0, 1):
-            u = ((i + wrap * grid.n_x) * dx - x0) / a
+            u = ((i + wrap * grid.n_x + 0.5) * dx - x0) / a
             for j in range(grid.n_y):
-                v = (j * dy - y0) / b
+                v = ((j + 0.5) * dy - y0) / b
                 rho2 = u * u + v * v
                 if rho2 <= 1.0:
                     found.append((i, j, math.sqrt(rho2)))
@@ -69,7 +73,7 @@ def contact_cells_brute_force(grid: TreadGrid, x0: float, y0: float, a: float, b
 
 
 def parabolic_depth(rho: np.ndarray, volume: float, a: float, b: float) -> np.ndarray:
-    """Wear depth of the nodes at normalised elliptic radius rho, m (paper eq. (6))."""
+    """Wear depth of the cells at normalised elliptic radius rho, m (paper eq. (6))."""
     return 1.5 * np.sqrt(np.maximum(1.0 - rho, 0.0)) * volume / (math.pi * a * b)
 
 
@@ -97,3 +101,26 @@ def stamp(depth: np.ndarray, grid: TreadGrid, x0: float, y0: float, a: float, b:
         carried = volume
     np.add.at(depth, (i, j), z)
     return carried
+
+
+def paper_step(depth: np.ndarray, grid: TreadGrid, jendel: JendelMap, h: float, s_start: float, s_end: float,
+               patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide,
+               volume_conserving: bool = False) -> tuple[float, float]:
+    """Add one communication step of length h (s) of every patch's eq. (6) stamps to ``depth``
+    along the rolled path s_start .. s_end (each patch at its own yc with its own a, b and
+    sub-positions no more than its a apart); return (Archard volume, volume the grid got), m^3.
+    Patches with N <= 0 (unused slots), a zero semi-axis or no sliding wear nothing."""
+    archard = got = 0.0
+    for normal_force, yc, a, b, p0, v_slide in zip(patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide):
+        sliding = abs(v_slide) * h
+        if not (a > 0.0 and b > 0.0 and normal_force > 0.0 and sliding > 0.0):
+            continue
+        volume = jendel.volume(normal_force, sliding, p0, v_slide)
+        if volume == 0.0:
+            continue
+        positions = stamp_positions(s_start, s_end, a)
+        share = volume / positions.size
+        for s in positions:
+            got += stamp(depth, grid, s, yc, a, b, share, volume_conserving)
+        archard += volume
+    return archard, got

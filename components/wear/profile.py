@@ -57,12 +57,13 @@ class ProfileUpdate:
 
 def profile_update(grid: TreadGrid, amplified: np.ndarray, wheel_dr: np.ndarray,
                    smoothing: float = 0.0) -> ProfileUpdate:
-    """New radius loss at the profile points y_k from an amplified wear grid (DESIGN 4.4)."""
+    """New radius loss at the profile points y_k from an amplified wear grid (DESIGN 4.4): the
+    smoothed column means read at the y_k from the column centres (``TreadGrid.at_profile_points``)."""
     wheel_dr = np.asarray(wheel_dr, dtype=float)
     mean = amplified.mean(axis=0)
     out_of_roundness = float(np.max(amplified.max(axis=0) - mean))
     smoothed = smooth(mean, smoothing_half_width(grid, smoothing))
-    new = wheel_dr + smoothed[grid.profile_columns()]
+    new = wheel_dr + grid.at_profile_points(smoothed)
     return ProfileUpdate(new, out_of_roundness, bool(np.max(new - wheel_dr) > UPDATE_LIMIT))
 
 

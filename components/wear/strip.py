@@ -1,13 +1,17 @@
-"""Local Archard integration over the contact FMU's FASTSIM strips (DESIGN 4.4, method "strip").
+"""Local Archard integration over the contact FMU's strips (DESIGN 4.4, method "strip").
 
-The baseline playing Simpack's built-in wear model.  Per passage of the contact patch, strip j
-wears the depth d_j = k(p_j, v_s,j) W_j / H, W_j = integral over the strip of p |s| dx
-(Archard's law in local form, eq. (5) of the paper integrated along the strip).  In a step the
-wheel rolls ds; every cell of the circumference the patch swept gets d_j once per passage at the
-strip's lateral position.  Laterally a strip [y_j - w/2, y_j + w/2] (w = 2b / n_strips) is
-spread onto the grid columns by overlap, circumferentially partial cells at the ends of the swept
-interval get the swept fraction and full revolutions add to every cell, so the grid's volume is
-the Archard volume |ds| sum_j d_j w exactly, whatever the step.
+The baseline playing Simpack's built-in wear model.  Every used strip slot j of every patch
+(MAX_STRIPS slots, patch i in slots i STRIPS_PER_PATCH .. (i + 1) STRIPS_PER_PATCH - 1, unused
+slots all zero) wears per passage the depth d_j = k(p_j, v_s,j) W_j / H,
+W_j = integral over the strip of p |s| dx (Archard's law in local form, eq. (5) of the paper
+integrated along the strip).  In a step the wheel rolls ds; every cell of the circumference the
+patch swept gets d_j once per passage at the strip's lateral position.  Laterally a strip
+[y_j - w_j/2, y_j + w_j/2] (its own width w_j, strips need not be equally wide) is spread onto
+the grid columns by its overlap with each cell, so a column gets the strip's mean depth over the
+cell (a value of the cell centre, components.wear.grid); circumferentially partial cells at the
+ends of the swept interval get the swept fraction and full revolutions add to every cell, so the
+grid's volume is the Archard volume |ds| sum_j d_j w_j exactly (what lies off the tread is
+lost), whatever the step.  A strip of zero width carries no volume.
 """
 
 from __future__ import annotations
@@ -20,27 +24,23 @@ from components.wear.archard import JendelMap
 from components.wear.grid import TreadGrid
 
 
-def active_strips(strip_y, strip_work, strip_p, strip_vs) -> np.ndarray:
-    """Mask of the strips the contact FMU used (unused strips are all zero)."""
-    y, w, p, vs = (np.asarray(q, dtype=float) for q in (strip_y, strip_work, strip_p, strip_vs))
-    return (y != 0.0) | (w != 0.0) | (p != 0.0) | (vs != 0.0)
-
-
 def strip_depths(jendel: JendelMap, strip_work, strip_p, strip_vs) -> np.ndarray:
     """Depth worn by one passage in each strip, d_j = k(p_j, v_s,j) W_j / H, m."""
     k = jendel.coefficient(strip_p, strip_vs)
     return k * np.asarray(strip_work, dtype=float) / jendel.hardness
 
 
-def lateral_depth(grid: TreadGrid, strip_y, strip_depth, strip_width: float) -> np.ndarray:
+def lateral_depth(grid: TreadGrid, strip_y, strip_depth, strip_width) -> np.ndarray:
     """Depth per passage of each grid column, m: strips spread over the columns by overlap of
-    [y_j - w/2, y_j + w/2] with [c dy, (c+1) dy] (volume kept; what lies off the tread is lost)."""
+    [y_j - w_j/2, y_j + w_j/2] with [c dy, (c+1) dy] (volume kept; what lies off the tread is
+    lost).  ``strip_width``: one width per strip, or one for all (m)."""
     dy = grid.dy
     q = np.zeros(grid.n_y)
-    for yj, dj in zip(np.asarray(strip_y, float), np.asarray(strip_depth, float)):
-        if dj == 0.0:
+    widths = np.broadcast_to(np.asarray(strip_width, float), np.shape(strip_y))
+    for yj, dj, wj in zip(np.asarray(strip_y, float), np.asarray(strip_depth, float), widths):
+        if dj == 0.0 or not wj > 0.0:
             continue
-        lo, hi = yj - 0.5 * strip_width, yj + 0.5 * strip_width
+        lo, hi = yj - 0.5 * wj, yj + 0.5 * wj
         c_lo = max(0, math.floor(lo / dy))
         c_hi = min(grid.n_y - 1, math.floor(hi / dy))
         for c in range(c_lo, c_hi + 1):
@@ -85,19 +85,16 @@ def swept_cover(grid: TreadGrid, s_start: float, s_end: float) -> np.ndarray:
 
 
 def strip_step(depth: np.ndarray, grid: TreadGrid, jendel: JendelMap, s_start: float, s_end: float,
-               b: float, strip_y, strip_work, strip_p, strip_vs) -> tuple[float, float]:
-    """Add one communication step of local Archard wear to ``depth``; return (Archard volume,
-    volume the grid got), m^3."""
-    active = active_strips(strip_y, strip_work, strip_p, strip_vs)
-    n_active = int(np.count_nonzero(active))
+               strip_y, strip_w, strip_work, strip_p, strip_vs) -> tuple[float, float]:
+    """Add one communication step of local Archard wear of every used strip slot to ``depth``;
+    return (Archard volume, volume the grid got), m^3."""
     length = abs(s_end - s_start)
-    if n_active == 0 or length == 0.0 or not b > 0.0:
+    if length == 0.0:
         return 0.0, 0.0
-    width = 2.0 * b / n_active
+    width = np.maximum(np.asarray(strip_w, float), 0.0)  # unused slots: zero width and work
     d = strip_depths(jendel, strip_work, strip_p, strip_vs)
-    d = np.where(active, d, 0.0)
     q = lateral_depth(grid, np.asarray(strip_y, float), d, width)
     cover = swept_cover(grid, s_start, s_end)
     rows = np.nonzero(cover)[0]
     depth[rows] += cover[rows, None] * q[None, :]
-    return length * float(np.sum(d)) * width, length * float(np.sum(q)) * grid.dy
+    return length * float(np.sum(d * width)), length * float(np.sum(q)) * grid.dy

@@ -8,14 +8,13 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 
-from components.variables import MAX_STRIPS, TREAD_POINTS
+from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS
+from components.wear.analysis import profile_centroid
 from components.wear.grid import read_grid
-from components.wear.model import PAPER, STRIP, WearModel, WearParameters, zero_inputs
+from components.wear.model import (PAPER, PATCH_INPUTS, SCALAR_INPUTS, STRIP, STRIP_INPUTS, WearModel, WearParameters,
+                                   zero_inputs)
 from fmus.build import build_fmu
-from support import logged_slave, rolling_inputs as _rolling_inputs
-
-SCALARS = ("s_roll", "V", "N", "yc", "a", "b", "p0", "v_slide")
-STRIPS = ("strip_y", "strip_work", "strip_p", "strip_vs")
+from support import Patch, logged_slave, patch_inputs, rolling_inputs as _rolling_inputs
 REALS = ("volume_archard", "volume", "volume_lost", "depth_max", "depth_max_y", "depth_max_cell", "out_of_roundness")
 PROFILES = ("depth_profile", "depth_profile_max", "wheel_dr_new")
 INTEGERS = ("method", "amplification", "N_amp", "seed")
@@ -54,11 +53,13 @@ class Slave:
                 self.fmu.setInteger([self.vr[name]], [int(value)])
             else:
                 self.fmu.setReal([self.vr[name]], [float(value)])
-        self.inputs = [self.vr[n] for n in SCALARS] + [self.vr[f"{a}[{j}]"] for a in STRIPS for j in range(MAX_STRIPS)]
+        self.inputs = ([self.vr[n] for n in SCALAR_INPUTS]
+                       + [self.vr[f"{a}[{i}]"] for a in PATCH_INPUTS for i in range(MAX_PATCHES)]
+                       + [self.vr[f"{a}[{j}]"] for a in STRIP_INPUTS for j in range(MAX_STRIPS)])
         self.time = 0.0
 
     def set_inputs(self, inp):
-        values = [float(inp[n]) for n in SCALARS] + [float(x) for a in STRIPS for x in inp[a]]
+        values = [float(inp[n]) for n in SCALAR_INPUTS] + [float(x) for a in PATCH_INPUTS + STRIP_INPUTS for x in inp[a]]
         self.fmu.setReal(self.inputs, values)
 
     def initialize(self, inp):
@@ -85,15 +86,25 @@ class Slave:
             self.fmu.freeInstance()
 
 
-def run_both(wear_fmu, params, h=0.01, t_end=1.0):
-    model = WearModel(params, s_roll=rolling_inputs(0.0)["s_roll"])
+def run_both(wear_fmu, params, h=0.01, t_end=1.0, inputs=rolling_inputs):
+    model = WearModel(params, s_roll=inputs(0.0)["s_roll"])
     slave = Slave(wear_fmu, params)
-    slave.initialize(rolling_inputs(0.0))
+    slave.initialize(inputs(0.0))
     for k in range(1, int(round(t_end / h)) + 1):
-        inp = rolling_inputs(k * h)
+        inp = inputs(k * h)
         model.step(inp, h)
         slave.step(inp, h)
     return model, slave
+
+
+#: Three patches in all strip slots: different places, sizes, loads, sliding; graded strip widths.
+THREE = (Patch(yc=0.0123, b=3e-3, n_strips=STRIPS_PER_PATCH, graded=True),
+         Patch(yc=0.0302, a=4e-3, b=2.5e-3, normal_force=2e4, creep=0.06, n_strips=STRIPS_PER_PATCH, graded=True),
+         Patch(yc=0.0477, a=3e-3, b=2e-3, normal_force=1e4, creep=0.08, n_strips=STRIPS_PER_PATCH, graded=True))
+
+
+def three_patches(t):
+    return patch_inputs(t, THREE, t_ramp=0.5)
 
 
 def assert_same(fmu_out, py_out):
@@ -115,6 +126,36 @@ def test_fmu_equals_python(wear_fmu, method, amplification):
         assert_same(fmu_out, py_out)
     finally:
         slave.close()
+
+
+@pytest.mark.parametrize("method", [PAPER, STRIP])
+def test_fmu_equals_python_with_three_patches_in_every_slot(wear_fmu, method):
+    params = WearParameters(method=method, amplification=3, smoothing=2e-3)
+    model, slave = run_both(wear_fmu, params, inputs=three_patches)
+    try:
+        py_out = model.outputs()
+        single, single_slave = run_both(wear_fmu, params, inputs=lambda t: patch_inputs(t, THREE[:1], t_ramp=0.5))
+        single_slave.close()
+        assert py_out["volume_archard"] > 1.5 * single.volume_archard  # the other patches wear too
+        assert_same(slave.outputs(), py_out)
+    finally:
+        slave.close()
+
+
+@pytest.mark.parametrize("method", [PAPER, STRIP])
+@pytest.mark.parametrize("y0", [0.030, 0.02777])
+def test_fmu_profile_centroid_is_where_the_wear_is(wear_fmu, method, y0):
+    """The FMU's depth_profile and profile update of a track symmetric about y0 have their
+    centroid at y0 within 0.05 mm (tests/unit/wear/test_patches.py for the Python)."""
+    params = WearParameters(method=method, amplification=3)
+    _, slave = run_both(wear_fmu, params, inputs=lambda t: patch_inputs(t, [Patch(yc=y0, b=3e-3)], t_ramp=0.5))
+    try:
+        out = slave.outputs()
+    finally:
+        slave.close()
+    y = np.linspace(0.0, params.tread_width, TREAD_POINTS)
+    assert profile_centroid(y, out["depth_profile"]) == pytest.approx(y0, abs=5e-5)
+    assert profile_centroid(y, out["wheel_dr_new"] - np.array(params.wheel_dr)) == pytest.approx(y0, abs=5e-5)
 
 
 def test_fmu_equals_python_on_a_fine_grid_with_volume_conserving_stamps(wear_fmu):
@@ -191,4 +232,16 @@ def test_nan_input_is_an_error_naming_it(wear_fmu):
     with pytest.raises(Exception):
         slave.step(inp, 0.005)
     assert any("strip_p[3]" in m for m in slave.messages)
+    slave.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("name, slot, value", [("patch_v_slide", 2, float("inf")), ("strip_w", 40, -1e-4)])
+def test_bad_patch_or_strip_input_is_an_error_naming_it(wear_fmu, name, slot, value):
+    slave = Slave(wear_fmu, WearParameters(method=PAPER))
+    slave.initialize(three_patches(0.1))
+    inp = three_patches(0.2)
+    inp[name][slot] = value
+    with pytest.raises(Exception):
+        slave.step(inp, 0.005)
+    assert any(f"{name}[{slot}]" in m for m in slave.messages)
     slave.fmu.freeInstance()

@@ -31,11 +31,24 @@ def test_eq1_search_equals_brute_force(x0, y0, a, b):
         assert rho == brute[key]
 
 
-def test_eq1_includes_nodes_on_the_boundary():
-    # binary-exact lateral spacing: node (100, 40) lies exactly on the ellipse ((y - y0) / b = 1)
+def test_eq1_includes_cell_centres_on_the_boundary():
+    # binary-exact lateral spacing: the centre of cell (100, 40), y = 40.5 / 1024, lies exactly on
+    # the ellipse ((y - y0) / b = 1), the centre of cell (100, 41) outside
     grid = TreadGrid(tread_width=1 / 16, cell=1 / 1024)
-    cells = _as_set(contact_cells(grid, 100 * grid.dx, 36 / 1024, 3e-3, 4 / 1024))
+    cells = _as_set(contact_cells(grid, 100.5 * grid.dx, 36.5 / 1024, 3e-3, 4 / 1024))
     assert cells[(100, 40)] == 1.0 and (100, 41) not in cells
+    assert cells[(100, 32)] == 1.0 and (100, 31) not in cells
+
+
+def test_eq1_is_tested_at_cell_centres():
+    """A stamp centred on a cell edge is symmetric about it: the two columns beside it get equal
+    depth (the paper's lower-left node would have put the edge column deepest)."""
+    grid = TreadGrid()
+    depth = grid.zeros()
+    stamp(depth, grid, 0.2, 0.030, 5e-3, 3.2e-3, 1e-9)
+    mean = depth.mean(axis=0)
+    assert mean[29] == pytest.approx(mean[30], rel=1e-12) and mean[28] == pytest.approx(mean[31], rel=1e-12)
+    assert mean[29] > mean[28] > 0.0
 
 
 def test_eq6_carries_80_percent_when_cells_are_small_against_the_patch():

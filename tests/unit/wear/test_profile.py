@@ -14,16 +14,41 @@ def test_update_subtracts_the_circumferential_mean():
     wear = rng.uniform(0.0, 2e-6, grid.shape)
     wheel_dr = np.linspace(0.0, 1e-5, TREAD_POINTS)
     update = profile_update(grid, wear, wheel_dr)
-    cols = grid.profile_columns()
-    assert cols.tolist() == list(range(60)) + [59]
-    assert update.wheel_dr_new == pytest.approx(wheel_dr + wear.mean(axis=0)[cols], rel=1e-14)
+    mean = wear.mean(axis=0)
+    # y_k = k mm lies on the edge between columns k - 1 and k (centres k - 1/2, k + 1/2 mm); the
+    # tread edges lie half a cell beyond the outermost centres and read the edge columns
+    read = np.concatenate([[mean[0]], 0.5 * (mean[:-1] + mean[1:]), [mean[-1]]])
+    assert update.wheel_dr_new == pytest.approx(wheel_dr + read, rel=1e-14)
     assert update.out_of_roundness == pytest.approx(np.max(wear.max(axis=0) - wear.mean(axis=0)))
     assert not update.exceeds_limit
 
 
-def test_profile_points_on_a_finer_grid_read_the_cell_above_the_node():
-    grid = TreadGrid(cell=0.5e-3)
-    assert grid.profile_columns()[:3].tolist() == [0, 2, 4] and grid.profile_columns()[-1] == grid.n_y - 1
+@pytest.mark.parametrize("cell", [0.5e-3, 0.7e-3, 1e-3, 2e-3])
+def test_profile_points_interpolate_between_column_centres(cell):
+    """A profile linear in y given at the column centres is read exactly at every y_k between
+    the outermost centres, and as the edge column's value beyond them."""
+    grid = TreadGrid(cell=cell)
+    slope, offset = 3e-5, 1e-7
+    read = grid.at_profile_points(offset + slope * grid.column_centres())
+    y = grid.profile_positions()
+    inside = (y >= grid.column_centres()[0]) & (y <= grid.column_centres()[-1])
+    assert read[inside] == pytest.approx(offset + slope * y[inside], rel=1e-12)
+    assert read[~inside] == pytest.approx(offset + slope * np.clip(y[~inside], grid.column_centres()[0],
+                                                                    grid.column_centres()[-1]), rel=1e-12)
+
+
+def test_profile_keeps_volume_and_centroid_of_the_columns():
+    """Trapezoidal integral and centroid of the profile read at the y_k equal the columns' volume
+    and centroid (cell values at cell centres) on the default grid."""
+    from components.wear.analysis import profile_centroid
+
+    grid = TreadGrid()
+    columns = np.random.default_rng(5).uniform(0.0, 1e-6, grid.n_y)
+    profile = grid.at_profile_points(columns)
+    y = grid.profile_positions()
+    assert np.sum(0.5 * (profile[1:] + profile[:-1]) * np.diff(y)) == pytest.approx(columns.sum() * grid.dy, rel=1e-13)
+    centroid = float(columns @ grid.column_centres()) / columns.sum()
+    assert profile_centroid(y, profile) == pytest.approx(centroid, rel=1e-13)
 
 
 def test_uniform_wear_is_round():
@@ -50,9 +75,9 @@ def test_smoothing_keeps_volume_and_flattens():
 def test_exceeding_one_tenth_mm_is_flagged():
     grid = TreadGrid()
     wear = np.zeros(grid.shape)
-    wear[:, 30] = 1.01 * UPDATE_LIMIT
+    wear[:, 29:32] = 1.01 * UPDATE_LIMIT  # columns 29..31: the profile points 30 and 31 mm read it whole
     assert profile_update(grid, wear, np.zeros(TREAD_POINTS)).exceeds_limit
-    wear[:, 30] = 0.99 * UPDATE_LIMIT
+    wear[:, 29:32] = 0.99 * UPDATE_LIMIT
     assert not profile_update(grid, wear, np.zeros(TREAD_POINTS)).exceeds_limit
 
 
@@ -70,3 +95,15 @@ def test_chunks_combine_exactly_because_the_update_is_linear():
 
     whole = update(sum(chunks))
     assert combine_chunks(wheel_dr, [update(w) for w in chunks]) == pytest.approx(whole, rel=1e-13)
+
+
+def test_peak_position_is_the_vertex_of_a_sampled_parabola():
+    grid = TreadGrid()
+    for y_peak in (0.0300, 0.03037, 0.0123, 0.0005, 0.0599):
+        columns = 1e-6 - (grid.column_centres() - y_peak) ** 2
+        expected = min(max(y_peak, grid.column_centres()[0]), grid.column_centres()[-1])
+        assert grid.peak_position(columns) == pytest.approx(expected, abs=1e-12)
+    tie = np.zeros(grid.n_y)
+    tie[[29, 30]] = 1.0
+    tie[[28, 31]] = 0.5
+    assert grid.peak_position(tie) == pytest.approx(0.030, abs=1e-15)

@@ -37,7 +37,7 @@ def test_lateral_spread_keeps_volume():
 
 
 def test_strip_method_keeps_volume_exactly():
-    """Grid volume equals the Archard volume |ds| sum_j d_j w of the run, steps of any length
+    """Grid volume equals the Archard volume |ds| sum_j d_j w_j of the run, steps of any length
     (partial cells, wrap-around, full revolutions, both directions)."""
     grid = TreadGrid()
     jendel = JendelMap()
@@ -48,7 +48,7 @@ def test_strip_method_keeps_volume_exactly():
     for ds in [0.0123, -0.0456, 3.7, -1.9, 0.00031, 0.0, 2 * grid.circumference]:
         inp = rolling_inputs(1.5)
         inp["strip_vs"][:4] = 0.5  # region 2 in some strips
-        archard, got = strip_step(depth, grid, jendel, s, s + ds, inp["b"], inp["strip_y"], inp["strip_work"] *
+        archard, got = strip_step(depth, grid, jendel, s, s + ds, inp["strip_y"], inp["strip_w"], inp["strip_work"] *
                                   rng.uniform(0.5, 1.5), inp["strip_p"], inp["strip_vs"])
         s += ds
         archard_total += archard
