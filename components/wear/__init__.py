@@ -78,7 +78,7 @@ VARIABLES = table(
     Variable("volume_lost", "output", unit="m3", depends_on=_STATE_ONLY,
              description="amplified volume that left the tread laterally"),
     Variable("depth_max", "output", unit="m", depends_on=_STATE_ONLY,
-             description="largest circumferential-mean wear depth of the run (the transverse profile's maximum)"),
+             description="largest circumferential-mean wear depth of a grid column in the run"),
     Variable("depth_max_y", "output", unit="m", depends_on=_STATE_ONLY,
              description="tread position of the largest circumferential-mean depth (parabola vertex through the deepest column centre and its neighbours)"),
     Variable("depth_max_cell", "output", unit="m", depends_on=_STATE_ONLY,

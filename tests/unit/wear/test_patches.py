@@ -145,3 +145,22 @@ def test_profile_centroid_is_where_the_wear_is(method, y0):
     area = float(np.sum(0.5 * (increment[1:] + increment[:-1]) * np.diff(y)))
     assert area * model.grid.circumference == pytest.approx(100 * out["volume"], rel=1e-9)
     assert out["depth_max_y"] == pytest.approx(y0, abs=5e-5)  # parabola vertex, not the deepest column's centre
+
+
+def test_normal_amplification_moves_the_centroid_by_the_mean_shift():
+    """Eq. (7): N copies shifted by y_i, each split onto two columns by linear interpolation,
+    move the columns' centroid by exactly the mean of the y_i (nothing leaves the tread here)."""
+    from components.wear.amplify import NORMAL, amplify, normal_shifts
+
+    model = run(WearParameters(method=STRIP, amplification=0), [Patch(yc=0.02777, b=3e-3)])
+    grid = model.grid
+    amplified, lost = amplify(model.depth, grid, NORMAL, 100, 1e-3, seed=3)
+    assert lost == 0.0
+
+    def centroid(depth):
+        mean = depth.mean(axis=0)
+        return float(mean @ grid.column_centres()) / mean.sum()
+
+    shift = float(np.mean(normal_shifts(100, 1e-3, 3)))
+    assert abs(shift) > 2e-5  # a shift the test can see
+    assert centroid(amplified) == pytest.approx(centroid(model.depth) + shift, abs=1e-12)
