@@ -194,6 +194,14 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     lines += _tread_map(folder, plt, config)
 
     lines += ["## Iterations", "", _iteration_table(it), ""]
+    if "p0_max_MPa" in it.columns:
+        lines += ["## Contact on the tread, per iteration", "",
+                  "What the contact did while the wheel wore (every step that wore, weighted by its Archard volume): "
+                  "peak pressure, the patches' mean equivalent semi-axes, the share of the volume worn with two or "
+                  "more patches and in each of Jendel's regions (1 mild, 2 severe, 3 mild at high sliding speed, "
+                  f"4 catastrophic above {config['wear']['p_ratio']:g} H = "
+                  f"{config['wear']['p_ratio'] * config['wear']['hardness'] * 1e-6:.0f} MPa).", "",
+                  _contact_table(it), ""]
     lines += [_differences(it, config, folder), ""]
     path = folder / "report.md"
     path.write_text("\n".join(lines))
@@ -252,6 +260,18 @@ def _iteration_table(it: pd.DataFrame) -> str:
         rows.append(f"| {r.variant} | {r.wheel} | {r.iteration} | {r.real_cycles:,} | {r.amplification} | "
                     f"{r.depth_max_mm:.4g} | {r.depth_max_y * 1e3:.0f} | {r.wear_rate_mm_per_1e4:.3g} | "
                     f"{r.out_of_roundness * 1e3:.3g} | {'yes' if r.update_exceeds_0_1mm else ''} |")
+    return "\n".join(rows)
+
+
+def _contact_table(it: pd.DataFrame) -> str:
+    """The contact statistics of each iteration (runner.contact_statistics) as a Markdown table."""
+    rows = ["| variant | wheel | iteration | depth per update / mm | p0 max / MPa | p0 mean / MPa | a mean / mm "
+            "| b mean / mm | two or more patches | Jendel 1 / 2 / 3 / 4 |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in it.sort_values(["variant", "wheel", "iteration"]).itertuples():
+        shares = " / ".join(f"{100 * getattr(r, f'jendel_{k}_share'):.0f} %" for k in range(1, 5))
+        rows.append(f"| {r.variant} | {r.wheel} | {r.iteration} | {r.depth_increment_max * 1e3:.3g} | "
+                    f"{r.p0_max_MPa:.0f} | {r.p0_mean_MPa:.0f} | {r.a_mean_mm:.2f} | {r.b_mean_mm:.2f} | "
+                    f"{100 * r.multi_patch_share:.0f} % | {shares} |")
     return "\n".join(rows)
 
 

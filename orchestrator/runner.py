@@ -34,7 +34,10 @@ UPDATE_LIMIT = 1.0e-4
 SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
           "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
           "contact_rear.yc", "wear_front.volume", "wear_rear.volume"]
-WEAR_OUTPUTS = ("volume", "volume_archard", "volume_lost", "depth_max_cell")
+WEAR_OUTPUTS = ("volume", "volume_archard", "volume_lost", "depth_max_cell", "p0_max", "p0_mean", "a_mean", "b_mean",
+                "multi_patch_share", *(f"volume_region[{k}]" for k in range(4)))
+#: Contact statistics of a run that the wear FMU weights by Archard volume (combined likewise).
+WEIGHTED_OUTPUTS = ("p0_mean", "a_mean", "b_mean", "multi_patch_share")
 
 
 class StudyError(RuntimeError):
@@ -233,7 +236,16 @@ def _combine(study: Study, results: list[ChunkResult], name: str, profile: np.nd
         "grid": np.sum([r.grids[name] for r in results], axis=0),
         **{k: float(sum(o[k] for o in outs)) for k in ("volume", "volume_archard", "volume_lost")},
         "depth_max_cell": max(o["depth_max_cell"] for o in outs),
+        "p0_max": max(o["p0_max"] for o in outs),
+        "volume_region": [float(sum(o[f"volume_region[{k}]"] for o in outs)) for k in range(4)],
+        **{k: _volume_weighted(outs, k) for k in WEIGHTED_OUTPUTS},
     }
+
+
+def _volume_weighted(outs: list[dict], name: str) -> float:
+    """The chunks' Archard-volume-weighted mean of a statistic each chunk weighted likewise."""
+    total = sum(o["volume_archard"] for o in outs)
+    return float(sum(o[name] * o["volume_archard"] for o in outs) / total) if total > 0.0 else 0.0
 
 
 def _tread_grid(study: Study):
@@ -269,6 +281,19 @@ def _capped_amplification(study: Study, variant: str, combs: dict[str, dict]) ->
     if cap <= 0.0 or variant != "update" or n == 1 or worst <= cap:
         return n
     return max(1, int(n * cap / worst))
+
+
+def contact_statistics(comb: dict[str, Any]) -> dict[str, float]:
+    """What the contact did while the wheel wore in one iteration (the wear FMU's statistics):
+    peak and mean peak pressure, mean patch semi-axes, the share of the Archard volume worn with
+    two or more patches and in each of Jendel's regions."""
+    total = sum(comb["volume_region"])
+    return {
+        "p0_max_MPa": comb["p0_max"] * 1e-6, "p0_mean_MPa": comb["p0_mean"] * 1e-6,
+        "a_mean_mm": comb["a_mean"] * 1e3, "b_mean_mm": comb["b_mean"] * 1e3,
+        "multi_patch_share": comb["multi_patch_share"],
+        **{f"jendel_{k + 1}_share": (v / total if total > 0.0 else 0.0) for k, v in enumerate(comb["volume_region"])},
+    }
 
 
 def tread_positions(study: Study) -> np.ndarray:
@@ -358,6 +383,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                         "volume_unamplified": comb["volume"], "volume_archard": comb["volume_archard"],
                         "volume_lost": comb["volume_lost"], "out_of_roundness": float((st.grid.max(axis=0) - mean).max()),
                         "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
+                        **contact_statistics(comb),
                     })
                     profiles += [
                         {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],

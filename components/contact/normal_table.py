@@ -5,16 +5,15 @@ wheel profile, at setup, then interpolated every step.
 The worn profile is fixed within a simulation iteration, so the normal problem depends on the
 lateral offset dy and the normal force N only.  It is solved at the contact table's offsets
 (``n`` nodes over [dy_min, dy_max]) and at LOAD_FACTORS times the reference load N_ref, and
-stored as two fields over the tread cells (CELLS cells of tread_width / CELLS): the half-length
-xl(y_t) of the patch in the rolling direction and the peak pressure p(y_t) of the
-semi-elliptic pressure along it.  Zero outside the patches.  Fields, unlike lists of patches,
+stored as two fields over the tread samples (every tread_width / INTERVALS, single precision): the half-length xl(y_t) of the patch in the rolling direction and the peak pressure
+p(y_t) of the semi-elliptic pressure along it.  Zero outside the patches.  Fields, unlike lists of patches,
 interpolate continuously when a patch appears, grows, splits or vanishes between nodes.
 
 A step interpolates the fields bilinearly in dy and ln N (Hertz-like scaling xl, p ~ N^(1/3)
 beyond the outermost load nodes), takes each run of cells with xl > 0 as one patch (at most
 MAX_PATCHES, the largest loads; their loads scaled to sum to N exactly), and cuts the patch into
-n_strips strips of equal width on the tread whose half-length and load are the cell averages
-(load kept strip by strip).  The patch's reference point is its cell of largest pressure; the
+n_strips strips of equal width on the tread whose half-length and load are the averages of the
+samples' (load kept strip by strip).  The patch's reference point is its cell of largest pressure; the
 contact angle and rolling radius are the geometry's there.
 """
 
@@ -29,8 +28,12 @@ from components.contact.geometry import WheelProfile
 from components.contact.patches import StripPatch, make_patch
 from components.variables import MAX_PATCHES
 
-#: Tread cells of the stored fields (0.25 mm on the 60 mm tread).
-CELLS = 240
+#: Intervals of the tread sampling of the stored fields: samples at y_t = k tread_width / INTERVALS,
+#: k = 0 .. INTERVALS (0.1 mm on the 60 mm tread), each standing for the strip of one spacing
+#: around it (components.contact.normal); stored in single precision (as the C kernel's table:
+#: 11.5 MB per profile).
+INTERVALS = 600
+SAMPLES = INTERVALS + 1
 #: Normal forces of the table, as multiples of the reference load N_ref.
 LOAD_FACTORS = (0.1, 0.3, 0.6, 1.0, 1.5, 2.2)
 #: Reference load used when N_ref = 0 (the table needs loads to solve at), N.
@@ -41,7 +44,8 @@ class NormalTable:
     """Fields xl, p over (offset node, load node, tread cell) and what a step needs to read them.
 
     The C kernel solves every node at setup; this oracle solves a node when a step first needs
-    it and keeps it (the same values, at a fraction of the cost in Python)."""
+    it and keeps it (the same values, at a fraction of the cost in Python).  Sample k stands for
+    the tread strip [(k - 1/2) h, (k + 1/2) h], h = tread_width / INTERVALS."""
 
     def __init__(self, profile: WheelProfile, params, n: int = 401, dy_min: float = -0.020, dy_max: float = 0.020):
         """For the contact parameters ``params`` (components.contact.model.ContactParameters)."""
@@ -55,7 +59,6 @@ class NormalTable:
         self.dy_max = float(dy_max)
         n_ref = params.N_ref if params.N_ref > 0.0 else DEFAULT_N_REF
         self.loads = n_ref * np.array(LOAD_FACTORS)
-        self.y_cells = (np.arange(CELLS) + 0.5) * self.cell
         self._nodes: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 
     @classmethod
@@ -69,16 +72,17 @@ class NormalTable:
         """xl and p over the tread cells at offset node k and load node m (solved once)."""
         key = (k, m)
         if key not in self._nodes:
-            gap = kp.sample_gap(self.profile, self.rail_offset, self.dy_node(k), self.y_cells)
-            self._nodes[key] = kp.cell_fields(gap, float(self.loads[m]), self.E, self.nu)
+            gap = kp.sample_gap(self.profile, self.rail_offset, self.dy_node(k), self.cell)
+            xl, p = kp.sample_fields(gap, float(self.loads[m]), self.E, self.nu)
+            self._nodes[key] = (xl.astype(np.float32).astype(float), p.astype(np.float32).astype(float))
         return self._nodes[key]
 
     @property
     def cell(self) -> float:
-        return self.profile.tread_width / CELLS
+        return self.profile.tread_width / INTERVALS
 
     def fields(self, N: float, dy: float) -> tuple[np.ndarray, np.ndarray]:
-        """xl (m) and p (Pa) over the tread cells at normal force N > 0 and offset dy, bilinear
+        """xl (m) and p (Pa) over the tread samples at normal force N > 0 and offset dy, bilinear
         in dy and ln N (module docstring)."""
         n = self.n
         u = (min(max(dy, self.dy_min), self.dy_max) - self.dy_min) / (self.dy_max - self.dy_min) * (n - 1)
@@ -118,11 +122,11 @@ class NormalTable:
     def _patch(self, normal_force: float, dy: float, lo: int, hi: int, xl: np.ndarray, p: np.ndarray) -> StripPatch:
         h = self.cell
         ref = lo + int(np.argmax(p[lo:hi]))
-        yc = (ref + 0.5) * h
+        yc = ref * h
         gamma = math.atan(float(rail.rail_slope(yc - self.rail_offset + dy)))
         cos_gamma = math.cos(gamma)
         n = self.n_strips
-        edges = lo * h + (hi - lo) * h * np.arange(n + 1) / n
+        edges = (lo - 0.5) * h + (hi - lo) * h * np.arange(n + 1) / n
         xl_strip, load_strip = _cell_averages(edges, h, xl, 0.5 * math.pi * p * xl)
         shape = np.divide(load_strip, 0.5 * math.pi * xl_strip, out=np.zeros(n), where=xl_strip > 0.0)
         y = (0.5 * (edges[1:] + edges[:-1]) - yc) / cos_gamma
@@ -139,13 +143,13 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def _cell_averages(edges: np.ndarray, h: float, *fields: np.ndarray) -> list[np.ndarray]:
-    """Averages over [edges[j], edges[j+1]] of fields that are constant on cells of width h."""
+    """Averages over [edges[j], edges[j+1]] of fields constant on [(k - 1/2) h, (k + 1/2) h]."""
     out = [np.zeros(edges.size - 1) for _ in fields]
     for j in range(edges.size - 1):
         a, b = edges[j], edges[j + 1]
-        c0, c1 = int(math.floor(a / h + 1e-9)), int(math.ceil(b / h - 1e-9))
+        c0, c1 = int(math.floor(a / h + 0.5 + 1e-9)), int(math.ceil(b / h + 0.5 - 1e-9))
         for c in range(c0, c1):
-            overlap = min(b, (c + 1) * h) - max(a, c * h)
+            overlap = min(b, (c + 0.5) * h) - max(a, (c - 0.5) * h)
             if overlap > 0.0:
                 for o, f in zip(out, fields):
                     o[j] += f[c] * overlap
@@ -154,4 +158,4 @@ def _cell_averages(edges: np.ndarray, h: float, *fields: np.ndarray) -> list[np.
     return out
 
 
-__all__ = ["NormalTable", "CELLS", "LOAD_FACTORS"]
+__all__ = ["NormalTable", "INTERVALS", "SAMPLES", "LOAD_FACTORS"]

@@ -23,7 +23,8 @@
 
 #define MAX_STRIPS CW_N_strip_y
 #define MAX_PATCHES CW_N_patch_N
-#define STRIPS_PER_PATCH (MAX_STRIPS / MAX_PATCHES)
+/* STRIPS_PER_PATCH (strip_tangential.h) strip slots per patch (components.variables) */
+typedef char strip_slots_per_patch_check[(MAX_STRIPS == MAX_PATCHES * STRIPS_PER_PATCH) ? 1 : -1];
 #define MIN_SHARE 1.0e-9
 #define FORCE_TOLERANCE 1.0e-6
 #define MAX_EVALUATIONS 60
@@ -254,9 +255,9 @@ static void tangential_sum(const contact_model *m, const patch *patches, int n_p
         const double L1 = 8.0 * q->a / (3.0 * q->c11 * G), L2 = 8.0 * q->a / (3.0 * q->c22 * G);
         const double L3 = M_PI * q->a * sqrt(q->a / q->b) / (4.0 * q->c23 * G);
         st_result t;
-        st_tangential(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu,
-                      sign * (1.0 - ratio) + xi * ratio, eta, sign * sin(q->gamma) / q->r_roll, speed,
-                      m->bound, &t);
+        strip_tangential(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu,
+                         sign * (1.0 - ratio) + xi * ratio, eta, sign * sin(q->gamma) / q->r_roll, speed,
+                         m->bound == 1 ? ST_BOUND_ELLIPTIC : ST_BOUND_PARABOLIC, 0, &t);
         out->Fx += t.Fx;
         out->Fy += t.Fy;
         out->Mz += t.Mz;

@@ -32,14 +32,14 @@ int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, doubl
     t->n = g->n;
     t->dy_min = g->dy_min;
     t->dy_max = g->dy_max;
-    t->cell = g->tread_width / NT_CELLS;
+    t->cell = g->tread_width / NT_INTERVALS;
     t->rail_offset = g->rail_offset;
     t->nu = nu;
     t->n_strips = n_strips;
     for (m = 0; m < NT_LOADS; m++) t->loads[m] = n_ref * LOAD_FACTORS[m];
     size = (size_t)t->n * NT_LOADS * NT_CELLS;
-    t->xl = (double *)calloc(size, sizeof(double));
-    t->p = (double *)calloc(size, sizeof(double));
+    t->xl = (float *)calloc(size, sizeof(float));
+    t->p = (float *)calloc(size, sizeof(float));
     t->lo = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
     t->hi = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
     if (!t->xl || !t->p || !t->lo || !t->hi) {
@@ -48,7 +48,7 @@ int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, doubl
         return -1;
     }
     for (c = 0; c < NT_CELLS; c++) {
-        y_cells[c] = (c + 0.5) * t->cell;
+        y_cells[c] = c * t->cell;
         r[c] = cg_wheel_radius(g, y_cells[c]);
     }
     for (k = 0; k < t->n; k++) {
@@ -77,14 +77,15 @@ int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, doubl
     return 0;
 }
 
-/* Averages over [a, b] of cell-constant fields xl and load density (pi/2) p xl. */
+/* Averages over [a, b] of the sample fields xl and load density (pi/2) p xl, sample c constant
+ * on [(c - 1/2) h, (c + 1/2) h]. */
 static void cell_average(const double *xl, const double *p, double h, double a, double b, double *xl_mean,
                          double *load_mean)
 {
-    int c, c0 = (int)floor(a / h + 1e-9), c1 = (int)ceil(b / h - 1e-9);
+    int c, c0 = (int)floor(a / h + 0.5 + 1e-9), c1 = (int)ceil(b / h + 0.5 - 1e-9);
     double sx = 0.0, sl = 0.0;
     for (c = c0; c < c1; c++) {
-        const double hi = (c + 1) * h < b ? (c + 1) * h : b, lo = c * h > a ? c * h : a;
+        const double hi = (c + 0.5) * h < b ? (c + 0.5) * h : b, lo = (c - 0.5) * h > a ? (c - 0.5) * h : a;
         const double overlap = hi - lo;
         if (overlap > 0.0) {
             sx += xl[c] * overlap;
@@ -101,7 +102,7 @@ int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_pat
     double load[NT_CELLS / 2 + 1];
     int lo[NT_CELLS / 2 + 1], hi[NT_CELLS / 2 + 1], order[NT_CELLS / 2 + 1];
     int k, m, c, i, j, n_runs = 0, n_out, c_first, c_last;
-    const double *corner_xl[4], *corner_p[4];
+    const float *corner_xl[4], *corner_p[4];
     const double h = t->cell;
     /* bilinear in dy and ln N (normal_table.NormalTable.fields) */
     u = ((dy < t->dy_min ? t->dy_min : (dy > t->dy_max ? t->dy_max : dy)) - t->dy_min) /
@@ -146,8 +147,8 @@ int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_pat
     for (c = c_first; c < c_last; c++) {
         double sx = 0.0, sp = 0.0;
         for (i = 0; i < 4; i++) {
-            sx += w[i] * corner_xl[i][c];
-            sp += w[i] * corner_p[i][c];
+            sx += w[i] * (double)corner_xl[i][c];
+            sp += w[i] * (double)corner_p[i][c];
         }
         xl[c] = sx * scale;
         p[c] = sp * scale;
@@ -184,15 +185,15 @@ int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_pat
         for (c = lo[run]; c < hi[run]; c++)
             if (p[c] > p[ref]) ref = c;
         q->normal_force = N * load[run] / total;
-        q->yc = (ref + 0.5) * h;
+        q->yc = ref * h;
         q->gamma = atan(cg_rail_slope(g, q->yc - t->rail_offset + dy));
         q->r_roll = cg_wheel_radius(g, q->yc);
         cos_gamma = cos(q->gamma);
         q->half_width = 0.5 * (hi[run] - lo[run]) * h / cos_gamma;
         q->n = n;
         for (j = 0; j < n; j++) {
-            const double a = lo[run] * h + (hi[run] - lo[run]) * h * j / n;
-            const double b = lo[run] * h + (hi[run] - lo[run]) * h * (j + 1) / n;
+            const double a = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * j / n;
+            const double b = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * (j + 1) / n;
             double xl_mean, load_mean;
             cell_average(xl, p, h, a, b, &xl_mean, &load_mean);
             q->xl[j] = xl_mean;

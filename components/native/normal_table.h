@@ -11,7 +11,8 @@
 
 #include "contact_geometry.h"
 
-#define NT_CELLS 240
+#define NT_INTERVALS 600
+#define NT_CELLS (NT_INTERVALS + 1) /* samples at k tread_width / NT_INTERVALS */
 #define NT_LOADS 6
 #define NT_MAX_STRIPS 16
 
@@ -20,7 +21,7 @@ typedef struct nt_table {
     double dy_min, dy_max, cell, rail_offset, nu;
     double loads[NT_LOADS];
     int n_strips;
-    double *xl, *p;            /* [n][NT_LOADS][NT_CELLS] */
+    float *xl, *p;             /* [n][NT_LOADS][NT_CELLS], single precision (normal_table.py) */
     int *lo, *hi;              /* [n][NT_LOADS]: the node's nonzero cells lie in lo .. hi-1 */
 } nt_table;
 
