@@ -97,3 +97,96 @@ def patch_inputs(t, patches, v_max=4.0, t_ramp=1.0):
 def rolling_inputs(t, v_max=4.0, t_ramp=1.0, a=6e-3, b=4e-3, normal_force=3e4, yc=0.0305, creep=0.003, n_strips=12):
     """Wear inputs of :func:`patch_inputs` under one patch of n_strips equal strips."""
     return patch_inputs(t, [Patch(yc, a, b, normal_force, creep, n_strips)], v_max, t_ramp)
+
+
+@dataclass(frozen=True)
+class Strip:
+    """One strip of a :class:`RegionPatch`: centre y and width w (m), friction work (N/m),
+    pressure p (Pa), sliding velocity vs (m/s), and the Jendel region the default map gives it."""
+
+    y: float
+    w: float
+    work: float
+    p: float
+    vs: float
+    region: int
+
+
+@dataclass(frozen=True)
+class RegionPatch:
+    """A patch whose Jendel region (default map: H = 2.55 GPa, region 4 from p >= 0.8 H =
+    2.04 GPa, else regions 1 | 2 | 3 split at v_s = 0.2 | 0.7 m/s) is stated, not computed."""
+
+    normal_force: float
+    yc: float
+    a: float
+    b: float
+    p0: float
+    v_slide: float
+    region: int
+    strips: tuple[Strip, ...] = ()
+
+
+@dataclass(frozen=True)
+class Phase:
+    """``steps`` communication steps at rolling speed ``speed`` (m/s) under ``patches`` (patch i
+    in slot i, its strips in slots i STRIPS_PER_PATCH ..)."""
+
+    steps: int
+    speed: float
+    patches: tuple[RegionPatch, ...]
+
+
+P_LIMIT = 0.8 * 2.55e9  # Pa, the default map's region 4 boundary
+
+
+def _strips(y0, regions_p_vs, w=1e-3, work=1.5e4):
+    return tuple(Strip(y0 + k * w, w, work * (1 + 0.1 * k), p, vs, r) for k, (p, vs, r) in enumerate(regions_p_vs))
+
+
+#: A run through all four Jendel regions, both methods: a warm-up (before wear_from = 0.05 s at
+#: h = 0.01 s) at a pressure no later step reaches, three patches in regions 1, 2, 4 (their
+#: strips in regions 1, 2, 1 and 4, boundary values included), a standstill with a high-pressure
+#: patch (no wear: no sliding, no rolling), one patch in region 3 (one strip in region 2), and a
+#: two-patch contact whose second patch is loaded but does not slide.
+JENDEL_RUN = (
+    Phase(5, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 3.0e9, 0.05, 4,
+                               _strips(0.017, [(3.0e9, 0.05, 4)] * 4)),)),
+    Phase(10, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 0.6e9, 0.012, 1,
+                                _strips(0.016, [(0.6e9, 0.012, 1)] * 8)),
+                    RegionPatch(2e4, 0.035, 4e-3, 3e-3, 0.9e9, 0.4, 2,
+                                _strips(0.032, [(0.9e9, 0.4, 2)] * 5 + [(0.9e9, 0.2, 2)])),
+                    RegionPatch(2.5e4, 0.05, 3e-3, 2e-3, 2.2e9, 0.05, 4,
+                                _strips(0.048, [(1.9e9, 0.05, 1), (2.2e9, 0.05, 4), (2.2e9, 0.05, 4),
+                                                (P_LIMIT, 0.05, 4)])))),
+    Phase(5, 0.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 2.8e9, 0.0, 4, _strips(0.017, [(2.8e9, 0.0, 4)] * 4)),)),
+    Phase(10, 2.0, (RegionPatch(4e4, 0.03, 7e-3, 5e-3, 0.5e9, 1.0, 3,
+                                _strips(0.026, [(0.5e9, 1.0, 3)] * 6 + [(0.5e9, 0.7, 3), (0.5e9, 0.5, 2)])),)),
+    Phase(5, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 0.6e9, 0.012, 1, _strips(0.016, [(0.6e9, 0.012, 1)] * 6)),
+                   RegionPatch(1e4, 0.045, 3e-3, 2e-3, 1.0e9, 0.0, 2))),
+)
+JENDEL_RUN_H = 0.01
+JENDEL_RUN_WEAR_FROM = 0.05
+
+
+def jendel_run_inputs(phases=JENDEL_RUN, h=JENDEL_RUN_H):
+    """(inputs at t = 0, [(phase, inputs at the end of each step)]) of the run ``phases``."""
+    s = 0.0
+    start = zero_inputs()
+    steps = []
+    for phase in phases:
+        for _ in range(phase.steps):
+            s += phase.speed * h
+            inp = zero_inputs()
+            inp.update(s_roll=s, V=phase.speed)
+            for i, patch in enumerate(phase.patches):
+                for name, value in (("patch_N", patch.normal_force), ("patch_yc", patch.yc), ("patch_a", patch.a),
+                                    ("patch_b", patch.b), ("patch_p0", patch.p0), ("patch_v_slide", patch.v_slide)):
+                    inp[name][i] = value
+                for k, strip in enumerate(patch.strips):
+                    j = i * STRIPS_PER_PATCH + k
+                    for name, value in (("strip_y", strip.y), ("strip_w", strip.w), ("strip_work", strip.work),
+                                        ("strip_p", strip.p), ("strip_vs", strip.vs)):
+                        inp[name][j] = value
+            steps.append((phase, inp))
+    return start, steps

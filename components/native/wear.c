@@ -11,6 +11,8 @@
  *     revolutions), whatever the grid size; the depth is its prefix sum along x, formed when read.
  * colsum[c] (sum over the rows of column c) is kept up to date, so the transverse profile costs
  * O(n_y) to read; the cell maxima and the amplified update are computed lazily in cw_refresh.
+ * What the contact did in the wearing steps (volume per Jendel region, peak pressures, patch sizes;
+ * components/wear/contact_stats.py) is summed in contact_stats and published after every step.
  */
 #include <math.h>
 #include <stdint.h>
@@ -34,6 +36,16 @@
 #define UPDATE_LIMIT 1e-4            /* m, Braghin et al. 2006 */
 #define GAUSSIAN_HALF_WIDTH_SIGMAS 8.0
 #define MAX_CELLS 50000000L
+#define JENDEL_REGIONS 4
+#define STRIPS_PER_PATCH (CW_N_strip_y / CW_N_patch_N) /* patch i in strip slots i * 16 .. */
+typedef char strip_slots_are_whole_patches[CW_N_strip_y % CW_N_patch_N == 0 ? 1 : -1];
+
+/* sums over the wearing steps (contact_stats.py ContactStatistics) */
+typedef struct {
+    double volume_region[JENDEL_REGIONS]; /* Archard volume in region r + 1 */
+    double volume, volume_multi;          /* Archard volume counted; of it, in steps with >= 2 loaded patches */
+    double p0_max, p0_volume, a_volume, b_volume; /* largest p0; sums of p0_i V_i, a_i V_i, b_i V_i */
+} contact_stats;
 
 typedef struct {
     int method, amplification, n_amp, volume_conserving, smooth_half;
@@ -53,6 +65,7 @@ typedef struct {
     double s_prev;
     int stepped;
     double volume_archard, volume;
+    contact_stats stats;
     int fresh_profile, fresh_cells, fresh_update, warned_limit;
 } wear_model;
 
@@ -258,12 +271,52 @@ int cw_setup(cw_instance *inst) {
 
 /* ---- Archard and Jendel (components/wear/archard.py) ---- */
 
-static double jendel_k(const wear_model *m, double p, double vs) {
+/* Jendel region 1..4 of pressure p and sliding velocity vs (archard.py JendelMap.region) */
+static int jendel_region(const wear_model *m, double p, double vs) {
     vs = fabs(vs);
-    if (p >= m->p_limit) return m->k[4];
-    if (vs < m->vs_12) return m->k[1];
-    if (vs < m->vs_23) return m->k[2];
-    return m->k[3];
+    if (p >= m->p_limit) return 4;
+    if (vs < m->vs_12) return 1;
+    if (vs < m->vs_23) return 2;
+    return 3;
+}
+
+static double jendel_k(const wear_model *m, double p, double vs) { return m->k[jendel_region(m, p, vs)]; }
+
+/* ---- what the contact did (components/wear/contact_stats.py) ---- */
+
+/* count one step that wore: region_volume[r] its Archard volume in region r + 1, patch_volume[i]
+ * patch i's (ContactStatistics.add) */
+static void stats_add(wear_model *m, const double *r, const double *region_volume, const double *patch_volume) {
+    contact_stats *st = &m->stats;
+    double step = 0.0;
+    int i, loaded = 0;
+    for (i = 0; i < JENDEL_REGIONS; i++) st->volume_region[i] += region_volume[i];
+    for (i = 0; i < CW_N_patch_N; i++) step += patch_volume[i];
+    st->volume += step;
+    for (i = 0; i < CW_N_patch_N; i++) {
+        double p0 = r[CW_R_patch_p0 + i];
+        if (!(r[CW_R_patch_N + i] > 0.0)) continue;
+        loaded++;
+        if (p0 > st->p0_max) st->p0_max = p0;
+    }
+    if (loaded >= 2) st->volume_multi += step;
+    for (i = 0; i < CW_N_patch_N; i++) {
+        st->p0_volume += patch_volume[i] * r[CW_R_patch_p0 + i];
+        st->a_volume += patch_volume[i] * r[CW_R_patch_a + i];
+        st->b_volume += patch_volume[i] * r[CW_R_patch_b + i];
+    }
+}
+
+static void stats_publish(const wear_model *m, double *r) {
+    const contact_stats *st = &m->stats;
+    double weight = st->volume != 0.0 ? st->volume : 1.0;
+    int k;
+    for (k = 0; k < CW_N_volume_region; k++) r[CW_R_volume_region + k] = st->volume_region[k];
+    r[CW_R_p0_max] = st->p0_max;
+    r[CW_R_p0_mean] = st->p0_volume / weight;
+    r[CW_R_a_mean] = st->a_volume / weight;
+    r[CW_R_b_mean] = st->b_volume / weight;
+    r[CW_R_multi_patch_share] = st->volume_multi / weight;
 }
 
 static double wrap_x(const wear_model *m, double x) {
@@ -325,8 +378,8 @@ static double paper_stamp(wear_model *m, double s, double y0, double a, double b
 
 /* every patch i with N > 0 stamped at its own yc with its own a, b (paper.py paper_step) */
 static void paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
-    double archard = 0.0, got = 0.0;
-    int i;
+    double archard = 0.0, got = 0.0, region_volume[JENDEL_REGIONS] = {0.0}, patch_volume[CW_N_patch_N] = {0.0};
+    int i, wore = 0;
     for (i = 0; i < CW_N_patch_N; i++) {
         double a = r[CW_R_patch_a + i], b = r[CW_R_patch_b + i], normal_force = r[CW_R_patch_N + i];
         double v_slide = r[CW_R_patch_v_slide + i], sliding = fabs(v_slide) * h, volume, ds, share;
@@ -334,6 +387,9 @@ static void paper_step(wear_model *m, const double *r, double h, double s_start,
         if (!(a > 0.0 && b > 0.0 && normal_force > 0.0 && sliding > 0.0)) continue;
         volume = jendel_k(m, r[CW_R_patch_p0 + i], v_slide) * normal_force * sliding / m->hardness;
         if (volume == 0.0) continue;
+        wore = 1;
+        patch_volume[i] = volume;
+        region_volume[jendel_region(m, r[CW_R_patch_p0 + i], v_slide) - 1] += volume;
         ds = s_end - s_start;
         n = fabs(ds) <= a ? 1 : (int)ceil(fabs(ds) / a);
         share = volume / n;
@@ -342,6 +398,7 @@ static void paper_step(wear_model *m, const double *r, double h, double s_start,
     }
     m->volume_archard += archard;
     m->volume += got;
+    if (wore) stats_add(m, r, region_volume, patch_volume);
 }
 
 /* ---- method "strip" (components/wear/strip.py) ---- */
@@ -381,13 +438,17 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
     const double *sp = r + CW_R_strip_p, *sv = r + CW_R_strip_vs;
     double length = fabs(s_end - s_start), sum_dw = 0.0, sum_q = 0.0;
     double c = m->circumference, revolutions, rest, xa, xb, passes;
-    int j, col, c_lo = m->n_y, c_hi = -1;
+    double region_volume[JENDEL_REGIONS] = {0.0}, patch_volume[CW_N_patch_N] = {0.0};
+    int j, col, c_lo = m->n_y, c_hi = -1, wore = 0;
     if (length == 0.0) return;
     for (j = 0; j < CW_N_strip_y; j++) { /* every slot with its own width; unused: zero width and work (strip.py) */
         double d = jendel_k(m, sp[j], sv[j]) * sw[j] / m->hardness, lo, hi, width = swidth[j];
         int k_lo, k_hi;
         if (d == 0.0 || !(width > 0.0)) continue;
         sum_dw += d * width;
+        wore = 1;
+        patch_volume[j / STRIPS_PER_PATCH] += length * d * width;
+        region_volume[jendel_region(m, sp[j], sv[j]) - 1] += length * d * width;
         lo = sy[j] - 0.5 * width;
         hi = sy[j] + 0.5 * width;
         k_lo = (int)floor(lo / m->dy);
@@ -405,6 +466,7 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
         }
     }
     m->volume_archard += length * sum_dw;
+    if (wore) stats_add(m, r, region_volume, patch_volume);
     if (c_hi < c_lo) return;
 
     revolutions = floor(length / c);
@@ -477,6 +539,7 @@ int cw_step(cw_instance *inst, double h) {
     }
     inst->r[CW_R_volume_archard] = m->volume_archard;
     inst->r[CW_R_volume] = m->volume;
+    stats_publish(m, inst->r);
     m->fresh_profile = m->fresh_cells = m->fresh_update = 0;
     return CW_OK;
 }

@@ -9,12 +9,15 @@ cell centres and are read at the profile points y_k by linear interpolation (``g
 a run the grid is amplified (``amplify``, paper eq. (7)) and turned into the next wheel profile
 (``profile``).  ``model`` steps all of it like the FMU does and is the oracle of
 ``components/native/wear.c``; ``analysis`` evaluates the accumulated depth over iterations
-(fit, stage wear rates, cycles to a wear limit, profile centroid).
+(fit, stage wear rates, cycles to a wear limit, profile centroid); ``contact_stats`` sums up what
+the contact did in the wearing steps (Archard volume per Jendel region, peak pressures and patch
+sizes weighted by the volume they wore, the share worn in multi-patch steps).
 """
 
 from __future__ import annotations
 
 from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS, Variable, array, table
+from components.wear.contact_stats import JENDEL_REGIONS
 
 #: Outputs are functions of the accumulated grid only: no direct feedthrough from the inputs.
 _STATE_ONLY: tuple[str, ...] = ()
@@ -93,4 +96,17 @@ VARIABLES = table(
              description="largest circumferential max minus mean of the amplified wear"),
     Variable("update_exceeds_limit", "output", type="Boolean", depends_on=_STATE_ONLY,
              description="one profile update deepens the profile by more than 0.1 mm (Braghin et al. 2006)"),
+    # what the contact did in the steps that wore (contact_stats)
+    array("volume_region", JENDEL_REGIONS, "output", unit="m3", depends_on=_STATE_ONLY,
+          description="Archard volume of the run in Jendel region r + 1 (paper: by patch p0, v_slide; strip: by strip p, v_s); sums to volume_archard"),
+    Variable("p0_max", "output", unit="Pa", depends_on=_STATE_ONLY,
+             description="largest peak pressure of a loaded patch in the steps that wore"),
+    Variable("p0_mean", "output", unit="Pa", depends_on=_STATE_ONLY,
+             description="mean patch peak pressure weighted by the patches' Archard volume"),
+    Variable("a_mean", "output", unit="m", depends_on=_STATE_ONLY,
+             description="mean semi-axis in rolling direction of the patches weighted by their Archard volume"),
+    Variable("b_mean", "output", unit="m", depends_on=_STATE_ONLY,
+             description="mean lateral semi-axis of the patches weighted by their Archard volume"),
+    Variable("multi_patch_share", "output", depends_on=_STATE_ONLY,
+             description="share of the Archard volume worn in steps with two or more loaded patches"),
 )

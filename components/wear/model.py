@@ -2,7 +2,8 @@
 
 It accumulates the run's wear grid step by step (method "paper" or "strip") and computes the
 outputs of DESIGN section 3 from it: unamplified depths and profiles, the amplified and smoothed
-profile update, out-of-roundness and the volumes.
+profile update, out-of-roundness and the volumes; besides, what the contact did in the wearing
+steps (``contact_stats``: volume per Jendel region, peak pressures, patch sizes).
 """
 
 from __future__ import annotations
@@ -15,10 +16,11 @@ import numpy as np
 from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS
 from components.wear.amplify import amplify
 from components.wear.archard import JendelMap
+from components.wear.contact_stats import ContactStatistics, strip_volumes_by_patch
 from components.wear.grid import TreadGrid
-from components.wear.paper import paper_step
+from components.wear.paper import paper_step, patch_volumes
 from components.wear.profile import profile_update, smoothing_half_width
-from components.wear.strip import strip_step
+from components.wear.strip import strip_step, strip_volumes
 
 PAPER, STRIP = 0, 1
 SCALAR_INPUTS = ("s_roll", "V")
@@ -113,6 +115,7 @@ class WearModel:
         self.s_roll = float(s_roll)
         self.volume_archard = 0.0
         self.volume = 0.0
+        self.statistics = ContactStatistics()
         self.time = 0.0
 
     def step(self, inputs: dict, h: float) -> None:
@@ -131,12 +134,21 @@ class WearModel:
         if self.params.method == STRIP:
             archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end,
                                       *(inputs[name] for name in STRIP_INPUTS))
+            item_volume = strip_volumes(self.jendel, abs(s_end - s_start), inputs["strip_w"], inputs["strip_work"],
+                                        inputs["strip_p"], inputs["strip_vs"])
+            item_region = self.jendel.region(inputs["strip_p"], inputs["strip_vs"])
+            patch_volume = strip_volumes_by_patch(item_volume)
         else:
             archard, got = paper_step(self.depth, self.grid, self.jendel, h, s_start, s_end,
                                       *(inputs[name] for name in PATCH_INPUTS),
                                       volume_conserving=self.params.volume_conserving)
+            item_volume = patch_volume = patch_volumes(self.jendel, h, inputs["patch_N"], inputs["patch_a"],
+                                                       inputs["patch_b"], inputs["patch_p0"], inputs["patch_v_slide"])
+            item_region = self.jendel.region(inputs["patch_p0"], inputs["patch_v_slide"])
         self.volume_archard += archard
         self.volume += got
+        self.statistics.add(item_volume, item_region, patch_volume, inputs["patch_N"], inputs["patch_a"],
+                            inputs["patch_b"], inputs["patch_p0"])
 
     def outputs(self) -> dict[str, float | np.ndarray | bool]:
         """All outputs of the FMU at the current state."""
@@ -158,6 +170,7 @@ class WearModel:
             "wheel_dr_new": update.wheel_dr_new,
             "out_of_roundness": update.out_of_roundness,
             "update_exceeds_limit": update.exceeds_limit,
+            **self.statistics.outputs(),
         }
 
 

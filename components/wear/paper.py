@@ -103,6 +103,18 @@ def stamp(depth: np.ndarray, grid: TreadGrid, x0: float, y0: float, a: float, b:
     return carried
 
 
+def patch_volumes(jendel: JendelMap, h: float, patch_N, patch_a, patch_b, patch_p0, patch_v_slide) -> np.ndarray:
+    """Archard volume of each patch in a step of length h (s), V_i = k(p0_i, v_slide,i) N_i
+    |v_slide,i| h / H (eq. (2)), m^3; 0 for patches with N <= 0 (unused slots), a zero semi-axis
+    or no sliding."""
+    volumes = np.zeros(len(patch_N))
+    for i, (normal_force, a, b, p0, v_slide) in enumerate(zip(patch_N, patch_a, patch_b, patch_p0, patch_v_slide)):
+        sliding = abs(v_slide) * h
+        if a > 0.0 and b > 0.0 and normal_force > 0.0 and sliding > 0.0:
+            volumes[i] = jendel.volume(normal_force, sliding, p0, v_slide)
+    return volumes
+
+
 def paper_step(depth: np.ndarray, grid: TreadGrid, jendel: JendelMap, h: float, s_start: float, s_end: float,
                patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide,
                volume_conserving: bool = False) -> tuple[float, float]:
@@ -111,11 +123,8 @@ def paper_step(depth: np.ndarray, grid: TreadGrid, jendel: JendelMap, h: float, 
     sub-positions no more than its a apart); return (Archard volume, volume the grid got), m^3.
     Patches with N <= 0 (unused slots), a zero semi-axis or no sliding wear nothing."""
     archard = got = 0.0
-    for normal_force, yc, a, b, p0, v_slide in zip(patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide):
-        sliding = abs(v_slide) * h
-        if not (a > 0.0 and b > 0.0 and normal_force > 0.0 and sliding > 0.0):
-            continue
-        volume = jendel.volume(normal_force, sliding, p0, v_slide)
+    volumes = patch_volumes(jendel, h, patch_N, patch_a, patch_b, patch_p0, patch_v_slide)
+    for volume, yc, a, b in zip(volumes, patch_yc, patch_a, patch_b):
         if volume == 0.0:
             continue
         positions = stamp_positions(s_start, s_end, a)

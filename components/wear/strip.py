@@ -30,6 +30,13 @@ def strip_depths(jendel: JendelMap, strip_work, strip_p, strip_vs) -> np.ndarray
     return k * np.asarray(strip_work, dtype=float) / jendel.hardness
 
 
+def strip_volumes(jendel: JendelMap, length: float, strip_w, strip_work, strip_p, strip_vs) -> np.ndarray:
+    """Archard volume of each strip slot when the wheel rolls ``length`` (m), |ds| d_j w_j, m^3
+    (slots of zero width carry none)."""
+    width = np.maximum(np.asarray(strip_w, float), 0.0)
+    return length * strip_depths(jendel, strip_work, strip_p, strip_vs) * width
+
+
 def lateral_depth(grid: TreadGrid, strip_y, strip_depth, strip_width) -> np.ndarray:
     """Depth per passage of each grid column, m: strips spread over the columns by overlap of
     [y_j - w_j/2, y_j + w_j/2] with [c dy, (c+1) dy] (volume kept; what lies off the tread is

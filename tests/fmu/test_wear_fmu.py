@@ -1,5 +1,6 @@
 """Wear FMU round trip: the C kernel gives the outputs of components.wear.model for both methods
-and every amplification, writes its grid as .npy and refuses bad parameters and NaN inputs."""
+and every amplification (the contact statistics of the wearing steps included), writes its grid
+as .npy and refuses bad parameters and NaN inputs."""
 
 from __future__ import annotations
 
@@ -14,9 +15,14 @@ from components.wear.grid import read_grid
 from components.wear.model import (PAPER, PATCH_INPUTS, SCALAR_INPUTS, STRIP, STRIP_INPUTS, WearModel, WearParameters,
                                    zero_inputs)
 from fmus.build import build_fmu
-from support import Patch, logged_slave, patch_inputs, rolling_inputs as _rolling_inputs
-REALS = ("volume_archard", "volume", "volume_lost", "depth_max", "depth_max_y", "depth_max_cell", "out_of_roundness")
+from components.wear.contact_stats import JENDEL_REGIONS
+from support import (JENDEL_RUN_H, JENDEL_RUN_WEAR_FROM, Patch, jendel_run_inputs, logged_slave, patch_inputs,
+                     rolling_inputs as _rolling_inputs)
+
+REALS = ("volume_archard", "volume", "volume_lost", "depth_max", "depth_max_y", "depth_max_cell", "out_of_roundness",
+         "p0_max", "p0_mean", "a_mean", "b_mean", "multi_patch_share")
 PROFILES = ("depth_profile", "depth_profile_max", "wheel_dr_new")
+ARRAYS = {"volume_region": JENDEL_REGIONS, **{name: TREAD_POINTS for name in PROFILES}}
 INTEGERS = ("method", "amplification", "N_amp", "seed")
 
 
@@ -74,8 +80,8 @@ class Slave:
 
     def outputs(self):
         out = {n: self.fmu.getReal([self.vr[n]])[0] for n in REALS}
-        for base in PROFILES:
-            out[base] = np.array(self.fmu.getReal([self.vr[f"{base}[{k}]"] for k in range(TREAD_POINTS)]))
+        for base, n in ARRAYS.items():
+            out[base] = np.array(self.fmu.getReal([self.vr[f"{base}[{k}]"] for k in range(n)]))
         out["update_exceeds_limit"] = bool(self.fmu.getBoolean([self.vr["update_exceeds_limit"]])[0])
         return out
 
@@ -108,7 +114,7 @@ def three_patches(t):
 
 
 def assert_same(fmu_out, py_out):
-    for name in REALS + PROFILES:
+    for name in REALS + tuple(ARRAYS):
         scale = np.max(np.abs(py_out[name])) or 1.0
         assert np.max(np.abs(np.asarray(fmu_out[name]) - py_out[name])) <= 1e-12 * scale, name
     assert fmu_out["update_exceeds_limit"] == py_out["update_exceeds_limit"]
@@ -138,6 +144,27 @@ def test_fmu_equals_python_with_three_patches_in_every_slot(wear_fmu, method):
         single_slave.close()
         assert py_out["volume_archard"] > 1.5 * single.volume_archard  # the other patches wear too
         assert_same(slave.outputs(), py_out)
+    finally:
+        slave.close()
+
+
+@pytest.mark.parametrize("method", [PAPER, STRIP])
+def test_fmu_equals_python_through_all_jendel_regions(wear_fmu, method):
+    """Warm-up, three patches, standstill, region 3, a loaded patch that does not slide
+    (tests/support.py JENDEL_RUN; tests/unit/wear/test_contact_stats.py checks the Python)."""
+    params = WearParameters(method=method, wear_from=JENDEL_RUN_WEAR_FROM)
+    start, steps = jendel_run_inputs()
+    model = WearModel(params, s_roll=start["s_roll"])
+    slave = Slave(wear_fmu, params)
+    try:
+        slave.initialize(start)
+        for _, inp in steps:
+            model.step(inp, JENDEL_RUN_H)
+            slave.step(inp, JENDEL_RUN_H)
+        py_out, fmu_out = model.outputs(), slave.outputs()
+        assert np.all(py_out["volume_region"] > 0.0) and 0.0 < py_out["multi_patch_share"] < 1.0
+        assert_same(fmu_out, py_out)
+        assert float(np.sum(fmu_out["volume_region"])) == pytest.approx(fmu_out["volume_archard"], rel=1e-12)
     finally:
         slave.close()
 
