@@ -1,0 +1,482 @@
+/* Tangential contact integrated exactly along each strip: the continuous limit of FASTSIM's
+ * strip march (Kalker 1982, Vehicle System Dynamics 11) solved zone by zone as in Kalker's strip
+ * theory and FaStrip (Sichani, Enblom and Berg 2016, Vehicle System Dynamics 54).
+ *
+ * The C twin of components/contact/strip_tangential.py (its test oracle; the derivation is in
+ * its docstring): per strip, adhesion from the leading edge in closed form (p the integral of the
+ * rigid slip g, quadratic in x with spin), slip onset at the first upward root of |p|^2 - B^2,
+ * without spin the slip zone along g in closed form, with spin the direction of the traction
+ * along the slip zone by fourth-order Magnus steps on the half-angle vector (in psi, x = xl cos
+ * psi), Simpson quadrature and re-adhesion where g.e < dB/dxi.  No global state, no malloc. */
+#include "strip_tangential.h"
+
+#include <math.h>
+#include <string.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+#define MAX_ZONES 8
+#define NEWTON_ITERATIONS 60
+#define ROOT_TOLERANCE 1e-12
+#define READHESION_ITERATIONS 4
+
+static const double GL2_LO = 0.21132486540518708; /* 0.5 - 0.5/sqrt(3) */
+static const double GL2_HI = 0.7886751345948129;  /* 0.5 + 0.5/sqrt(3) */
+static const double GL4_NODES[4] = {0.5 - 0.5 * 0.8611363115940526, 0.5 - 0.5 * 0.3399810435848563,
+                                    0.5 + 0.5 * 0.3399810435848563, 0.5 + 0.5 * 0.8611363115940526};
+static const double GL4_WEIGHTS[4] = {0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461,
+                                      0.5 * 0.6521451548625461, 0.5 * 0.3478548451374538};
+static const double MAGNUS_COMMUTATOR = 0.28867513459481287; /* sqrt(3)/6 */
+
+typedef struct {
+    double fx, fy, mz, work, traction, power, slip_length;
+} strip_sums;
+
+/* One strip's constants in the frame of the rolling direction. */
+typedef struct {
+    int elliptic;
+    double y, xl, m, mu, L1, L2, gx, gy0, k;
+} strip_def;
+
+static double norm2(double a, double b) { return sqrt(a * a + b * b); }
+
+static double horner(const double c[4], double u) {
+    return ((c[3] * u + c[2]) * u + c[1]) * u + c[0];
+}
+
+static double newton_root(const double c[4], double lo, double hi) {
+    const double dc[4] = {c[1], 2.0 * c[2], 3.0 * c[3], 0.0};
+    const double scale = hi;
+    double u = 0.5 * (lo + hi);
+    int it;
+    for (it = 0; it < NEWTON_ITERATIONS; it++) {
+        const double f = horner(c, u);
+        double d, u_new;
+        if (f == 0.0) return u;
+        if (f > 0.0)
+            hi = u;
+        else
+            lo = u;
+        d = horner(dc, u);
+        u_new = d != 0.0 ? u - f / d : 0.5 * (lo + hi);
+        if (!(lo < u_new && u_new < hi)) u_new = 0.5 * (lo + hi);
+        if (fabs(u_new - u) <= ROOT_TOLERANCE * scale || hi - lo <= ROOT_TOLERANCE * scale) return u_new;
+        u = u_new;
+    }
+    return u;
+}
+
+/* First u in [0, upper] where the cubic c crosses from <= 0 to > 0 (0 if c(0) > 0, upper if never). */
+static double first_upward_root(const double c[4], double upper) {
+    double breaks[3], lo, f_lo;
+    int nb = 0, i;
+    const double d1 = c[1], d2 = 2.0 * c[2], d3 = 3.0 * c[3];
+    if (c[0] > 0.0 || (c[0] == 0.0 && (c[1] > 0.0 || (c[1] == 0.0 && c[2] > 0.0)))) return 0.0;
+    if (d3 != 0.0) {
+        const double disc = d2 * d2 - 4.0 * d3 * d1;
+        if (disc > 0.0) {
+            const double q = -0.5 * (d2 + copysign(sqrt(disc), d2));
+            double r1 = q / d3, r2 = d1 / q;
+            if (r2 < r1) {
+                const double t = r1;
+                r1 = r2;
+                r2 = t;
+            }
+            if (0.0 < r1 && r1 < upper) breaks[nb++] = r1;
+            if (0.0 < r2 && r2 < upper) breaks[nb++] = r2;
+        }
+    } else if (d2 != 0.0) {
+        const double r = -d1 / d2;
+        if (0.0 < r && r < upper) breaks[nb++] = r;
+    }
+    breaks[nb++] = upper;
+    lo = 0.0;
+    f_lo = horner(c, 0.0);
+    for (i = 0; i < nb; i++) {
+        const double hi = breaks[i], f_hi = horner(c, hi);
+        if (f_lo <= 0.0 && 0.0 < f_hi) return newton_root(c, lo, hi);
+        lo = hi;
+        f_lo = f_hi;
+    }
+    return upper;
+}
+
+static void half_angle(double ex, double ey, double z[2]) {
+    if (ex > -0.5) {
+        const double c = sqrt(0.5 * (1.0 + ex));
+        z[0] = c;
+        z[1] = ey / (2.0 * c);
+    } else {
+        double s = sqrt(0.5 * (1.0 - ex));
+        s = ey >= 0.0 ? s : -s;
+        z[0] = ey / (2.0 * s);
+        z[1] = s;
+    }
+}
+
+/* (cos, sin) of psi + eps from (c, s) of psi and rot = (cos, sin)(eps). */
+static void rotate(double c, double s, const double rot[2], double *c_out, double *s_out) {
+    *c_out = c * rot[0] - s * rot[1];
+    *s_out = s * rot[0] + c * rot[1];
+}
+
+/* z advanced over a psi step h by fourth-order Magnus on z' = (J/2)[[gx, gy], [gy, -gx]] z
+ * (Gauss nodes with cos, sin c1, s1 and c2, s2); commutator dropped where it would outgrow the
+ * relaxation. */
+static void magnus_step(const strip_def *d, const double za[2], double h, double c1, double s1, double c2,
+                        double s2, double zb[2]) {
+    double j1, j2, a1, a2, b1, b2, alpha, beta, gamma, sigma2, r, decay, even, odd, nc, ns, norm;
+    if (h <= 0.0) {
+        zb[0] = za[0];
+        zb[1] = za[1];
+        return;
+    }
+    if (d->elliptic) {
+        j1 = j2 = d->xl / d->m;
+    } else {
+        j1 = d->xl / (d->m * s1);
+        j2 = d->xl / (d->m * s2);
+    }
+    a1 = 0.5 * j1 * d->gx;
+    a2 = 0.5 * j2 * d->gx;
+    b1 = 0.5 * j1 * (d->gy0 + d->k * d->xl * (1.0 - c1));
+    b2 = 0.5 * j2 * (d->gy0 + d->k * d->xl * (1.0 - c2));
+    alpha = 0.5 * h * (a1 + a2);
+    beta = 0.5 * h * (b1 + b2);
+    gamma = MAGNUS_COMMUTATOR * h * h * (a2 * b1 - b2 * a1);
+    sigma2 = alpha * alpha + beta * beta;
+    if (gamma * gamma > 0.25 * sigma2) gamma = 0.0;
+    r = sqrt(sigma2 - gamma * gamma);
+    decay = exp(-2.0 * r);
+    even = 0.5 * (1.0 + decay);
+    odd = r > 1e-3 ? (1.0 - decay) / (2.0 * r) : 1.0 - r + (2.0 / 3.0) * r * r - r * r * r / 3.0;
+    nc = even * za[0] + odd * (alpha * za[0] + (beta + gamma) * za[1]);
+    ns = even * za[1] + odd * ((beta - gamma) * za[0] - alpha * za[1]);
+    norm = norm2(nc, ns);
+    zb[0] = nc / norm;
+    zb[1] = ns / norm;
+}
+
+/* Integrands per d psi at (cos, sin) = (c, s): fx, fy, mz, |p|, |p||s|, sliding test (< 0: adheres). */
+static void node(const strip_def *d, double c, double s, const double z[2], double f[6]) {
+    const double ex = z[0] * z[0] - z[1] * z[1], ey = 2.0 * z[0] * z[1];
+    const double bd = d->elliptic ? d->m * s * d->xl * s : d->m * s * s * d->xl * s;
+    const double bbd = d->elliptic ? d->m * d->m * s * c : 2.0 * d->m * d->m * s * s * s * c;
+    const double gy = d->gy0 + d->k * d->xl * (1.0 - c);
+    const double slide = bd * (d->gx * ex + gy * ey) - bbd;
+    f[0] = bd * ex;
+    f[1] = bd * ey;
+    f[2] = bd * (d->xl * c * ey - d->y * ex);
+    f[3] = bd;
+    f[4] = (slide > 0.0 ? slide : 0.0) * norm2(d->L1 * ex, d->L2 * ey);
+    f[5] = slide;
+}
+
+static void simpson(strip_sums *st, double mu, double width, const double fa[6], const double fm[6],
+                    const double fb[6]) {
+    const double w = width / 6.0;
+    const double power = w * (fa[4] + 4.0 * fm[4] + fb[4]);
+    st->fx += w * (fa[0] + 4.0 * fm[0] + fb[0]);
+    st->fy += w * (fa[1] + 4.0 * fm[1] + fb[1]);
+    st->mz += w * (fa[2] + 4.0 * fm[2] + fb[2]);
+    st->traction += w * (fa[3] + 4.0 * fm[3] + fb[3]);
+    st->power += power;
+    st->work += power / mu;
+}
+
+/* Magnus over [psi_lo, psi_lo + width] with direct trigonometry (the re-adhesion path). */
+static void magnus_direct(const strip_def *d, const double za[2], double psi_lo, double width, double zb[2]) {
+    const double p1 = psi_lo + GL2_LO * width, p2 = psi_lo + GL2_HI * width;
+    magnus_step(d, za, width, cos(p1), sin(p1), cos(p2), sin(p2), zb);
+}
+
+/* Slip zone from psi_start with direction e in ceil(substeps (pi - psi_start)/pi) Simpson pairs;
+ * returns 1 with the re-adhesion (psi, px, py), or 0 when it slides to the trailing edge. */
+static int slip_zone(const strip_def *d, strip_sums *st, double psi_start, double ex, double ey,
+                     int substeps, int readhesion, double *psi_r_out, double *px_out, double *py_out) {
+    const double span = M_PI - psi_start;
+    int n_pairs = (int)ceil(substeps * span / M_PI - 1e-9), i, q;
+    double h, half, rot1[2], rot2[2], rot_half[2], psi_a = psi_start, ca, sa, za[2], fa[6];
+    if (n_pairs < 1) n_pairs = 1;
+    h = span / n_pairs;
+    half = 0.5 * h;
+    rot1[0] = cos(GL2_LO * half);
+    rot1[1] = sin(GL2_LO * half);
+    rot2[0] = cos(GL2_HI * half);
+    rot2[1] = sin(GL2_HI * half);
+    rot_half[0] = cos(half);
+    rot_half[1] = sin(half);
+    ca = cos(psi_a);
+    sa = sin(psi_a);
+    half_angle(ex, ey, za);
+    node(d, ca, sa, za, fa);
+    for (i = 0; i < n_pairs; i++) {
+        const int last = i == n_pairs - 1;
+        const double psi_b = last ? M_PI : psi_start + (i + 1) * h;
+        double c1, s1, c2, s2, cm, sm, c3, s3, c4, s4, cb, sb, zm[2], zb[2], fm[6], fb[6];
+        rotate(ca, sa, rot1, &c1, &s1);
+        rotate(ca, sa, rot2, &c2, &s2);
+        rotate(ca, sa, rot_half, &cm, &sm);
+        magnus_step(d, za, half, c1, s1, c2, s2, zm);
+        rotate(cm, sm, rot1, &c3, &s3);
+        rotate(cm, sm, rot2, &c4, &s4);
+        if (last) {
+            cb = -1.0;
+            sb = 0.0;
+        } else {
+            rotate(cm, sm, rot_half, &cb, &sb);
+        }
+        magnus_step(d, zm, half, c3, s3, c4, s4, zb);
+        node(d, cm, sm, zm, fm);
+        node(d, cb, sb, zb, fb);
+        if (readhesion && (fm[5] < 0.0 || (!last && fb[5] < 0.0))) {
+            const int first = fm[5] < 0.0;
+            const double lo = first ? psi_a : psi_a + half;
+            const double *zlo = first ? za : zm;
+            double left = lo, right = first ? psi_a + half : psi_b;
+            double s_left = first ? fa[5] : fm[5], s_right = first ? fm[5] : fb[5];
+            double psi_r, width, zmr[2], zr[2], fmr[6], fr[6], cmr, smr, cr, sr, b_r;
+            if (s_left < 0.0) s_left = 0.0;
+            for (q = 0; q < READHESION_ITERATIONS; q++) {
+                const double trial = left + (right - left) * s_left / (s_left - s_right);
+                double zt[2], ft[6];
+                magnus_direct(d, zlo, lo, trial - lo, zt);
+                node(d, cos(trial), sin(trial), zt, ft);
+                if (ft[5] < 0.0) {
+                    right = trial;
+                    s_right = ft[5];
+                } else {
+                    left = trial;
+                    s_left = ft[5];
+                }
+            }
+            psi_r = left + (right - left) * s_left / (s_left - s_right);
+            width = psi_r - psi_a;
+            {
+                const double psi0 = atan2(sa, ca), w2 = 0.5 * width;
+                double psi1;
+                magnus_direct(d, za, psi0, w2, zmr);
+                cmr = cos(psi0 + w2);
+                smr = sin(psi0 + w2);
+                psi1 = atan2(smr, cmr);
+                magnus_direct(d, zmr, psi1, w2, zr);
+                cr = cos(psi1 + w2);
+                sr = sin(psi1 + w2);
+            }
+            node(d, cmr, smr, zmr, fmr);
+            node(d, cr, sr, zr, fr);
+            simpson(st, d->mu, width, fa, fmr, fr);
+            st->slip_length += d->xl * (ca - cr);
+            b_r = d->elliptic ? d->m * sr : d->m * sr * sr;
+            *psi_r_out = psi_r;
+            *px_out = b_r * (zr[0] * zr[0] - zr[1] * zr[1]);
+            *py_out = b_r * 2.0 * zr[0] * zr[1];
+            return 1;
+        }
+        simpson(st, d->mu, h, fa, fm, fb);
+        st->slip_length += d->xl * (ca - cb);
+        psi_a = psi_b;
+        ca = cb;
+        sa = sb;
+        za[0] = zb[0];
+        za[1] = zb[1];
+        memcpy(fa, fb, sizeof fa);
+    }
+    return 0;
+}
+
+/* Adhesion zone of rolled length U from xi_r with traction (pxr, pyr) there. */
+static void adhesion(const strip_def *d, strip_sums *st, double xi_r, double pxr, double pyr, double gyr, double U) {
+    const double gx = d->gx, k = d->k;
+    const double fx = pxr * U + 0.5 * gx * U * U;
+    const double fy = pyr * U + 0.5 * gyr * U * U + k * (U * U * U) / 6.0;
+    const double u_py = 0.5 * pyr * U * U + gyr * (U * U * U) / 3.0 + k * (U * U * U * U) / 8.0;
+    const double x_r = d->xl - xi_r;
+    double traction = 0.0;
+    int i;
+    st->fx += fx;
+    st->fy += fy;
+    st->mz += x_r * fy - u_py - d->y * fx;
+    for (i = 0; i < 4; i++) {
+        const double u = GL4_NODES[i] * U;
+        traction += GL4_WEIGHTS[i] * norm2(pxr + gx * u, pyr + gyr * u + 0.5 * k * u * u);
+    }
+    st->traction += traction * U;
+}
+
+/* g constant: adhesion from the leading edge, then slip along g/|g| (closed form). */
+static void strip_without_spin(const strip_def *d, strip_sums *st, double gy) {
+    const double gx = d->gx, xl = d->xl, m = d->m, y = d->y;
+    const double g_abs = norm2(gx, gy);
+    double r, cos_s, sin_s, xi_s, ghx, ghy, b_int, xb_int, bb_int, slip_scale;
+    if (g_abs == 0.0) return;
+    r = g_abs * xl / m;
+    if (d->elliptic) {
+        cos_s = (r * r - 1.0) / (r * r + 1.0);
+        sin_s = 2.0 * r / (r * r + 1.0);
+    } else {
+        cos_s = r - 1.0 < 1.0 ? r - 1.0 : 1.0;
+        sin_s = sqrt(fmax(1.0 - cos_s * cos_s, 0.0));
+    }
+    xi_s = xl * (1.0 - cos_s);
+    ghx = gx / g_abs;
+    ghy = gy / g_abs;
+    st->fx += 0.5 * gx * xi_s * xi_s;
+    st->fy += 0.5 * gy * xi_s * xi_s;
+    st->mz += gy * (xl * xi_s * xi_s / 2.0 - (xi_s * xi_s * xi_s) / 3.0) - y * 0.5 * gx * xi_s * xi_s;
+    st->traction += 0.5 * g_abs * xi_s * xi_s;
+    if (d->elliptic) {
+        const double psi_s = atan2(sin_s, cos_s);
+        b_int = m * xl * 0.5 * (M_PI - psi_s + sin_s * cos_s);
+        xb_int = -m * xl * xl * (sin_s * sin_s * sin_s) / 3.0;
+        bb_int = -0.5 * ((m * sin_s) * (m * sin_s));
+    } else {
+        b_int = m * xl * (2.0 / 3.0 + cos_s - (cos_s * cos_s * cos_s) / 3.0);
+        xb_int = -m * xl * xl * (sin_s * sin_s * sin_s * sin_s) / 4.0;
+        bb_int = -0.5 * ((m * sin_s * sin_s) * (m * sin_s * sin_s));
+    }
+    slip_scale = norm2(d->L1 * ghx, d->L2 * ghy);
+    st->fx += ghx * b_int;
+    st->fy += ghy * b_int;
+    st->mz += ghy * xb_int - y * ghx * b_int;
+    st->traction += b_int;
+    st->power += (g_abs * b_int - bb_int) * slip_scale;
+    st->work += (g_abs * b_int - bb_int) * slip_scale / d->mu;
+    st->slip_length += 2.0 * xl - xi_s;
+}
+
+/* |p|^2 - B^2 in u = xi - xi_r with the known root divided out (see the Python). */
+static void onset_polynomial(const strip_def *d, double xi_r, double pxr, double pyr, double gyr, int leading,
+                             double out[4]) {
+    const double gx = d->gx, k = d->k, xl = d->xl, m = d->m;
+    const double c[5] = {pxr * pxr + pyr * pyr, 2.0 * (pxr * gx + pyr * gyr), gx * gx + gyr * gyr + pyr * k,
+                         gyr * k, 0.25 * k * k};
+    const double beta0 = xi_r * (2.0 * xl - xi_r), beta1 = 2.0 * (xl - xi_r);
+    const double scale = m / (xl * xl);
+    double b[5], f[5];
+    int i;
+    if (d->elliptic) {
+        b[0] = scale * m * beta0;
+        b[1] = scale * m * beta1;
+        b[2] = -scale * m;
+        b[3] = 0.0;
+        b[4] = 0.0;
+    } else {
+        const double s2 = scale * scale;
+        b[0] = s2 * beta0 * beta0;
+        b[1] = s2 * 2.0 * beta0 * beta1;
+        b[2] = s2 * (beta1 * beta1 - 2.0 * beta0);
+        b[3] = -2.0 * s2 * beta1;
+        b[4] = s2;
+    }
+    for (i = 0; i < 5; i++) f[i] = c[i] - b[i];
+    if (leading && !d->elliptic) {
+        out[0] = f[2];
+        out[1] = f[3];
+        out[2] = f[4];
+        out[3] = 0.0;
+    } else {
+        out[0] = f[1];
+        out[1] = f[2];
+        out[2] = f[3];
+        out[3] = f[4];
+    }
+}
+
+static double clamp_unit(double v) { return v < -1.0 ? -1.0 : (v > 1.0 ? 1.0 : v); }
+
+/* Alternating adhesion and slip zones along a strip with spin. */
+static void strip_with_spin(const strip_def *d, strip_sums *st, int substeps) {
+    const double xl = d->xl, gx = d->gx, k = d->k;
+    double xi_r = 0.0, pxr = 0.0, pyr = 0.0, p_abs, ex, ey;
+    int leading = 1, zone;
+    for (zone = 0; zone < MAX_ZONES; zone++) {
+        const double gyr = d->gy0 + k * xi_r;
+        double poly[4], U, xi_s, px, py, psi_s, psi_r;
+        onset_polynomial(d, xi_r, pxr, pyr, gyr, leading, poly);
+        if (!leading && poly[0] > 0.0) poly[0] = 0.0;
+        U = first_upward_root(poly, 2.0 * xl - xi_r);
+        if (U > 0.0) adhesion(d, st, xi_r, pxr, pyr, gyr, U);
+        xi_s = xi_r + U;
+        if (xi_s >= 2.0 * xl) return;
+        px = pxr + gx * U;
+        py = pyr + gyr * U + 0.5 * k * U * U;
+        p_abs = norm2(px, py);
+        if (p_abs > 0.0) {
+            ex = px / p_abs;
+            ey = py / p_abs;
+        } else {
+            const double gys = d->gy0 + k * xi_s, g_abs = norm2(gx, gys);
+            ex = g_abs > 0.0 ? gx / g_abs : 1.0;
+            ey = g_abs > 0.0 ? gys / g_abs : 0.0;
+        }
+        psi_s = acos(clamp_unit(1.0 - xi_s / xl));
+        if (!slip_zone(d, st, psi_s, ex, ey, substeps, 1, &psi_r, &pxr, &pyr)) return;
+        xi_r = xl * (1.0 - cos(psi_r));
+        leading = 0;
+    }
+    p_abs = norm2(pxr, pyr);
+    ex = p_abs > 0.0 ? pxr / p_abs : 1.0;
+    ey = p_abs > 0.0 ? pyr / p_abs : 0.0;
+    {
+        double psi_r, px, py;
+        slip_zone(d, st, acos(clamp_unit(1.0 - xi_r / xl)), ex, ey, substeps, 0, &psi_r, &px, &py);
+    }
+}
+
+int strip_tangential(int n, const double *y, const double *w, const double *xl, const double *p_peak,
+                     const double *q_peak, double L1, double L2, double L3, double mu, double xi,
+                     double eta, double phi, double speed, int bound, int substeps, st_result *out) {
+    const int forward = speed >= 0.0;
+    const double sign = forward ? 1.0 : -1.0;
+    const double xi_f = sign * xi, eta_f = sign * eta, v_abs = fabs(speed);
+    const int elliptic = bound == ST_BOUND_ELLIPTIC;
+    double area = 0.0, slip_area = 0.0, P = 0.0, Fx = 0.0, Fy = 0.0, Mz = 0.0, tangential;
+    int j;
+    memset(out, 0, sizeof *out);
+    if (n < 1 || n > STRIPS_PER_PATCH || (bound != ST_BOUND_ELLIPTIC && bound != ST_BOUND_PARABOLIC)) return -1;
+    if (substeps <= 0) substeps = ST_SLIP_SUBSTEPS;
+    for (j = 0; j < n; j++) {
+        const double yj = sign * y[j], peak = elliptic ? p_peak[j] : q_peak[j];
+        strip_sums st = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        strip_def d;
+        area += 2.0 * xl[j] * w[j];
+        if (!(xl[j] > 0.0 && peak > 0.0 && w[j] > 0.0)) continue;
+        d.elliptic = elliptic;
+        d.y = yj;
+        d.xl = xl[j];
+        d.m = mu * peak;
+        d.mu = mu;
+        d.L1 = L1;
+        d.L2 = L2;
+        d.gx = -(xi_f / L1 - phi * yj / L3);
+        d.k = phi / L3;
+        if (phi == 0.0) {
+            d.gy0 = 0.0;
+            strip_without_spin(&d, &st, -eta_f / L2);
+        } else {
+            d.gy0 = -(eta_f / L2 + phi * xl[j] / L3);
+            strip_with_spin(&d, &st, substeps);
+        }
+        Fx += st.fx * w[j];
+        Fy += st.fy * w[j];
+        Mz += st.mz * w[j];
+        slip_area += st.slip_length * w[j];
+        P += mu * v_abs * st.work * w[j];
+        out->work[j] = st.work;
+        out->vs[j] = st.traction > 0.0 ? v_abs * st.power / st.traction : 0.0;
+        out->slip_length[j] = st.slip_length;
+        out->fx[j] = sign * st.fx;
+        out->fy[j] = sign * st.fy;
+        out->traction[j] = st.traction;
+    }
+    out->Fx = sign * Fx;
+    out->Fy = sign * Fy;
+    out->Mz = Mz;
+    out->slip_fraction = area > 0.0 ? slip_area / area : 0.0;
+    out->P_fric = P;
+    tangential = norm2(out->Fx, out->Fy);
+    out->v_slide = tangential > 0.0 ? P / tangential : 0.0;
+    return 0;
+}
