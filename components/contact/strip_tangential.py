@@ -261,21 +261,24 @@ def _pair(args, za, ca, sa, width):
     return out
 
 
-def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, psi_start, ex, ey, substeps,
+def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_start, ex, ey, substeps,
                readhesion=True):
-    """Slip zone from psi_start (direction e) towards the trailing edge in Simpson pairs of
+    """Slip zone from xi_start (direction e) towards the trailing edge in Simpson pairs of
     Magnus steps, ceil(substeps (pi - psi_start) / pi) of them (the psi grid's cos and sin by
     rotation); returns the re-adhesion (psi, px, py), or None at the trailing edge."""
     args = (elliptic, xl, m, gx, gy0, k)
     node_args = (elliptic, y, xl, m, L1, L2, gx, gy0, k)
+    cos_start = max(-1.0, min(1.0, 1.0 - xi_start / xl))
+    sin_start = math.sqrt(max(xi_start * (2.0 * xl - xi_start), 0.0)) / xl
+    psi_start = math.acos(cos_start)
     n_pairs = max(1, math.ceil(substeps * (math.pi - psi_start) / math.pi - 1e-9))
     h = (math.pi - psi_start) / n_pairs
     half = 0.5 * h
     rot1 = (math.cos(GL2[0] * half), math.sin(GL2[0] * half))
-    rot2 = (math.cos(GL2[1] * half), math.sin(GL2[1] * half))
     rot_half = (math.cos(half), math.sin(half))
+    rot2 = (rot_half[0] * rot1[0] + rot_half[1] * rot1[1], rot_half[1] * rot1[0] - rot_half[0] * rot1[1])
     psi_a = psi_start
-    ca, sa = math.cos(psi_a), math.sin(psi_a)
+    ca, sa = cos_start, sin_start
     za = _half_angle(ex, ey)
     fa = _node(*node_args, ca, sa, *za)
     for i in range(n_pairs):
@@ -414,8 +417,7 @@ def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps):
             gys = gy0 + k * xi_s
             g_abs = _norm(gx, gys)
             ex, ey = (gx / g_abs, gys / g_abs) if g_abs > 0.0 else (1.0, 0.0)
-        psi_s = math.acos(max(-1.0, min(1.0, 1.0 - xi_s / xl)))
-        readhesion = _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, psi_s, ex, ey, substeps)
+        readhesion = _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_s, ex, ey, substeps)
         if readhesion is None:
             return
         psi_r, pxr, pyr = readhesion
@@ -424,8 +426,7 @@ def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps):
     # zone budget spent: slide from the last re-adhesion point to the trailing edge
     p_abs = _norm(pxr, pyr)
     ex, ey = (pxr / p_abs, pyr / p_abs) if p_abs > 0.0 else (1.0, 0.0)
-    psi_r = math.acos(max(-1.0, min(1.0, 1.0 - xi_r / xl)))
-    _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, psi_r, ex, ey, substeps, readhesion=False)
+    _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_r, ex, ey, substeps, readhesion=False)
 
 
 def validate(y, w, xl, p_peak, q_peak, L1, L2, L3, mu, xi, eta, phi, speed, bound) -> list[str]:

@@ -191,10 +191,15 @@ static void magnus_direct(const strip_def *d, const double za[2], double psi_lo,
     magnus_step(d, za, width, cos(p1), sin(p1), cos(p2), sin(p2), zb);
 }
 
-/* Slip zone from psi_start with direction e in ceil(substeps (pi - psi_start)/pi) Simpson pairs;
+/* Slip zone from xi_start with direction e in ceil(substeps (pi - psi_start)/pi) Simpson pairs;
  * returns 1 with the re-adhesion (psi, px, py), or 0 when it slides to the trailing edge. */
-static int slip_zone(const strip_def *d, strip_sums *st, double psi_start, double ex, double ey,
+static double clamp_unit(double v) { return v < -1.0 ? -1.0 : (v > 1.0 ? 1.0 : v); }
+
+static int slip_zone(const strip_def *d, strip_sums *st, double xi_start, double ex, double ey,
                      int substeps, int readhesion, double *psi_r_out, double *px_out, double *py_out) {
+    const double cos_start = clamp_unit(1.0 - xi_start / d->xl);
+    const double sin_start = sqrt(fmax(xi_start * (2.0 * d->xl - xi_start), 0.0)) / d->xl;
+    const double psi_start = acos(cos_start);
     const double span = M_PI - psi_start;
     int n_pairs = (int)ceil(substeps * span / M_PI - 1e-9), i, q;
     double h, half, rot1[2], rot2[2], rot_half[2], psi_a = psi_start, ca, sa, za[2], fa[6];
@@ -203,12 +208,12 @@ static int slip_zone(const strip_def *d, strip_sums *st, double psi_start, doubl
     half = 0.5 * h;
     rot1[0] = cos(GL2_LO * half);
     rot1[1] = sin(GL2_LO * half);
-    rot2[0] = cos(GL2_HI * half);
-    rot2[1] = sin(GL2_HI * half);
     rot_half[0] = cos(half);
     rot_half[1] = sin(half);
-    ca = cos(psi_a);
-    sa = sin(psi_a);
+    rot2[0] = rot_half[0] * rot1[0] + rot_half[1] * rot1[1];
+    rot2[1] = rot_half[1] * rot1[0] - rot_half[0] * rot1[1];
+    ca = cos_start;
+    sa = sin_start;
     half_angle(ex, ey, za);
     node(d, ca, sa, za, fa);
     for (i = 0; i < n_pairs; i++) {
@@ -384,8 +389,6 @@ static void onset_polynomial(const strip_def *d, double xi_r, double pxr, double
     }
 }
 
-static double clamp_unit(double v) { return v < -1.0 ? -1.0 : (v > 1.0 ? 1.0 : v); }
-
 /* Alternating adhesion and slip zones along a strip with spin. */
 static void strip_with_spin(const strip_def *d, strip_sums *st, int substeps) {
     const double xl = d->xl, gx = d->gx, k = d->k;
@@ -393,7 +396,7 @@ static void strip_with_spin(const strip_def *d, strip_sums *st, int substeps) {
     int leading = 1, zone;
     for (zone = 0; zone < MAX_ZONES; zone++) {
         const double gyr = d->gy0 + k * xi_r;
-        double poly[4], U, xi_s, px, py, psi_s, psi_r;
+        double poly[4], U, xi_s, px, py, psi_r;
         onset_polynomial(d, xi_r, pxr, pyr, gyr, leading, poly);
         if (!leading && poly[0] > 0.0) poly[0] = 0.0;
         U = first_upward_root(poly, 2.0 * xl - xi_r);
@@ -411,8 +414,7 @@ static void strip_with_spin(const strip_def *d, strip_sums *st, int substeps) {
             ex = g_abs > 0.0 ? gx / g_abs : 1.0;
             ey = g_abs > 0.0 ? gys / g_abs : 0.0;
         }
-        psi_s = acos(clamp_unit(1.0 - xi_s / xl));
-        if (!slip_zone(d, st, psi_s, ex, ey, substeps, 1, &psi_r, &pxr, &pyr)) return;
+        if (!slip_zone(d, st, xi_s, ex, ey, substeps, 1, &psi_r, &pxr, &pyr)) return;
         xi_r = xl * (1.0 - cos(psi_r));
         leading = 0;
     }
@@ -421,7 +423,7 @@ static void strip_with_spin(const strip_def *d, strip_sums *st, int substeps) {
     ey = p_abs > 0.0 ? pyr / p_abs : 0.0;
     {
         double psi_r, px, py;
-        slip_zone(d, st, acos(clamp_unit(1.0 - xi_r / xl)), ex, ey, substeps, 0, &psi_r, &px, &py);
+        slip_zone(d, st, xi_r, ex, ey, substeps, 0, &psi_r, &px, &py);
     }
 }
 
