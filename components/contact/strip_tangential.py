@@ -64,6 +64,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from components.contact.fastsim import FastsimResult
 from components.variables import STRIPS_PER_PATCH
 
 #: Simpson pairs of Magnus steps per pi of psi in a slip zone with spin (see the module docstring).
@@ -86,18 +87,11 @@ READHESION_ITERATIONS = 4
 
 
 @dataclass(frozen=True)
-class StripTangentialResult:
-    """Tangential solution of one strip patch; strip arrays in the order of the input strips."""
+class StripTangentialResult(FastsimResult):
+    """FastsimResult's patch totals and strips (strip_p: the strip's peak pressure p_peak), and
+    per strip the slip length (m), the traction integrated along it, fx, fy (N/m), and
+    integral |p| dx (N/m); strip arrays in the order of the input strips."""
 
-    Fx: float
-    Fy: float
-    Mz: float
-    slip_fraction: float
-    P_fric: float
-    v_slide: float
-    strip_y: np.ndarray
-    strip_work: np.ndarray
-    strip_vs: np.ndarray
     strip_slip_length: np.ndarray
     strip_fx: np.ndarray
     strip_fy: np.ndarray
@@ -506,5 +500,5 @@ def strip_tangential(y, w, xl, p_peak, q_peak, L1: float, L2: float, L3: float, 
     tangential = _norm(Fx, Fy)
     return StripTangentialResult(Fx, Fy, Mz, slip_area / area if area > 0.0 else 0.0, P,
                                  P / tangential if tangential > 0.0 else 0.0, y.copy(),
-                                 out["work"], out["vs"], out["slip"], out["fx"], out["fy"],
-                                 out["traction"])
+                                 out["work"], p_peak.copy(), out["vs"], out["slip"], out["fx"],
+                                 out["fy"], out["traction"])

@@ -7,7 +7,9 @@ strip patch with each strip cut laterally into 25 sub-strips, so the spin's y-va
 strip is resolved).  Along x the march is graded (elements of equal angle psi, x = xl cos psi)
 and Richardson-extrapolated from 400 and 1600 elements: FASTSIM's friction power converges only
 to first order in the element size (the slip at the zone edges), and a uniform 400 x 400 march
-is itself 3-11 % low in friction power at small creepage (measured here, elliptic bound 11 %).
+is itself low in friction power at small creepage (measured on the Hertz patch: at xi = 1e-4
+69 % with the elliptic bound and 13 % with the parabolic, at 4e-4 11 % and 3.3 %, at 1.6e-3 and
+above 1.5 % or less) while its forces are within 0.05 %.
 """
 
 from __future__ import annotations
@@ -263,6 +265,37 @@ def test_strip_power_sums_to_the_patch_friction_power(bound, xi, eta, phi, speed
     assert np.sum(result.strip_vs * result.strip_traction * w) == pytest.approx(result.P_fric, rel=1e-9)
     assert math.hypot(result.Fx, result.Fy) * result.v_slide == pytest.approx(result.P_fric, rel=1e-9)
     assert np.sum(result.strip_fx * w) == pytest.approx(result.Fx, rel=1e-9)
+    assert np.array_equal(result.strip_y, strips[0]) and np.array_equal(result.strip_p, strips[3])
+
+
+@pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
+@pytest.mark.parametrize("creepage", [1e-5, 1e-4, 1e-3, 5e-3, 0.1])
+def test_friction_power_balances_the_creep_force_power(bound, creepage):
+    """Pure longitudinal or lateral creepage: P_fric = -|V| (Fx xi + Fy eta) exactly in the
+    continuous strip theory (per strip, L |g| integral B + L B_s^2 / 2 of the slip zone equals
+    |g| L times the adhesion zone's and slip zone's traction; the stored elastic energy leaves
+    at the trailing edge at zero traction), from the linear range to full slip.  A uniform
+    400 x 400 FASTSIM misses this at small creepage (elliptic bound: 69 % at 1e-4)."""
+    strips = hertz_strips(MODEL_STRIPS)
+    for xi, eta in ((creepage, 0.0), (0.0, -creepage)):
+        result = model(strips, bound, xi, eta, 0.0, speed=2.0)
+        assert result.P_fric == pytest.approx(-2.0 * (result.Fx * xi + result.Fy * eta), rel=1e-9)
+
+
+@pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
+@pytest.mark.parametrize("xi, eta, phi", [(0.0, -6.25e-4, 0.625), (2e-3, 1e-3, 2.0), (1e-3, 5e-4, 0.3), (0.0, 0.0, 3.0),
+                                          (3e-4, 0.0, 0.1), (2e-2, 0.0, 0.5)])
+def test_friction_power_balances_the_creep_power_with_spin_for_equal_flexibilities(bound, xi, eta, phi):
+    """With L1 = L2 = L3 the slip s = L (g - dp/dxi) is parallel to p, so the dissipation is
+    -|V| (Fx xi + Fy eta + Mz phi) exactly for any spin: a check on the direction equation,
+    the re-adhesion and the zone bookkeeping (Magnus-Simpson error: 2e-3 at the default
+    substeps, 1e-6 at 64)."""
+    strips = hertz_strips(MODEL_STRIPS)
+    flex = (L1, L1, L1)
+    for substeps, tolerance in ((8, 2e-3), (64, 1e-6)):
+        result = model(strips, bound, xi, eta, phi, flex=flex, speed=2.0, substeps=substeps)
+        balance = -2.0 * (result.Fx * xi + result.Fy * eta + result.Mz * phi)
+        assert result.P_fric == pytest.approx(balance, rel=tolerance)
 
 
 @pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
