@@ -13,10 +13,16 @@ smaller curvature.  scipy's ``ellipk``/``ellipe`` take the parameter m = e^2; th
 solved in the semi-axis ratio k = sqrt(1-e^2), with the curvature ratio written in Carlson's
 R_D so that it keeps its precision for both nearly round and long thin patches.
 
-Conformal contact (a worn, concave tread nearly fitting the rail crown) makes the smaller
-curvature sum tend to zero or become negative, where Hertz has no solution.  The smaller sum is
-then clipped to ``MIN_CURVATURE_RATIO`` times the larger one and the result says so
-(``HertzPatch.clipped``); the patch is the widest Hertz ellipse the model admits, never NaN.
+The solution is exact for every curvature ratio where it exists (smaller sum > 0), however
+slender the ellipse: k is found in ln k, and the ratio keeps its precision down to k ~ 1e-100
+(curvature ratio 1e200; a smaller curvature below ``FLAT_RATIO`` times the larger, a radius above
+1e200 m, counts as flat).
+Conformal contact (a worn, concave tread fitting the rail crown) makes the smaller curvature sum
+zero (or flat) or negative: there Hertz has no solution.  Only then is the smaller sum replaced by
+``MIN_CURVATURE_RATIO`` times the larger one (the fallback patch: a Hertz ellipse of semi-axis
+ratio 0.055, never NaN), and the result says so (``HertzPatch.clipped``, and ``CG_CLIPPED`` from
+the C twin), so that the caller can output and log it.  The non-Hertzian model
+(``components.contact.normal``) is the one that handles such contacts.
 """
 
 from __future__ import annotations
@@ -27,11 +33,14 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 from scipy.special import ellipe, elliprd
 
-#: Smallest ratio (smaller / larger relative curvature) Hertz is evaluated at; below it the
-#: smaller curvature is clipped (conformal contact).  1/100 gives a semi-axis ratio of 0.055: the
+#: Ratio (smaller / larger relative curvature) of the fallback patch where Hertz has no solution
+#: (smaller curvature sum <= 0, conformal contact).  1/100 gives a semi-axis ratio of 0.055: the
 #: lateral semi-axis of a 0.25 m wheel at 60 kN is then 34 mm, about the half width of the 60E1
 #: head (36 mm); wider patches do not fit on the rail and are not Hertzian anyway.
 MIN_CURVATURE_RATIO = 1.0e-2
+#: Smaller / larger curvature below which the smaller counts as zero (flat): the elliptic
+#: integrals of the semi-axis ratio k ~ 1e-100 there are at the end of double precision.
+FLAT_RATIO = 1.0e-200
 #: Radius of the 60E1 crown arc (m), the rail radius of the nominal (new wheel) contact.
 CROWN_RADIUS = 0.300
 
@@ -39,7 +48,8 @@ CROWN_RADIUS = 0.300
 @dataclass(frozen=True)
 class HertzPatch:
     """The Hertz ellipse: semi-axes a (rolling direction x) and b (lateral y) in m, peak
-    pressure p0 in Pa, the semi-axis ratio minor/major, and whether the curvature was clipped."""
+    pressure p0 in Pa, the semi-axis ratio minor/major, and ``clipped``: Hertz has no solution
+    (smaller curvature sum <= 0) and this is the fallback patch of MIN_CURVATURE_RATIO."""
 
     a: float
     b: float
@@ -94,7 +104,8 @@ def ellipse_axes(k: float) -> tuple[float, float]:
 
 def hertz_contact(normal_force: float, A: float, B: float, E: float, nu: float) -> HertzPatch:
     """Hertz ellipse for normal force N (N) and relative curvatures A (x), B (y) in 1/m
-    (DESIGN 4.3, Johnson 1985 section 4.2).  N <= 0 gives the empty patch (zeros)."""
+    (DESIGN 4.3, Johnson 1985 section 4.2).  N <= 0 gives the empty patch (zeros).  Exact
+    wherever the smaller curvature is > 0; else the flagged fallback (module docstring)."""
     _check_material(E, nu)
     for name, value in (("A", A), ("B", B), ("normal_force", normal_force)):
         if not math.isfinite(value):
@@ -102,7 +113,7 @@ def hertz_contact(normal_force: float, A: float, B: float, E: float, nu: float) 
     if A <= 0.0 and B <= 0.0:
         raise ValueError(f"A, B: at least one relative curvature must be positive, got A={A!r}, B={B!r}")
     big, small = (A, B) if A >= B else (B, A)
-    clipped = small < MIN_CURVATURE_RATIO * big
+    clipped = not small > FLAT_RATIO * big
     if clipped:
         small = MIN_CURVATURE_RATIO * big
     if normal_force <= 0.0:
@@ -161,6 +172,7 @@ def _check_material(E: float, nu: float) -> None:
 __all__ = [
     "HertzPatch",
     "MIN_CURVATURE_RATIO",
+    "FLAT_RATIO",
     "effective_modulus",
     "semi_axis_ratio",
     "hertz_contact",

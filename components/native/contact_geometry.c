@@ -21,6 +21,7 @@
 #define HEAD_HALF_WIDTH 0.036
 #define FLANK_INCLINATION (1.0 / 20.0)
 #define MIN_CURVATURE_RATIO 1.0e-2
+#define FLAT_RATIO 1.0e-200
 #define CURVATURE_PASSES 8
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -681,7 +682,9 @@ int cg_hertz(double N, double A, double B, double E, double nu, double *a, doubl
         !(nu > -1.0 && nu < 0.5) || (A <= 0.0 && B <= 0.0))
         return CG_BAD;
     double big = A >= B ? A : B, small = A >= B ? B : A;
-    int clipped = small < MIN_CURVATURE_RATIO * big;
+    /* Exact wherever the smaller curvature is > 0 (hertz.py); only where Hertz has no solution
+     * (smaller curvature <= 0, or flat: below FLAT_RATIO of the larger) the flagged fallback. */
+    int clipped = !(small > FLAT_RATIO * big);
     if (clipped)
         small = MIN_CURVATURE_RATIO * big;
     if (N <= 0.0)

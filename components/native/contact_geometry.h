@@ -31,7 +31,7 @@
 
 /* Return codes of cg_hertz and cg_lookup. */
 #define CG_OK 0
-#define CG_CLIPPED 1  /* cg_hertz: conformal contact, smaller curvature clipped */
+#define CG_CLIPPED 1  /* cg_hertz: no Hertz solution (smaller curvature <= 0): fallback patch */
 #define CG_OUT_OF_RANGE 1 /* cg_lookup: in_range is 0 */
 #define CG_BAD (-1)   /* non-finite or invalid arguments */
 
@@ -93,7 +93,9 @@ int cg_lookup(const cg_table *t, double dy, cg_point *out);
 
 /* Hertz ellipse for normal force N (N), relative curvatures A (x), B (y) in 1/m, Young's modulus
  * E (Pa) and Poisson's ratio nu: a along x, b along y (m), p0 (Pa).  N <= 0 gives zeros.
- * Returns CG_OK, CG_CLIPPED (conformal: smaller curvature raised to 1/100 of the larger) or
+ * Exact for every curvature ratio where Hertz has a solution (up to 1e200).  Returns CG_OK,
+ * CG_CLIPPED (no Hertz solution: smaller curvature <= 0, or below 1e-200 of the larger; the
+ * fallback patch with the smaller raised to 1/100 of the larger; the caller reports it) or
  * CG_BAD (non-finite input, E <= 0, nu outside (-1, 0.5), A and B both <= 0; outputs zero). */
 int cg_hertz(double N, double A, double B, double E, double nu, double *a, double *b, double *p0);
 

@@ -15,7 +15,11 @@ E, NU = 2.1e11, 0.3
 
 #: Timoshenko & Goodier, "Theory of Elasticity" (1951), art. 140: a = m c, b = n c with
 #: c = [3 N / (4 (A+B) E*)]^(1/3), against theta, cos(theta) = |B-A| / (A+B).
+#: The slender end (10 and 20 deg) as tabulated in the same article (also Boresi and Schmidt,
+#: "Advanced Mechanics of Materials", table 17.3), where the old code clipped the curvature ratio.
 TIMOSHENKO = {
+    10: (6.604, 0.3112),
+    20: (3.813, 0.4123),
     30: (2.731, 0.493),
     35: (2.397, 0.530),
     40: (2.136, 0.567),
@@ -85,13 +89,37 @@ def test_nominal_patch_is_the_new_wheel_on_the_crown():
     assert 3 * 6e4 / (2 * math.pi * a * b) == pytest.approx(p0)
 
 
-@pytest.mark.parametrize("B", [1e-9, 0.0, -0.5])
-def test_conformal_contact_is_clipped_not_nan(B):
+@pytest.mark.parametrize("ratio", [1e3, 1e6, 1e12, 1e50, 1e150])
+def test_slender_ellipse_matches_the_asymptotic_formulas(ratio):
+    """k -> 0: K = ln(4/k) + O(k^2 ln k), E = 1 + O(k^2 ln k), so B/A = 1 / (k^2 (ln(4/k) - 1))
+    and major^3 = 3 N / (2 pi k^2 (A+B) E*) (Johnson eq. 4.39-4.40 as e -> 1); no clipping."""
+    A, force = 2.0, 6e4
+    patch = hertz.hertz_contact(force, A, A / ratio, E, NU)
+    assert not patch.clipped
+    k = patch.ratio
+    tolerance = 20.0 * k * k * math.log(4.0 / k) + 1e-13
+    assert 1.0 / (k * k * (math.log(4.0 / k) - 1.0)) == pytest.approx(ratio, rel=tolerance)
+    major = (3.0 * force / (2.0 * math.pi * k * k * (A + A / ratio) * hertz.effective_modulus(E, NU))) ** (1 / 3)
+    assert patch.b == pytest.approx(major, rel=tolerance)
+    assert patch.a == pytest.approx(k * patch.b, rel=1e-12)
+
+
+@pytest.mark.parametrize("B", [0.0, -0.5, 2.0e-201])
+def test_no_hertz_solution_gives_the_flagged_fallback_not_nan(B):
+    """Smaller curvature <= 0 (or flat, below FLAT_RATIO): the fallback ellipse, flagged."""
     patch = hertz.hertz_contact(6e4, 2.0, B, E, NU)
     assert patch.clipped
     widest = hertz.hertz_contact(6e4, 2.0, 2.0 * hertz.MIN_CURVATURE_RATIO, E, NU)
+    assert not widest.clipped
     assert (patch.a, patch.b, patch.p0) == pytest.approx((widest.a, widest.b, widest.p0))
     assert all(np.isfinite([patch.a, patch.b, patch.p0]))
+
+
+def test_small_positive_curvature_is_not_clipped():
+    """Below the old 1/100 clip the patch keeps growing with the curvature ratio."""
+    patches = [hertz.hertz_contact(6e4, 2.0, B, E, NU) for B in (2e-2, 2e-3, 2e-5)]
+    assert not any(p.clipped for p in patches)
+    assert patches[0].b < patches[1].b < patches[2].b
 
 
 @pytest.mark.parametrize("force", [0.0, -10.0])
@@ -138,7 +166,8 @@ def test_c_hertz_agrees_with_python(cg_hertz):
     """AGM elliptic integrals and Newton in C against scipy's Carlson integrals and Brent."""
     for force in (1.0, 6e4):
         for A in (2.0, 0.7):
-            for B in list(np.geomspace(1e-4, 1e4, 200)) + [A, A * (1 + 1e-10), A * (1 + 1e-7), 0.0, -1.0]:
+            for B in list(np.geomspace(1e-4, 1e4, 200)) + list(A * np.geomspace(1e-150, 1e-5, 30)) + [
+                    A, A * (1 + 1e-10), A * (1 + 1e-7), 0.0, -1.0, 1e-201 * A]:
                 rc, c_values = cg_hertz(force, A, B)
                 patch = hertz.hertz_contact(force, A, B, E, NU)
                 assert rc == (1 if patch.clipped else 0)
