@@ -52,7 +52,7 @@ equivalent ellipse).  Where Hertz has no solution (B <= 0: not reachable from a 
 kept for degenerate input) KP's 0.55 is used and the patch says so (``hertz_factor`` False).
 
 More than MAX_PATCHES regions: the MAX_PATCHES with the largest loads are kept and the load is
-solved again on them alone (the others' samples are left out).  Known limit of KP's method:
+solved again on them alone (the others' basins, up to the humps around them, are left out).  Known limit of KP's method:
 when two regions merge as delta passes the hump between them, the merged patch's virtual
 region is referred to the deeper minimum and its load drops; if the root falls on such a step,
 the pressures are scaled to carry N exactly and ``load_scale`` (the sum before scaling / N)
@@ -91,6 +91,8 @@ FALLBACK_PENETRATION_FACTOR = 0.55
 _GL2 = np.polynomial.legendre.leggauss(2)
 _GL4 = np.polynomial.legendre.leggauss(4)
 _GL6 = np.polynomial.legendre.leggauss(6)
+#: Panels (fractions of T) of the reference strip's smooth part, graded towards tau = 0.
+_REFERENCE_PANELS = ((0.0, 1.0 / 256.0), (1.0 / 256.0, 1.0 / 64.0), (1.0 / 64.0, 1.0 / 16.0), (1.0 / 16.0, 0.25), (0.25, 1.0))
 #: Strips whose far edge is more than this ratio of the near edge's distance from the reference
 #: point are integrated with 4 Gauss points in ln|t|, the others with 2.
 _NEAR_RATIO = 1.25
@@ -194,11 +196,15 @@ def _gauss(lo: float, hi: float, rule) -> tuple[np.ndarray, np.ndarray]:
 
 
 def reference_strip_integral(T: float) -> float:
-    """Phi(T) = integral_0^T G(tau) dtau: G + 2 ln tau is smooth at 0 and integrated by 6-point
-    Gauss-Legendre, -2 ln tau exactly; beyond T = 1 in ln tau, in panels of at most 1."""
+    """Phi(T) = integral_0^T G(tau) dtau: -2 ln tau exactly, G + 2 ln tau (continuous at 0, with
+    tau^2 ln tau terms) by 6-point Gauss-Legendre on panels graded towards 0; beyond T = 1 in
+    ln tau, in panels of at most 1."""
     if T <= 1.0:
-        u, w = _gauss(0.0, T, _GL6)
-        return float(-2.0 * T * (math.log(T) - 1.0) + np.sum(w * (strip_kernel_density(u) + 2.0 * np.log(u))))
+        total = -2.0 * T * (math.log(T) - 1.0)
+        for lo, hi in _REFERENCE_PANELS:
+            u, w = _gauss(lo * T, hi * T, _GL6)
+            total += float(np.sum(w * (strip_kernel_density(u) + 2.0 * np.log(u))))
+        return total
     total = reference_strip_integral(1.0)
     panels = math.ceil(math.log(T))
     for k in range(panels):
@@ -379,7 +385,12 @@ def solve_normal_contact(g: SampledGap, normal_force: float, E: float, nu: float
     regions = _regions(g, f, delta, e_star)
     if len(regions) > MAX_PATCHES:
         for r in sorted(regions, key=lambda r: r.load)[: len(regions) - MAX_PATCHES]:
-            f[r.lo : r.hi + 1] = np.inf
+            lo, hi = r.lo, r.hi
+            while lo > 0 and f[lo - 1] >= f[lo]:
+                lo -= 1
+            while hi < f.size - 1 and f[hi + 1] >= f[hi]:
+                hi += 1
+            f[lo : hi + 1] = np.inf
         delta = _solve_approach(g, f, normal_force, e_star)
         regions = _regions(g, f, delta, e_star)
     total = sum(r.load for r in regions)

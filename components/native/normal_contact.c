@@ -64,12 +64,17 @@ double nc_strip_kernel_density(double tau)
 double nc_reference_strip_integral(double T)
 {
     if (T <= 1.0) {
-        double sum = 0.0;
-        for (int q = 0; q < 6; q++) {
-            double u = 0.5 * T + 0.5 * T * GL6_X[q];
-            sum += 0.5 * T * GL6_W[q] * (nc_strip_kernel_density(u) + 2.0 * log(u));
+        static const double panel[6] = {0.0, 1.0 / 256.0, 1.0 / 64.0, 1.0 / 16.0, 0.25, 1.0};
+        double total = -2.0 * T * (log(T) - 1.0);
+        for (int k = 0; k < 5; k++) {
+            double lo = panel[k] * T, hi = panel[k + 1] * T, sum = 0.0;
+            for (int q = 0; q < 6; q++) {
+                double u = 0.5 * (lo + hi) + 0.5 * (hi - lo) * GL6_X[q];
+                sum += 0.5 * (hi - lo) * GL6_W[q] * (nc_strip_kernel_density(u) + 2.0 * log(u));
+            }
+            total += sum;
         }
-        return -2.0 * T * (log(T) - 1.0) + sum;
+        return total;
     }
     double total = nc_reference_strip_integral(1.0), L = log(T);
     int panels = (int)ceil(L);
@@ -439,9 +444,15 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
             dropped[smallest] = 1;
         }
         for (int i = 0; i < work->n_regions; i++)
-            if (dropped[i])
-                for (int k = work->region[i].lo; k <= work->region[i].hi; k++)
+            if (dropped[i]) {
+                int lo = work->region[i].lo, hi = work->region[i].hi;
+                while (lo > 0 && work->f[lo - 1] >= work->f[lo])
+                    lo--;
+                while (hi < n - 1 && work->f[hi + 1] >= work->f[hi])
+                    hi++;
+                for (int k = lo; k <= hi; k++)
                     work->f[k] = INFINITY;
+            }
         rc = solve_approach(&g, work, N, &delta);
         if (rc == NC_OK)
             regions(&g, work, delta);
