@@ -33,7 +33,8 @@ Each sample is a lateral strip of constant half-length; the displacement kernel 
 semi-elliptic pressure is integrated exactly in x, ``strip_kernel_density`` (elliptic integrals),
 and in y by Gauss-Legendre in ln|t|; the reference strip's log singularity is split off and
 integrated in closed form (``reference_strip_integral``).  delta is found by a bracketed Brent
-root of (sum_i P_i)^(2/3) = N^(2/3) (nearly linear in delta, P ~ delta^(3/2)).
+root of (sum_i P_i)^(2/3) = N^(2/3) (nearly linear in delta, P ~ delta^(3/2)), from a bracket
+around the guess that the load at one trial approach gives.
 
 Virtual penetration factor.  KP use eps = 0.55 for every patch.  Here eps_i is chosen so that an
 exactly quadratic gap gives exactly the Hertz patch: the virtual region of a quadratic gap is an
@@ -75,7 +76,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 from scipy.special import elliprd
 
 from components.contact import rail
@@ -96,10 +96,15 @@ _REFERENCE_PANELS = ((0.0, 1.0 / 256.0), (1.0 / 256.0, 1.0 / 64.0), (1.0 / 64.0,
 #: Strips whose far edge is more than this ratio of the near edge's distance from the reference
 #: point are integrated with 4 Gauss points in ln|t|, the others with 2.
 _NEAR_RATIO = 1.25
-#: First bracket of the approach (m) and its growth factor.
-_DELTA_START = 1.0e-6
-_DELTA_GROWTH = 4.0
+#: First trial approach (m, about that of a wheel at 60 kN), the half-width factor of the bracket
+#: around the first guess, its growth factor and the most growth steps.
+_DELTA_START = 5.0e-5
+_BRACKET = 1.1
+_BRACKET_GROWTH = 2.0
 _DELTA_STEPS = 60
+_BRENT_XTOL = 1e-22
+_BRENT_RTOL = 4.0 * 2.220446049250313e-16
+_BRENT_ITERATIONS = 200
 
 
 @dataclass(frozen=True)
@@ -330,21 +335,76 @@ def _regions(g: SampledGap, f: np.ndarray, delta: float, e_star: float) -> list[
 
 
 def _solve_approach(g: SampledGap, f: np.ndarray, normal_force: float, e_star: float) -> float:
-    """delta (m) with sum of patch loads = N: bracket by growth from _DELTA_START, then Brent on
-    (sum P)^(2/3) - N^(2/3)."""
+    """delta (m) with sum of patch loads = N: a first guess from the load at _DELTA_START with
+    P ~ delta^(3/2), a bracket around it widened by _BRACKET_GROWTH until it holds the root,
+    then Brent on (sum P)^(2/3) - N^(2/3) (nearly linear in delta)."""
     target = normal_force ** (2.0 / 3.0)
 
     def residual(delta: float) -> float:
         return sum(r.load for r in _regions(g, f, delta, e_star)) ** (2.0 / 3.0) - target
 
-    lo, hi = 0.0, _DELTA_START
+    guess = _DELTA_START
     for _ in range(_DELTA_STEPS):
-        if residual(hi) >= 0.0:
+        first = residual(guess) + target
+        if first > 0.0:
             break
-        lo, hi = hi, hi * _DELTA_GROWTH
+        guess *= _BRACKET_GROWTH
     else:
-        raise ValueError(f"normal_force: {normal_force!r} N is not reached within an approach of {hi!r} m")
-    return brentq(residual, lo, hi, xtol=1e-22, rtol=4.0 * np.finfo(float).eps, maxiter=200)
+        raise ValueError(f"normal_force: {normal_force!r} N finds no contact up to an approach of {guess!r} m")
+    guess *= target / first
+    lo, hi = guess / _BRACKET, guess * _BRACKET
+    f_lo, f_hi = residual(lo), residual(hi)
+    for _ in range(_DELTA_STEPS):
+        if f_lo <= 0.0:
+            break
+        lo /= _BRACKET_GROWTH
+        f_lo = residual(lo)
+    for _ in range(_DELTA_STEPS):
+        if f_hi >= 0.0:
+            break
+        hi *= _BRACKET_GROWTH
+        f_hi = residual(hi)
+    if not (f_lo <= 0.0 <= f_hi):
+        raise ValueError(f"normal_force: {normal_force!r} N is not reached between approaches {lo!r} and {hi!r} m")
+    return _brent(residual, lo, hi, f_lo, f_hi)
+
+
+def _brent(func, xa: float, xb: float, fpre: float, fcur: float) -> float:
+    """Brent's root of func in [xa, xb] from the values at the ends: scipy's brentq
+    (scipy/optimize/Zeros/brentq.c), line by line as in the C twin, xtol 1e-22 m, rtol 4 eps."""
+    xpre, xcur, xblk, fblk, spre, scur = xa, xb, 0.0, 0.0, 0.0, 0.0
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    for _ in range(_BRENT_ITERATIONS):
+        if fpre != 0.0 and fcur != 0.0 and math.copysign(1.0, fpre) != math.copysign(1.0, fcur):
+            xblk, fblk = xpre, fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        tol = (_BRENT_XTOL + _BRENT_RTOL * abs(xcur)) / 2.0
+        sbis = (xblk - xcur) / 2.0
+        if fcur == 0.0 or abs(sbis) < tol:
+            return xcur
+        if abs(spre) > tol and abs(fcur) < abs(fpre):
+            if xpre == xblk:
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)
+            else:
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2.0 * abs(stry) < min(abs(spre), 3.0 * abs(sbis) - tol):
+                spre, scur = scur, stry
+            else:
+                spre = scur = sbis
+        else:
+            spre = scur = sbis
+        xpre, fpre = xcur, fcur
+        xcur += scur if abs(scur) > tol else (tol if sbis > 0.0 else -tol)
+        fcur = func(xcur)
+    return xcur
 
 
 def _check(g: SampledGap, normal_force: float, E: float, nu: float, n_strips: int) -> None:

@@ -360,6 +360,24 @@ static int contact_points(const cg_table *t, double dy, double N_ref, double E, 
     return count;
 }
 
+/* ---- sampled gap (components/contact/normal.py, sample_gap) ------------------------------ */
+
+int cg_gap_sample(const cg_table *t, double dy, int n, double *gap, double *r_roll, double *gamma)
+{
+    if (!isfinite(dy) || n < 3 || t->m < 4)
+        return CG_BAD;
+    double h = t->tread_width / (n - 1);
+    for (int k = 0; k < n; k++) {
+        double y_t = h * k, z, dz, d2z, curvature;
+        cg_rail_eval(&t->rail, y_t - t->rail_offset + dy, &z, &dz, &d2z, &curvature);
+        profile_value w = wheel_eval(t, y_t);
+        gap[k] = z + w.value;
+        r_roll[k] = t->R0 - w.value;
+        gamma[k] = atan(dz);
+    }
+    return CG_OK;
+}
+
 /* ---- table ------------------------------------------------------------------------------ */
 
 static int fail(char *err, size_t nerr, const char *msg, double value)

@@ -99,6 +99,12 @@ int cg_lookup(const cg_table *t, double dy, cg_point *out);
  * CG_BAD (non-finite input, E <= 0, nu outside (-1, 0.5), A and B both <= 0; outputs zero). */
 int cg_hertz(double N, double A, double B, double E, double nu, double *a, double *b, double *p0);
 
+/* The undeformed gap z_rail(y_t - rail_offset + dy) + wheel_dr(y_t) (m), rolling radius (m) and
+ * contact angle (rad) at n >= 3 tread points y_t = k tread_width / (n - 1) of the table's wheel:
+ * the input of nc_solve (normal_contact.h; components/contact/normal.py, sample_gap).  Returns
+ * CG_OK or CG_BAD (non-finite dy, n < 3, empty table). */
+int cg_gap_sample(const cg_table *t, double dy, int n, double *gap, double *r_roll, double *gamma);
+
 /* Rail surface at lateral position y: depth z, slope dz/dy, d2z/dy2, transverse curvature. */
 void cg_rail_eval(const cg_rail *r, double y, double *z, double *dz, double *d2z, double *curvature);
 void cg_rail_init(cg_rail *r);

@@ -18,8 +18,9 @@
 
 #define FALLBACK_PENETRATION_FACTOR 0.55
 #define NEAR_RATIO 1.25
-#define DELTA_START 1.0e-6
-#define DELTA_GROWTH 4.0
+#define DELTA_START 5.0e-5
+#define BRACKET 1.1
+#define BRACKET_GROWTH 2.0
 #define DELTA_STEPS 60
 #define BRENT_XTOL 1e-22
 #define BRENT_RTOL (4.0 * 2.220446049250313e-16)
@@ -237,11 +238,11 @@ static double residual(residual_args *a, double delta)
     return pow(total, 2.0 / 3.0) - a->target;
 }
 
-/* scipy.optimize.brentq (scipy/optimize/Zeros/brentq.c), ported. */
-static double brentq(residual_args *a, double xa, double xb)
+/* scipy.optimize.brentq (scipy/optimize/Zeros/brentq.c) from the values at the ends, ported
+ * line by line as normal._brent. */
+static double brentq(residual_args *a, double xa, double xb, double fpre, double fcur)
 {
     double xpre = xa, xcur = xb, xblk = 0.0, fblk = 0.0, spre = 0.0, scur = 0.0;
-    double fpre = residual(a, xpre), fcur = residual(a, xcur);
     if (fpre == 0.0)
         return xpre;
     if (fcur == 0.0)
@@ -299,22 +300,35 @@ static double brentq(residual_args *a, double xa, double xb)
 static int solve_approach(const nc_gap *g, nc_work *w, double N, double *delta)
 {
     residual_args a = {g, w, pow(N, 2.0 / 3.0), 0};
-    double lo = 0.0, hi = DELTA_START;
+    double guess = DELTA_START, first = 0.0;
     int found = 0;
-    for (int s = 0; s < DELTA_STEPS; s++) {
-        double r = residual(&a, hi);
+    for (int s = 0; s < DELTA_STEPS && !found; s++) {
+        first = residual(&a, guess) + a.target;
         if (a.failed)
             return NC_BAD;
-        if (r >= 0.0) {
+        if (first > 0.0)
             found = 1;
-            break;
-        }
-        lo = hi;
-        hi *= DELTA_GROWTH;
+        else
+            guess *= BRACKET_GROWTH;
     }
     if (!found)
         return NC_NO_ROOT;
-    *delta = brentq(&a, lo, hi);
+    guess *= a.target / first;
+    double lo = guess / BRACKET, hi = guess * BRACKET;
+    double f_lo = residual(&a, lo), f_hi = residual(&a, hi);
+    for (int s = 0; s < DELTA_STEPS && f_lo > 0.0; s++) {
+        lo /= BRACKET_GROWTH;
+        f_lo = residual(&a, lo);
+    }
+    for (int s = 0; s < DELTA_STEPS && f_hi < 0.0; s++) {
+        hi *= BRACKET_GROWTH;
+        f_hi = residual(&a, hi);
+    }
+    if (a.failed)
+        return NC_BAD;
+    if (!(f_lo <= 0.0 && 0.0 <= f_hi))
+        return NC_NO_ROOT;
+    *delta = brentq(&a, lo, hi, f_lo, f_hi);
     return a.failed ? NC_BAD : NC_OK;
 }
 

@@ -393,3 +393,29 @@ def test_c_refuses_bad_input_naming_it(native):
     bad = normal.SampledGap(g.y0, g.spacing, np.where(np.arange(g.gap.size) == 7, np.inf, g.gap), g.r_roll, g.gamma)
     rc, _, err = native.solve(bad, N68)
     assert rc == -1 and "[7]" in err
+
+
+@pytest.mark.parametrize("dr, dy", [(WORN, 0.0), (groove(0.200, 3e-4), -0.0031), (np.zeros(61), 0.012)])
+def test_c_samples_the_gap_of_the_python_and_solves_it_alike(native, dr, dy):
+    """cg_gap_sample (contact_geometry.c) on the contact table's wheel is sample_gap."""
+    native.cg_table_build.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_double), ctypes.c_int] + [ctypes.c_double] * 6 + [
+        ctypes.c_char_p, ctypes.c_size_t]
+    native.cg_gap_sample.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_int] + [ctypes.POINTER(ctypes.c_double)] * 3
+    native.cg_table_free.argtypes = [ctypes.c_void_p]
+    table, err = ctypes.create_string_buffer(1024), ctypes.create_string_buffer(256)  # opaque cg_table
+    points = np.ascontiguousarray(dr, dtype=float)
+    assert native.cg_table_build(table, points.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), points.size, R0, WIDTH, OFFSET,
+                                 N68, E, NU, err, len(err)) == 0, err.value
+    try:
+        g = gap_of(dr, dy)
+        arrays = [np.zeros(g.gap.size) for _ in range(3)]
+        assert native.cg_gap_sample(table, dy, g.gap.size, *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in arrays)) == 0
+    finally:
+        native.cg_table_free(table)
+    for c_values, py_values in zip(arrays, (g.gap, g.r_roll, g.gamma)):
+        assert c_values == pytest.approx(py_values, rel=1e-13, abs=1e-18)
+    c_gap = normal.SampledGap(0.0, WIDTH / (g.gap.size - 1), *arrays)
+    rc, c, _ = native.solve(c_gap, N68)
+    py = normal.solve_normal_contact(g, N68, E, NU)
+    assert rc == 0 and c.n_patches == len(py.patches)
+    assert [c.patch[k].load for k in range(c.n_patches)] == pytest.approx([p.load for p in py.patches], rel=1e-9)
