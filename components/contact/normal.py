@@ -76,7 +76,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import elliprd
+from scipy.special import ellipkm1, elliprd
 
 from components.contact import rail
 from components.contact.geometry import WheelProfile
@@ -245,19 +245,10 @@ def penetration_factor(A: float, B: float) -> tuple[float, bool]:
     if patch.clipped:
         return FALLBACK_PENETRATION_FACTOR, False
     big, small = max(A, B), min(A, B)
-    k_complement = math.sqrt(small / big)
-    complete_k = math.pi / (2.0 * _agm(1.0, k_complement))
+    complete_k = float(ellipkm1(small / big))  # K(k') of the virtual ellipse, k'^2 = small / big
     area = patch.a * patch.b
     unit_modulus = effective_modulus(1.0, 0.0)  # E* of the unit Hertz patch above, N = 1
     return (2.0 * math.pi / 3.0) * unit_modulus * area**1.5 * (A * B) ** 0.25 * math.sqrt(big) / complete_k, True
-
-
-def _agm(a: float, b: float) -> float:
-    for _ in range(60):
-        if abs(a - b) <= 2.3e-16 * a:
-            break
-        a, b = 0.5 * (a + b), math.sqrt(a * b)
-    return a
 
 
 @dataclass

@@ -621,14 +621,10 @@ int cg_lookup(const cg_table *t, double dy, cg_point *out)
 
 /* ---- Hertz ------------------------------------------------------------------------------ */
 
-/* Complete elliptic integrals at semi-axis ratio k = sqrt(1-e^2) by the arithmetic-geometric
- * mean (Abramowitz & Stegun 17.6): K = pi / (2 AGM(1, k)), E = K (1 - S) with
- * S = sum_n 2^(n-1) c_n^2, c_0^2 = 1 - k^2.  Returns AGM(1, k); *S and *c0sq receive S, c_0^2. */
-static double agm(double k, double *S, double *c0sq)
+double cg_agm(double k, double c0sq, double *S)
 {
     double a = 1.0, b = k, weight = 0.5;
-    *c0sq = (1.0 - k) * (1.0 + k);
-    *S = 0.5 * *c0sq;
+    *S = 0.5 * c0sq;
     for (int it = 0; it < 40; it++) {
         double c = 0.5 * (a - b);
         double a_next = 0.5 * (a + b);
@@ -645,8 +641,8 @@ static double agm(double k, double *S, double *c0sq)
 /* E(e), the complete elliptic integral of the second kind, at semi-axis ratio k. */
 static double ellipe_of_ratio(double k)
 {
-    double S, c0sq;
-    double a = agm(k, &S, &c0sq);
+    double S;
+    double a = cg_agm(k, (1.0 - k) * (1.0 + k), &S);
     return M_PI / (2.0 * a) * (1.0 - S);
 }
 
@@ -656,8 +652,8 @@ static double ellipe_of_ratio(double k)
  * dK/dk = -K P/(c_0^2 k) and dE/dk = k K S / c_0^2. */
 static double log_residual(double u, double log_ratio, double *slope)
 {
-    double k = exp(u), S, c0sq;
-    agm(k, &S, &c0sq);
+    double k = exp(u), S, c0sq = (1.0 - k) * (1.0 + k);
+    cg_agm(k, c0sq, &S);
     double P = c0sq - S, k2 = k * k;
     *slope = (k2 - 2.0 + 2.0 * S) / P + (P + k2 * S) / (c0sq * S);
     return log(P / (k2 * S)) - log_ratio;

@@ -105,6 +105,12 @@ int cg_hertz(double N, double A, double B, double E, double nu, double *a, doubl
  * CG_OK or CG_BAD (non-finite dy, n < 3, empty table). */
 int cg_gap_sample(const cg_table *t, double dy, int n, double *gap, double *r_roll, double *gamma);
 
+/* Complete elliptic integrals at semi-axis ratio k = sqrt(1-e^2) by the arithmetic-geometric mean
+ * (Abramowitz & Stegun 17.6): returns AGM(1, k), K = pi / (2 AGM), and *S = sum_n 2^(n-1) c_n^2
+ * from c_0^2 = c0sq = 1 - k^2 (passed in, so that a small e^2 keeps its precision): E = K (1 - S),
+ * K - E = K S. */
+double cg_agm(double k, double c0sq, double *S);
+
 /* Rail surface at lateral position y: depth z, slope dz/dy, d2z/dy2, transverse curvature. */
 void cg_rail_eval(const cg_rail *r, double y, double *z, double *dz, double *d2z, double *curvature);
 void cg_rail_init(cg_rail *r);

@@ -35,30 +35,11 @@ static const double GL6_X[6] = {-0.9324695142031521, -0.6612093864662645, -0.238
 static const double GL6_W[6] = {0.17132449237917036, 0.3607615730481386, 0.46791393457269104,
                                 0.46791393457269104, 0.3607615730481386, 0.17132449237917036};
 
-/* Arithmetic-geometric mean of (1, kp) and S = sum_n 2^(n-1) c_n^2 with c_0^2 = c0sq (Abramowitz
- * and Stegun 17.6): K = pi / (2 AGM), K - E = K S, free of cancellation for small c0sq. */
-static double agm_sum(double kp, double c0sq, double *S)
-{
-    double a = 1.0, b = kp, weight = 0.5;
-    *S = 0.5 * c0sq;
-    for (int it = 0; it < 60; it++) {
-        double c = 0.5 * (a - b);
-        double a_next = 0.5 * (a + b);
-        b = sqrt(a * b);
-        a = a_next;
-        weight *= 2.0;
-        *S += weight * c * c;
-        if (fabs(c) <= 2.3e-16 * a)
-            break;
-    }
-    return a;
-}
-
 double nc_strip_kernel_density(double tau)
 {
     double t2 = tau * tau, root = sqrt(1.0 + t2), S;
     double kp = fabs(tau) / root;
-    double K = M_PI / (2.0 * agm_sum(kp, 1.0 / (1.0 + t2), &S));
+    double K = M_PI / (2.0 * cg_agm(kp, 1.0 / (1.0 + t2), &S)); /* K - E = K S (cg_agm) */
     return 2.0 * root * K * S;
 }
 
@@ -119,16 +100,8 @@ double nc_penetration_factor(double A, double B, int *from_hertz)
         return FALLBACK_PENETRATION_FACTOR;
     double big = A >= B ? A : B, small = A >= B ? B : A;
     double kp = sqrt(small / big);
-    /* the AGM loop of normal._agm: stop before the step once a and b agree */
-    double x = 1.0, y = kp;
-    for (int it = 0; it < 60; it++) {
-        if (fabs(x - y) <= 2.3e-16 * x)
-            break;
-        double xn = 0.5 * (x + y);
-        y = sqrt(x * y);
-        x = xn;
-    }
-    double complete_k = M_PI / (2.0 * x), area = a * b, unit_modulus = 0.5;
+    double S, complete_k = M_PI / (2.0 * cg_agm(kp, (1.0 - kp) * (1.0 + kp), &S));
+    double area = a * b, unit_modulus = 0.5;
     *from_hertz = 1;
     return (2.0 * M_PI / 3.0) * unit_modulus * pow(area, 1.5) * pow(A * B, 0.25) * sqrt(big) / complete_k;
 }

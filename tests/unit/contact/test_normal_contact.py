@@ -9,6 +9,7 @@ cases lie on the R300 crown, where cos(gamma) > 0.998).
 """
 
 import ctypes
+import functools
 import math
 import shutil
 import subprocess
@@ -227,30 +228,41 @@ CASES = {
 KNOWN_MISSES = {"circular groove, two-point", "worn shoulder"}
 
 
-@pytest.mark.parametrize("name", sorted(CASES))
-def test_patches_agree_with_the_half_space_oracle(name, request):
-    if name in KNOWN_MISSES:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="KP's sqrt pressure misses the peak at a sharp groove edge"))
+@functools.lru_cache(maxsize=None)
+def solved_with_oracle(name):
+    """(model result, oracle per model patch, oracle peak) of a case, solved once per session."""
     dr, dy, force = CASES[name]
     g = gap_of(dr, dy)
     result = normal.solve_normal_contact(g, force, E, NU)
-    per_patch, oracle_peak = oracle_patches(result, g, force)
-    assert sum(p.load for p in result.patches) == pytest.approx(force, rel=1e-12)
+    return (result, *oracle_patches(result, g, force))
+
+
+def _relative_errors(name):
+    result, per_patch, _ = solved_with_oracle(name)
+    return np.array([[m.load / load - 1.0, m.area / area - 1.0, m.p_max / peak - 1.0]
+                     for m, (load, area, peak) in zip(result.patches, per_patch)])
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_load_is_carried_and_pressure_stays_below_one_and_a_half_oracle_peaks(name):
+    result, _, oracle_peak = solved_with_oracle(name)
+    assert sum(p.load for p in result.patches) == pytest.approx(CASES[name][2], rel=1e-12)
     assert max(p.p_max for p in result.patches) <= 1.5 * oracle_peak
-    for model, (load, area, peak) in zip(result.patches, per_patch):
-        assert model.load == pytest.approx(load, rel=0.10)
-        assert model.area == pytest.approx(area, rel=0.10)
-        assert model.p_max == pytest.approx(peak, rel=0.10)
 
 
-def test_pressure_stays_below_one_and_a_half_oracle_peaks_everywhere():
-    for name in sorted(KNOWN_MISSES):
-        dr, dy, force = CASES[name]
-        g = gap_of(dr, dy)
-        result = normal.solve_normal_contact(g, force, E, NU)
-        _, oracle_peak = oracle_patches(result, g, force)
-        assert sum(p.load for p in result.patches) == pytest.approx(force, rel=1e-12)
-        assert max(p.p_max for p in result.patches) <= 1.5 * oracle_peak
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_patches_agree_with_the_half_space_oracle(name, request):
+    """Per patch: load, area and peak pressure within 10 % of the oracle's."""
+    if name in KNOWN_MISSES:
+        request.applymarker(pytest.mark.xfail(strict=True, reason="KP's sqrt pressure misses the peak at a sharp groove edge"))
+    assert np.all(np.abs(_relative_errors(name)) < 0.10)
+
+
+@pytest.mark.parametrize("name", sorted(KNOWN_MISSES))
+def test_known_misses_stay_within_their_measured_errors(name):
+    """The misses as measured (circular groove: area -14 %, peak -22 %; worn shoulder: second
+    patch load +17 %, peak -17 %): no worse than 25 %."""
+    assert np.all(np.abs(_relative_errors(name)) < 0.25)
 
 
 def test_second_patch_appears_continuously_with_the_offset():
