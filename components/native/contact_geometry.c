@@ -21,6 +21,7 @@
 #define HEAD_HALF_WIDTH 0.036
 #define FLANK_INCLINATION (1.0 / 20.0)
 #define MIN_CURVATURE_RATIO 1.0e-2
+#define FLAT_RATIO 1.0e-200
 #define CURVATURE_PASSES 8
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -359,6 +360,24 @@ static int contact_points(const cg_table *t, double dy, double N_ref, double E, 
     return count;
 }
 
+/* ---- sampled gap (components/contact/normal.py, sample_gap) ------------------------------ */
+
+int cg_gap_sample(const cg_table *t, double dy, int n, double *gap, double *r_roll, double *gamma)
+{
+    if (!isfinite(dy) || n < 3 || t->m < 4)
+        return CG_BAD;
+    double h = t->tread_width / (n - 1);
+    for (int k = 0; k < n; k++) {
+        double y_t = h * k, z, dz, d2z, curvature;
+        cg_rail_eval(&t->rail, y_t - t->rail_offset + dy, &z, &dz, &d2z, &curvature);
+        profile_value w = wheel_eval(t, y_t);
+        gap[k] = z + w.value;
+        r_roll[k] = t->R0 - w.value;
+        gamma[k] = atan(dz);
+    }
+    return CG_OK;
+}
+
 /* ---- table ------------------------------------------------------------------------------ */
 
 static int fail(char *err, size_t nerr, const char *msg, double value)
@@ -602,14 +621,10 @@ int cg_lookup(const cg_table *t, double dy, cg_point *out)
 
 /* ---- Hertz ------------------------------------------------------------------------------ */
 
-/* Complete elliptic integrals at semi-axis ratio k = sqrt(1-e^2) by the arithmetic-geometric
- * mean (Abramowitz & Stegun 17.6): K = pi / (2 AGM(1, k)), E = K (1 - S) with
- * S = sum_n 2^(n-1) c_n^2, c_0^2 = 1 - k^2.  Returns AGM(1, k); *S and *c0sq receive S, c_0^2. */
-static double agm(double k, double *S, double *c0sq)
+double cg_agm(double k, double c0sq, double *S)
 {
     double a = 1.0, b = k, weight = 0.5;
-    *c0sq = (1.0 - k) * (1.0 + k);
-    *S = 0.5 * *c0sq;
+    *S = 0.5 * c0sq;
     for (int it = 0; it < 40; it++) {
         double c = 0.5 * (a - b);
         double a_next = 0.5 * (a + b);
@@ -626,8 +641,8 @@ static double agm(double k, double *S, double *c0sq)
 /* E(e), the complete elliptic integral of the second kind, at semi-axis ratio k. */
 static double ellipe_of_ratio(double k)
 {
-    double S, c0sq;
-    double a = agm(k, &S, &c0sq);
+    double S;
+    double a = cg_agm(k, (1.0 - k) * (1.0 + k), &S);
     return M_PI / (2.0 * a) * (1.0 - S);
 }
 
@@ -637,8 +652,8 @@ static double ellipe_of_ratio(double k)
  * dK/dk = -K P/(c_0^2 k) and dE/dk = k K S / c_0^2. */
 static double log_residual(double u, double log_ratio, double *slope)
 {
-    double k = exp(u), S, c0sq;
-    agm(k, &S, &c0sq);
+    double k = exp(u), S, c0sq = (1.0 - k) * (1.0 + k);
+    cg_agm(k, c0sq, &S);
     double P = c0sq - S, k2 = k * k;
     *slope = (k2 - 2.0 + 2.0 * S) / P + (P + k2 * S) / (c0sq * S);
     return log(P / (k2 * S)) - log_ratio;
@@ -681,7 +696,9 @@ int cg_hertz(double N, double A, double B, double E, double nu, double *a, doubl
         !(nu > -1.0 && nu < 0.5) || (A <= 0.0 && B <= 0.0))
         return CG_BAD;
     double big = A >= B ? A : B, small = A >= B ? B : A;
-    int clipped = small < MIN_CURVATURE_RATIO * big;
+    /* Exact wherever the smaller curvature is > 0 (hertz.py); only where Hertz has no solution
+     * (smaller curvature <= 0, or flat: below FLAT_RATIO of the larger) the flagged fallback. */
+    int clipped = !(small > FLAT_RATIO * big);
     if (clipped)
         small = MIN_CURVATURE_RATIO * big;
     if (N <= 0.0)

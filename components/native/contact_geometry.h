@@ -31,7 +31,7 @@
 
 /* Return codes of cg_hertz and cg_lookup. */
 #define CG_OK 0
-#define CG_CLIPPED 1  /* cg_hertz: conformal contact, smaller curvature clipped */
+#define CG_CLIPPED 1  /* cg_hertz: no Hertz solution (smaller curvature <= 0): fallback patch */
 #define CG_OUT_OF_RANGE 1 /* cg_lookup: in_range is 0 */
 #define CG_BAD (-1)   /* non-finite or invalid arguments */
 
@@ -93,9 +93,23 @@ int cg_lookup(const cg_table *t, double dy, cg_point *out);
 
 /* Hertz ellipse for normal force N (N), relative curvatures A (x), B (y) in 1/m, Young's modulus
  * E (Pa) and Poisson's ratio nu: a along x, b along y (m), p0 (Pa).  N <= 0 gives zeros.
- * Returns CG_OK, CG_CLIPPED (conformal: smaller curvature raised to 1/100 of the larger) or
+ * Exact for every curvature ratio where Hertz has a solution (up to 1e200).  Returns CG_OK,
+ * CG_CLIPPED (no Hertz solution: smaller curvature <= 0, or below 1e-200 of the larger; the
+ * fallback patch with the smaller raised to 1/100 of the larger; the caller reports it) or
  * CG_BAD (non-finite input, E <= 0, nu outside (-1, 0.5), A and B both <= 0; outputs zero). */
 int cg_hertz(double N, double A, double B, double E, double nu, double *a, double *b, double *p0);
+
+/* The undeformed gap z_rail(y_t - rail_offset + dy) + wheel_dr(y_t) (m), rolling radius (m) and
+ * contact angle (rad) at n >= 3 tread points y_t = k tread_width / (n - 1) of the table's wheel:
+ * the input of nc_solve (normal_contact.h; components/contact/normal.py, sample_gap).  Returns
+ * CG_OK or CG_BAD (non-finite dy, n < 3, empty table). */
+int cg_gap_sample(const cg_table *t, double dy, int n, double *gap, double *r_roll, double *gamma);
+
+/* Complete elliptic integrals at semi-axis ratio k = sqrt(1-e^2) by the arithmetic-geometric mean
+ * (Abramowitz & Stegun 17.6): returns AGM(1, k), K = pi / (2 AGM), and *S = sum_n 2^(n-1) c_n^2
+ * from c_0^2 = c0sq = 1 - k^2 (passed in, so that a small e^2 keeps its precision): E = K (1 - S),
+ * K - E = K S. */
+double cg_agm(double k, double c0sq, double *S);
 
 /* Rail surface at lateral position y: depth z, slope dz/dy, d2z/dy2, transverse curvature. */
 void cg_rail_eval(const cg_rail *r, double y, double *z, double *dz, double *d2z, double *curvature);
