@@ -423,13 +423,9 @@ def _check(g: SampledGap, normal_force: float, E: float, nu: float, n_strips: in
         raise ValueError("normal contact: " + "; ".join(problems))
 
 
-def solve_normal_contact(g: SampledGap, normal_force: float, E: float, nu: float,
-                         n_strips: int = STRIPS_PER_PATCH) -> NormalContact:
-    """Kik-Piotrowski patches of the sampled gap g under normal force N (N), Young's modulus E
-    (Pa) and Poisson's ratio nu (module docstring).  N <= 0 gives no patch."""
-    _check(g, normal_force, E, nu, n_strips)
-    if normal_force <= 0.0:
-        return NormalContact((), 0.0, 1.0)
+def _solved_regions(g: SampledGap, normal_force: float, E: float, nu: float) -> tuple[np.ndarray, float, list, float]:
+    """(gap with left-out regions at inf, approach delta, regions at delta, load scale N / sum)
+    of the Kik-Piotrowski solution under N > 0 (module docstring)."""
     e_star = effective_modulus(E, nu)
     f = np.array(g.gap, dtype=float)
     delta = _solve_approach(g, f, normal_force, e_star)
@@ -444,10 +440,35 @@ def solve_normal_contact(g: SampledGap, normal_force: float, E: float, nu: float
             f[lo : hi + 1] = np.inf
         delta = _solve_approach(g, f, normal_force, e_star)
         regions = _regions(g, f, delta, e_star)
-    total = sum(r.load for r in regions)
-    scale = normal_force / total
+    return f, delta, regions, normal_force / sum(r.load for r in regions)
+
+
+def solve_normal_contact(g: SampledGap, normal_force: float, E: float, nu: float,
+                         n_strips: int = STRIPS_PER_PATCH) -> NormalContact:
+    """Kik-Piotrowski patches of the sampled gap g under normal force N (N), Young's modulus E
+    (Pa) and Poisson's ratio nu (module docstring).  N <= 0 gives no patch."""
+    _check(g, normal_force, E, nu, n_strips)
+    if normal_force <= 0.0:
+        return NormalContact((), 0.0, 1.0)
+    f, delta, regions, scale = _solved_regions(g, normal_force, E, nu)
     patches = tuple(sorted((_patch(g, f, r, scale, n_strips) for r in regions), key=lambda p: p.y_ref))
-    return NormalContact(patches, float(delta), float(total / normal_force))
+    return NormalContact(patches, float(delta), float(1.0 / scale))
+
+
+def sample_fields(g: SampledGap, normal_force: float, E: float, nu: float) -> tuple[np.ndarray, np.ndarray]:
+    """The solution on the samples themselves: half-length xl (m) and peak pressure p (Pa) of the
+    semi-elliptic pressure along x at every sample (0 outside the patches), the load
+    sum_k (pi/2) p_k xl_k spacing / cos(gamma_i) = N; what components.contact.normal_table stores."""
+    _check(g, normal_force, E, nu, 1)
+    xl = np.zeros(g.gap.size)
+    p = np.zeros(g.gap.size)
+    if normal_force <= 0.0:
+        return xl, p
+    _, _, regions, scale = _solved_regions(g, normal_force, E, nu)
+    for r in regions:
+        xl[r.lo : r.hi + 1] = r.xl
+        p[r.lo : r.hi + 1] = r.peak * scale * r.shape
+    return xl, p
 
 
 def _patch(g: SampledGap, f: np.ndarray, r: _Region, scale: float, n_strips: int) -> Patch:
@@ -512,6 +533,7 @@ __all__ = [
     "Patch",
     "NormalContact",
     "sample_gap",
+    "sample_fields",
     "strip_kernel_density",
     "reference_strip_integral",
     "penetration_factor",

@@ -109,21 +109,20 @@ class NormalTable:
         """The patches at normal force N > 0 (N) and offset dy (m), by decreasing load."""
         xl, p = self.fields(N, dy)
         h = self.cell
-        runs = _runs(xl > 0.0)
-        load = [float(np.sum(0.5 * math.pi * p[lo:hi] * xl[lo:hi]) * h) for lo, hi in runs]
-        order = sorted(range(len(runs)), key=lambda i: -load[i])[:MAX_PATCHES]
-        total = sum(load[i] for i in order)
-        out = []
-        for i in order:
-            lo, hi = runs[i]
-            out.append(self._patch(N * load[i] / total, dy, lo, hi, xl, p))
-        return out
+        runs = []
+        for lo, hi in _runs(xl > 0.0):
+            ref = lo + int(np.argmax(p[lo:hi]))
+            gamma = math.atan(float(rail.rail_slope(ref * h - self.rail_offset + dy)))
+            load = float(np.sum(0.5 * math.pi * p[lo:hi] * xl[lo:hi])) * h / math.cos(gamma)
+            runs.append((load, lo, hi, ref, gamma))
+        runs = _by_load(runs)[:MAX_PATCHES]
+        total = sum(r[0] for r in runs)
+        return [self._patch(N * load / total, lo, hi, ref, gamma, xl, p) for load, lo, hi, ref, gamma in runs]
 
-    def _patch(self, normal_force: float, dy: float, lo: int, hi: int, xl: np.ndarray, p: np.ndarray) -> StripPatch:
+    def _patch(self, normal_force: float, lo: int, hi: int, ref: int, gamma: float, xl: np.ndarray,
+               p: np.ndarray) -> StripPatch:
         h = self.cell
-        ref = lo + int(np.argmax(p[lo:hi]))
         yc = ref * h
-        gamma = math.atan(float(rail.rail_slope(yc - self.rail_offset + dy)))
         cos_gamma = math.cos(gamma)
         n = self.n_strips
         edges = (lo - 0.5) * h + (hi - lo) * h * np.arange(n + 1) / n
@@ -133,6 +132,25 @@ class NormalTable:
         w = np.diff(edges) / cos_gamma
         return make_patch(normal_force, yc, gamma, float(self.profile.radius(yc)), self.nu, y, w, xl_strip,
                           shape, 0.5 * (hi - lo) * h / cos_gamma)
+
+
+#: Loads within this relative difference count as equal when patches are ordered (a symmetric
+#: groove's two patches): the one nearer the tread's start comes first, in Python and C alike.
+LOAD_TIE = 1.0e-9
+
+
+def _by_load(runs: list[tuple]) -> list[tuple]:
+    """Runs (load first, in tread order) by decreasing load, ties (LOAD_TIE) in tread order; an
+    insertion sort, as the C kernel's."""
+    out = list(runs)
+    for i in range(1, len(out)):
+        key = out[i]
+        j = i - 1
+        while j >= 0 and out[j][0] < key[0] * (1.0 - LOAD_TIE):
+            out[j + 1] = out[j]
+            j -= 1
+        out[j + 1] = key
+    return out
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:

@@ -718,9 +718,7 @@ int cg_hertz(double N, double A, double B, double E, double nu, double *a, doubl
     return clipped ? CG_CLIPPED : CG_OK;
 }
 
-/* ---- the gap and the wheel for the non-Hertzian normal contact (normal_table.c) --------- */
-
-double cg_gap(const cg_table *t, double dy, double y_t) { return gap(t, dy, y_t); }
+/* ---- the wheel and the rail for the non-Hertzian normal contact (normal_table.c) -------- */
 
 double cg_wheel_radius(const cg_table *t, double y_t) { return t->R0 - wheel_eval(t, y_t).value; }
 

@@ -115,10 +115,8 @@ double cg_agm(double k, double c0sq, double *S);
 void cg_rail_eval(const cg_rail *r, double y, double *z, double *dz, double *d2z, double *curvature);
 void cg_rail_init(cg_rail *r);
 
-/* The undeformed vertical gap rail z + wheel_dr at tread position y_t for offset dy (m, up to a
- * constant; geometry._gap), the wheel's rolling radius R0 - wheel_dr(y_t) (m) and the rail slope
+/* The wheel's rolling radius R0 - wheel_dr(y_t) (m) at tread position y_t and the rail slope
  * dz/dy at rail position y_rail, for the non-Hertzian normal contact. */
-double cg_gap(const cg_table *t, double dy, double y_t);
 double cg_wheel_radius(const cg_table *t, double y_t);
 double cg_rail_slope(const cg_table *t, double y_rail);
 

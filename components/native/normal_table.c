@@ -10,6 +10,7 @@
 
 static const double LOAD_FACTORS[NT_LOADS] = {0.1, 0.3, 0.6, 1.0, 1.5, 2.2};
 #define DEFAULT_N_REF 68.0e3
+#define LOAD_TIE 1.0e-9
 
 void nt_table_free(nt_table *t)
 {
@@ -21,11 +22,33 @@ void nt_table_free(nt_table *t)
     t->lo = t->hi = NULL;
 }
 
+/* normal.sample_fields: the Kik-Piotrowski solution on the samples (xl, p; 0 outside patches). */
+static int sample_fields(const double *gap, const double *r_roll, const double *gamma, int n, double h, double N,
+                         double E, double nu, nc_work *work, float *xl, float *p, char *err, size_t nerr)
+{
+    nc_result res;
+    double total = 0.0, scale;
+    int i, k;
+    if (nc_solve(0.0, h, gap, r_roll, gamma, n, N, E, nu, 1, work, &res, err, (int)nerr) != NC_OK) return -1;
+    for (i = 0; i < work->n_regions; i++) total += work->region[i].load;
+    scale = N / total;
+    for (k = 0; k < n; k++) xl[k] = p[k] = 0.0f;
+    for (i = 0; i < work->n_regions; i++) {
+        const nc_region *r = &work->region[i];
+        for (k = r->lo; k <= r->hi; k++) {
+            xl[k] = (float)work->xl[k];
+            p[k] = (float)(r->peak * scale * work->shape[k]);
+        }
+    }
+    return 0;
+}
+
 int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
                    char *err, size_t nerr)
 {
     const double n_ref = N_ref > 0.0 ? N_ref : DEFAULT_N_REF;
-    double y_cells[NT_CELLS], f[NT_CELLS], r[NT_CELLS];
+    double f[NT_CELLS], r[NT_CELLS], gamma[NT_CELLS];
+    nc_work *work;
     size_t size;
     int k, m, c;
     memset(t, 0, sizeof *t);
@@ -42,38 +65,38 @@ int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, doubl
     t->p = (float *)calloc(size, sizeof(float));
     t->lo = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
     t->hi = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
-    if (!t->xl || !t->p || !t->lo || !t->hi) {
+    work = (nc_work *)malloc(sizeof *work);
+    if (!t->xl || !t->p || !t->lo || !t->hi || !work) {
+        free(work);
         nt_table_free(t);
         snprintf(err, nerr, "out of memory for the normal contact table");
         return -1;
     }
-    for (c = 0; c < NT_CELLS; c++) {
-        y_cells[c] = c * t->cell;
-        r[c] = cg_wheel_radius(g, y_cells[c]);
-    }
     for (k = 0; k < t->n; k++) {
         const double dy = t->dy_min + (t->dy_max - t->dy_min) * k / (t->n - 1);
-        for (c = 0; c < NT_CELLS; c++) f[c] = cg_gap(g, dy, y_cells[c]);
+        cg_gap_sample(g, dy, NT_CELLS, f, r, gamma);
         for (m = 0; m < NT_LOADS; m++) {
             const size_t at = ((size_t)k * NT_LOADS + m) * NT_CELLS;
-            if (nc_cell_fields(f, r, NT_CELLS, t->cell, t->loads[m], E, nu, t->xl + at, t->p + at) != 0) {
+            int lo = NT_CELLS, hi = 0;
+            if (sample_fields(f, r, gamma, NT_CELLS, t->cell, t->loads[m], E, nu, work, t->xl + at, t->p + at, err,
+                              nerr) != 0) {
+                size_t used = strlen(err);
+                snprintf(err + used, nerr > used ? nerr - used : 0, " (dy = %g m, N = %g N)", dy, t->loads[m]);
+                free(work);
                 nt_table_free(t);
-                snprintf(err, nerr, "no normal contact solution at dy = %g m, N = %g N", dy, t->loads[m]);
                 return -1;
             }
-            {
-                int lo = NT_CELLS, hi = 0;
-                for (c = 0; c < NT_CELLS; c++) {
-                    if (t->xl[at + c] != 0.0 || t->p[at + c] != 0.0) {
-                        if (c < lo) lo = c;
-                        hi = c + 1;
-                    }
+            for (c = 0; c < NT_CELLS; c++) {
+                if (t->xl[at + c] != 0.0f || t->p[at + c] != 0.0f) {
+                    if (c < lo) lo = c;
+                    hi = c + 1;
                 }
-                t->lo[k * NT_LOADS + m] = lo < hi ? lo : 0;
-                t->hi[k * NT_LOADS + m] = hi;
             }
+            t->lo[k * NT_LOADS + m] = lo < hi ? lo : 0;
+            t->hi[k * NT_LOADS + m] = hi;
         }
     }
+    free(work);
     return 0;
 }
 
@@ -99,8 +122,8 @@ static void cell_average(const double *xl, const double *p, double h, double a, 
 int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_patch *out, int max_patches)
 {
     double xl[NT_CELLS], p[NT_CELLS], w[4], scale = 1.0, u, tk, v, s, total = 0.0;
-    double load[NT_CELLS / 2 + 1];
-    int lo[NT_CELLS / 2 + 1], hi[NT_CELLS / 2 + 1], order[NT_CELLS / 2 + 1];
+    double load[NT_CELLS / 2 + 1], gamma[NT_CELLS / 2 + 1];
+    int lo[NT_CELLS / 2 + 1], hi[NT_CELLS / 2 + 1], ref[NT_CELLS / 2 + 1], order[NT_CELLS / 2 + 1];
     int k, m, c, i, j, n_runs = 0, n_out, c_first, c_last;
     const float *corner_xl[4], *corner_p[4];
     const double h = t->cell;
@@ -153,26 +176,30 @@ int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_pat
         xl[c] = sx * scale;
         p[c] = sp * scale;
     }
-    /* runs of cells with xl > 0 */
+    /* runs of samples with xl > 0, each with its reference sample, contact angle and load */
     for (c = c_first; c < c_last;) {
+        double sum = 0.0;
         if (!(xl[c] > 0.0)) {
             c++;
             continue;
         }
         lo[n_runs] = c;
-        load[n_runs] = 0.0;
+        ref[n_runs] = c;
         while (c < c_last && xl[c] > 0.0) {
-            load[n_runs] += 0.5 * M_PI * p[c] * xl[c] * h;
+            sum += 0.5 * M_PI * p[c] * xl[c];
+            if (p[c] > p[ref[n_runs]]) ref[n_runs] = c;
             c++;
         }
         hi[n_runs] = c;
+        gamma[n_runs] = atan(cg_rail_slope(g, ref[n_runs] * h - t->rail_offset + dy));
+        load[n_runs] = sum * h / cos(gamma[n_runs]);
         order[n_runs] = n_runs;
         n_runs++;
     }
-    /* by decreasing load (stable, as Python's sorted) */
+    /* by decreasing load, ties (LOAD_TIE) in tread order (normal_table._by_load) */
     for (i = 1; i < n_runs; i++) {
         const int key = order[i];
-        for (j = i - 1; j >= 0 && load[order[j]] < load[key]; j--) order[j + 1] = order[j];
+        for (j = i - 1; j >= 0 && load[order[j]] < load[key] * (1.0 - LOAD_TIE); j--) order[j + 1] = order[j];
         order[j + 1] = key;
     }
     n_out = n_runs < max_patches ? n_runs : max_patches;
@@ -180,13 +207,10 @@ int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_pat
     for (i = 0; i < n_out; i++) {
         const int run = order[i], n = t->n_strips;
         nt_patch *q = &out[i];
-        int ref = lo[run];
         double cos_gamma;
-        for (c = lo[run]; c < hi[run]; c++)
-            if (p[c] > p[ref]) ref = c;
         q->normal_force = N * load[run] / total;
-        q->yc = ref * h;
-        q->gamma = atan(cg_rail_slope(g, q->yc - t->rail_offset + dy));
+        q->yc = ref[run] * h;
+        q->gamma = gamma[run];
         q->r_roll = cg_wheel_radius(g, q->yc);
         cos_gamma = cos(q->gamma);
         q->half_width = 0.5 * (hi[run] - lo[run]) * h / cos_gamma;

@@ -86,10 +86,19 @@ def test_small_demand_follows_the_creep_coefficient(new_wheel):
     assert out["xi"] == pytest.approx(-100.0 / out["f11"], rel=0.01)
 
 
-def test_demand_above_mu_n_is_gross_slip(new_wheel):
-    out = new_wheel.evaluate(N, 0.5, 0.0, 0.0, 15000.0, 0.0)
-    assert out["gross_slip"] and out["slip_fraction"] == pytest.approx(1.0)
-    assert out["Fx_c"] == pytest.approx(0.2 * N, rel=1e-6)
+@pytest.mark.parametrize("bound", [0, 1])
+def test_demand_above_mu_n_is_gross_slip(bound):
+    """At the creepage cap (xi = v_slip_drive / V = 0.2) the parabolic bound slides everywhere
+    (full slip beyond 32 mu N / (3 pi f11)); under the elliptic bound, infinitely steep at the
+    leading edge, an adhesion zone of relative length ~ (mu p / (|w| xl))^2 remains (analytic:
+    u = (1 - r^2) / (1 + r^2)), here about 1e-4 of the patch."""
+    model = ContactModel({**HERTZ, "bound": bound})
+    out = model.evaluate(N, 0.5, 0.0, 0.0, 15000.0, 0.0)
+    assert out["gross_slip"]
+    if bound == 0:
+        assert out["slip_fraction"] == pytest.approx(1.0) and out["Fx_c"] == pytest.approx(0.2 * N, rel=1e-6)
+    else:
+        assert 0.999 < out["slip_fraction"] < 1.0 and out["Fx_c"] == pytest.approx(0.2 * N, rel=1e-3)
     assert out["v_slide"] == pytest.approx(0.1, rel=0.05)
 
 
