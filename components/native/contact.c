@@ -488,7 +488,12 @@ static int evaluate(cw_instance *inst, int advance) {
 
     if (m->normal_built) {
         nt_patch found[MAX_PATCHES];
-        n_patches = nt_patches(&m->normal, &m->table, N, dy, found, MAX_PATCHES);
+        char err[256] = "";
+        n_patches = nt_patches(&m->normal, N, dy, found, MAX_PATCHES, err, sizeof err);
+        if (n_patches < 0) {
+            cw_log(inst, CW_ERROR, "normal contact: %s", err);
+            return CW_ERROR;
+        }
         for (i = 0; i < n_patches; i++) {
             patch *q = &patches[i];
             memset(q, 0, sizeof *q);

@@ -18,8 +18,12 @@ void nt_table_free(nt_table *t)
     free(t->p);
     free(t->lo);
     free(t->hi);
+    free(t->solved);
+    free(t->work);
     t->xl = t->p = NULL;
     t->lo = t->hi = NULL;
+    t->solved = NULL;
+    t->work = NULL;
 }
 
 /* normal.sample_fields: the Kik-Piotrowski solution on the samples (xl, p; 0 outside patches). */
@@ -43,21 +47,50 @@ static int sample_fields(const double *gap, const double *r_roll, const double *
     return 0;
 }
 
+/* Solve node (k, m) unless done; 0, or -1 with a message in err. */
+static int solve_node(nt_table *t, int k, int m, char *err, size_t nerr)
+{
+    const int node = k * NT_LOADS + m;
+    const size_t at = (size_t)node * NT_CELLS;
+    const double dy = t->dy_min + (t->dy_max - t->dy_min) * k / (t->n - 1);
+    double f[NT_CELLS], r[NT_CELLS], gamma[NT_CELLS];
+    int lo = NT_CELLS, hi = 0, c;
+    if (t->solved[node]) return 0;
+    cg_gap_sample(t->geometry, dy, NT_CELLS, f, r, gamma);
+    if (sample_fields(f, r, gamma, NT_CELLS, t->cell, t->loads[m], t->E, t->nu, t->work, t->xl + at, t->p + at, err,
+                      nerr) != 0) {
+        size_t used = strlen(err);
+        snprintf(err + used, nerr > used ? nerr - used : 0, " (dy = %g m, N = %g N)", dy, t->loads[m]);
+        return -1;
+    }
+    for (c = 0; c < NT_CELLS; c++) {
+        if (t->xl[at + c] != 0.0f || t->p[at + c] != 0.0f) {
+            if (c < lo) lo = c;
+            hi = c + 1;
+        }
+    }
+    t->lo[node] = lo < hi ? lo : 0;
+    t->hi[node] = hi;
+    t->solved[node] = 1;
+    return 0;
+}
+
 int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
                    char *err, size_t nerr)
 {
     const double n_ref = N_ref > 0.0 ? N_ref : DEFAULT_N_REF;
-    double f[NT_CELLS], r[NT_CELLS], gamma[NT_CELLS];
-    nc_work *work;
     size_t size;
-    int k, m, c;
+    int m;
     memset(t, 0, sizeof *t);
+    t->geometry = g;
     t->n = g->n;
     t->dy_min = g->dy_min;
     t->dy_max = g->dy_max;
     t->cell = g->tread_width / NT_INTERVALS;
     t->rail_offset = g->rail_offset;
+    t->E = E;
     t->nu = nu;
+    t->N_ref = N_ref;
     t->n_strips = n_strips;
     for (m = 0; m < NT_LOADS; m++) t->loads[m] = n_ref * LOAD_FACTORS[m];
     size = (size_t)t->n * NT_LOADS * NT_CELLS;
@@ -65,38 +98,25 @@ int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, doubl
     t->p = (float *)calloc(size, sizeof(float));
     t->lo = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
     t->hi = (int *)calloc((size_t)t->n * NT_LOADS, sizeof(int));
-    work = (nc_work *)malloc(sizeof *work);
-    if (!t->xl || !t->p || !t->lo || !t->hi || !work) {
-        free(work);
+    t->solved = (unsigned char *)calloc((size_t)t->n * NT_LOADS, 1);
+    t->work = (nc_work *)malloc(sizeof(nc_work));
+    if (!t->xl || !t->p || !t->lo || !t->hi || !t->solved || !t->work) {
         nt_table_free(t);
         snprintf(err, nerr, "out of memory for the normal contact table");
         return -1;
     }
-    for (k = 0; k < t->n; k++) {
-        const double dy = t->dy_min + (t->dy_max - t->dy_min) * k / (t->n - 1);
-        cg_gap_sample(g, dy, NT_CELLS, f, r, gamma);
-        for (m = 0; m < NT_LOADS; m++) {
-            const size_t at = ((size_t)k * NT_LOADS + m) * NT_CELLS;
-            int lo = NT_CELLS, hi = 0;
-            if (sample_fields(f, r, gamma, NT_CELLS, t->cell, t->loads[m], E, nu, work, t->xl + at, t->p + at, err,
-                              nerr) != 0) {
-                size_t used = strlen(err);
-                snprintf(err + used, nerr > used ? nerr - used : 0, " (dy = %g m, N = %g N)", dy, t->loads[m]);
-                free(work);
-                nt_table_free(t);
-                return -1;
-            }
-            for (c = 0; c < NT_CELLS; c++) {
-                if (t->xl[at + c] != 0.0f || t->p[at + c] != 0.0f) {
-                    if (c < lo) lo = c;
-                    hi = c + 1;
-                }
-            }
-            t->lo[k * NT_LOADS + m] = lo < hi ? lo : 0;
-            t->hi[k * NT_LOADS + m] = hi;
+    /* the centred node at the reference load: a profile without a solution fails at setup */
+    {
+        const double u = (0.0 - t->dy_min) / (t->dy_max - t->dy_min) * (t->n - 1);
+        int k = (int)u, mid = 0;
+        while (mid < NT_LOADS - 1 && LOAD_FACTORS[mid] < 1.0) mid++;
+        if (k > t->n - 1) k = t->n - 1;
+        if (k < 0) k = 0;
+        if (solve_node(t, k, mid, err, nerr) != 0) {
+            nt_table_free(t);
+            return -1;
         }
     }
-    free(work);
     return 0;
 }
 
@@ -119,8 +139,9 @@ static void cell_average(const double *xl, const double *p, double h, double a, 
     *load_mean = sl / (b - a);
 }
 
-int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_patch *out, int max_patches)
+int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches, char *err, size_t nerr)
 {
+    const cg_table *g = t->geometry;
     double xl[NT_CELLS], p[NT_CELLS], w[4], scale = 1.0, u, tk, v, s, total = 0.0;
     double load[NT_CELLS / 2 + 1], gamma[NT_CELLS / 2 + 1];
     int lo[NT_CELLS / 2 + 1], hi[NT_CELLS / 2 + 1], ref[NT_CELLS / 2 + 1], order[NT_CELLS / 2 + 1];
@@ -155,6 +176,7 @@ int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_pat
         int c_lo = NT_CELLS, c_hi = 0;
         for (i = 0; i < 4; i++) {
             const int node = (k + i / 2) * NT_LOADS + m + i % 2;
+            if (solve_node(t, k + i / 2, m + i % 2, err, nerr) != 0) return -1;
             const size_t at = (size_t)node * NT_CELLS;
             corner_xl[i] = t->xl + at;
             corner_p[i] = t->p + at;

@@ -23,6 +23,10 @@ typedef struct nt_table {
     int n_strips;
     float *xl, *p;             /* [n][NT_LOADS][NT_CELLS], single precision (normal_table.py) */
     int *lo, *hi;              /* [n][NT_LOADS]: the node's nonzero cells lie in lo .. hi-1 */
+    unsigned char *solved;     /* [n][NT_LOADS]: node solved (nodes are solved when first needed) */
+    const cg_table *geometry;  /* the contact table whose profile and offsets this one follows */
+    double E, N_ref;
+    struct nc_work *work;      /* the solver's work space */
 } nt_table;
 
 /* One patch of a step: load (N), reference point (tread position yc, contact angle gamma,
@@ -34,13 +38,15 @@ typedef struct nt_patch {
     double y[NT_MAX_STRIPS], w[NT_MAX_STRIPS], xl[NT_MAX_STRIPS], shape[NT_MAX_STRIPS];
 } nt_patch;
 
-/* Build the table for the profile and offsets of g (N_ref > 0, else 68 kN); 0, or -1 with a
- * message in err. */
+/* Set up the table for the profile and offsets of g (kept by pointer; N_ref > 0, else 68 kN) and
+ * solve the node of dy = 0 at N_ref; 0, or -1 with a message in err.  Further nodes are solved
+ * when a step first needs them (each node on its own: the values do not depend on the order). */
 int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
                    char *err, size_t nerr);
 void nt_table_free(nt_table *t);
 
-/* The patches at normal force N > 0 and offset dy, by decreasing load; returns their number. */
-int nt_patches(const nt_table *t, const cg_table *g, double N, double dy, nt_patch *out, int max_patches);
+/* The patches at normal force N > 0 and offset dy, by decreasing load; returns their number, or
+ * -1 with a message in err when a node has no solution. */
+int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches, char *err, size_t nerr);
 
 #endif

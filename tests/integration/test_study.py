@@ -133,14 +133,19 @@ def default_crane():
 def test_a_chunked_iteration_equals_one_piece(settled, n_chunks):
     """4 cycles in 2 or 4 chunks against one piece, when no crane state carries over from cycle
     to cycle: the amplified increments and the depth profiles agree to 1e-5 (measured 5e-7).
-    The idle rear wheel of this crane does not wear at all: on a straight rail it never reaches
-    the guide rollers, and its rolling-resistance creepage (2e-5) leaves no slip zone."""
+    The idle rear wheel of this crane hardly wears: on a straight rail it never reaches the guide
+    rollers, and its rolling-resistance creepage (2e-5) leaves only the trailing-edge slip zone
+    of the strip-exact solution, of relative length |w| xl / (2 mu q) ~ 1e-3 (Kalker's strip
+    theory; FASTSIM's 12 elements never resolved it): its Archard volume is below 1e-3 of the
+    front wheel's (measured 4.4e-4), and its chunks combine as exactly."""
     one, cut = settled[1]["wear_front"], settled[n_chunks]["wear_front"]
     assert _rel(cut["increment"], one["increment"]) < 1e-5
     assert _rel(cut["depth_profile"], one["depth_profile"]) < 1e-5
     assert cut["volume"] == pytest.approx(one["volume"], rel=1e-5)
     for r in (settled[1], settled[n_chunks]):
-        assert r["wear_rear"]["volume_archard"] == 0.0 and not r["wear_rear"]["increment"].any()
+        assert 0.0 < r["wear_rear"]["volume_archard"] < 1e-3 * r["wear_front"]["volume_archard"]
+    rear_one, rear_cut = settled[1]["wear_rear"], settled[n_chunks]["wear_rear"]
+    assert rear_cut["volume"] == pytest.approx(rear_one["volume"], rel=1e-5)
 
 
 @pytest.mark.parametrize("n_chunks", [2, 4])
