@@ -39,8 +39,12 @@ def test_a_warm_up_cycle_counts_no_wear_and_the_cycles_after_it_do():
     v_tail = cold3.first["wear_front"]["volume_archard"] - cold1.first["wear_front"]["volume_archard"]
     assert v_warm > 0
     assert v_warm == pytest.approx(v_tail, rel=0.02)
-    # the idle rear wheel's wear came from the start-up transient only
-    assert warm.first["wear_rear"]["volume_archard"] < 1e-3 * cold1.first["wear_rear"]["volume_archard"] + 1e-18
+    # the idle rear wheel: its start-up transient (the centred start onto a guide roller) is left
+    # out, what remains is the trailing-edge slip of its rolling resistance, local in time too
+    r_warm = warm.first["wear_rear"]["volume_archard"]
+    r_tail = cold3.first["wear_rear"]["volume_archard"] - cold1.first["wear_rear"]["volume_archard"]
+    assert 0.0 < r_warm < 1e-3 * v_warm
+    assert r_warm == pytest.approx(r_tail, rel=0.05)
 
 
 def test_braghins_limit_lowers_n_and_the_real_cycles_with_it():
