@@ -426,8 +426,8 @@ def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps):
 def validate(y, w, xl, p_peak, q_peak, L1, L2, L3, mu, xi, eta, phi, speed, bound) -> list[str]:
     """Every problem of the input, with its place (empty: fine)."""
     problems = []
-    if np.asarray(y).size > STRIPS_PER_PATCH:
-        problems.append(f"strips: at most STRIPS_PER_PATCH = {STRIPS_PER_PATCH}, got {np.asarray(y).size}")
+    if not 1 <= np.asarray(y).size <= STRIPS_PER_PATCH:
+        problems.append(f"strips: 1 .. STRIPS_PER_PATCH = {STRIPS_PER_PATCH} of them, got {np.asarray(y).size}")
     arrays = {"y": y, "w": w, "xl": xl, "p_peak": p_peak, "q_peak": q_peak}
     sizes = {name: np.asarray(a, dtype=float).shape for name, a in arrays.items()}
     if len({s for s in sizes.values()}) != 1 or len(next(iter(sizes.values()))) != 1:
