@@ -213,8 +213,8 @@ def _magnus_step(zc, zs, h, c1, s1, c2, s2, elliptic, xl, m, gx, gy0, k):
     odd = (1.0 - decay) / (2.0 * r) if r > 1e-3 else 1.0 - r + (2.0 / 3.0) * r * r - r * r * r / 3.0
     nc = even * zc + odd * (alpha * zc + (beta + gamma) * zs)
     ns = even * zs + odd * ((beta - gamma) * zc - alpha * zs)
-    norm = _norm(nc, ns)
-    return nc / norm, ns / norm
+    norm = 1.0 / _norm(nc, ns)
+    return nc * norm, ns * norm
 
 
 def _node(elliptic, y, xl, m, L1, L2, gx, gy0, k, c, s, zc, zs):

@@ -153,9 +153,9 @@ static void magnus_step(const strip_def *d, const double za[2], double h, double
     odd = r > 1e-3 ? (1.0 - decay) / (2.0 * r) : 1.0 - r + (2.0 / 3.0) * r * r - r * r * r / 3.0;
     nc = even * za[0] + odd * (alpha * za[0] + (beta + gamma) * za[1]);
     ns = even * za[1] + odd * ((beta - gamma) * za[0] - alpha * za[1]);
-    norm = norm2(nc, ns);
-    zb[0] = nc / norm;
-    zb[1] = ns / norm;
+    norm = 1.0 / norm2(nc, ns);
+    zb[0] = nc * norm;
+    zb[1] = ns * norm;
 }
 
 /* Integrands per d psi at (cos, sin) = (c, s): fx, fy, mz, |p|, |p||s|, sliding test (< 0: adheres). */
