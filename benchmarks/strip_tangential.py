@@ -1,8 +1,8 @@
 """Cost of the strip-exact tangential solution (components/native/strip_tangential.c) per patch.
 
 The Hertz patch of issue 9 (a = 8, b = 4 mm, 82 kN, G = 82 GPa, nu = 0.28, mu = 0.3) cut into
-12 Chebyshev strips; the C function is timed in a C loop (clock_gettime around 20000 calls, best
-of 5, so neither ctypes nor Python is in the figure).  Prints one line per case,
+12 Chebyshev strips; the C function is timed in a C loop (process CPU time around 20000 calls,
+best of 5, so neither ctypes, Python nor other processes on a shared machine are in the figure).  Prints one line per case,
 ``strip tangential: X us per patch (12 strips), <case>``: pure longitudinal creepage (closed
 form), a typical crane spin and the spin case of issue 9 (direction equation integrated).
 """
@@ -37,12 +37,12 @@ double time_strip_tangential(int calls, int n, const double *y, const double *w,
     st_result r;
     double sink = 0.0;
     int i;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t0);
     for (i = 0; i < calls; i++) {
         strip_tangential(n, y, w, xl, p, q, L1, L2, L3, mu, xi * (1.0 + 1e-12 * (i & 3)), eta, phi, 3.0, bound, 0, &r);
         sink += r.Fx;
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t1);
     return sink == 12345.0 ? 0.0 : ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / calls;
 }
 """

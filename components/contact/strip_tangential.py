@@ -41,7 +41,7 @@ Riccati equation for tan(theta/2)), so each step is a fourth-order Magnus step (
 commutator term; Blanes, Casas, Oteo and Ros 2009) with the 2 x 2 exponential in closed form:
 exact without spin, stable for any creepage (the commutator term is dropped where it would
 outgrow the relaxation, leaving exponential midpoint).  A slip zone from psi_s takes
-ceil(SLIP_SUBSTEPS (pi - psi_s) / pi) Simpson pairs of such steps; the bound, pressure and moment
+ceil(SLIP_SUBSTEPS (pi - psi_s) / pi) Simpson pairs of such steps (parabolic: at least 2); the bound, pressure and moment
 weights are smooth in psi (sin^n psi), so Simpson on them is accurate.  Re-adhesion is tested at
 the nodes and located by regula falsi on the Magnus dense output.  Measured convergence (Hertz
 patch, 12 strips, nine spin and combined cases, against 128 pairs): 8 pairs per pi give forces,
@@ -258,14 +258,16 @@ def _pair(args, za, ca, sa, width):
 def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_start, ex, ey, substeps,
                readhesion=True):
     """Slip zone from xi_start (direction e) towards the trailing edge in Simpson pairs of
-    Magnus steps, ceil(substeps (pi - psi_start) / pi) of them (the psi grid's cos and sin by
-    rotation); returns the re-adhesion (psi, px, py), or None at the trailing edge."""
+    Magnus steps, ceil(substeps (pi - psi_start) / pi) of them and at least 2 for the parabolic
+    bound (its rate J ~ 1/sin psi is singular at the trailing edge, where the short slip zones of
+    small creepage sit: 1 pair there errs by 5e-3 in power); the psi grid's cos and sin by
+    rotation.  Returns the re-adhesion (psi, px, py), or None at the trailing edge."""
     args = (elliptic, xl, m, gx, gy0, k)
     node_args = (elliptic, y, xl, m, L1, L2, gx, gy0, k)
     cos_start = max(-1.0, min(1.0, 1.0 - xi_start / xl))
     sin_start = math.sqrt(max(xi_start * (2.0 * xl - xi_start), 0.0)) / xl
     psi_start = math.acos(cos_start)
-    n_pairs = max(1, math.ceil(substeps * (math.pi - psi_start) / math.pi - 1e-9))
+    n_pairs = max(1 if elliptic else 2, math.ceil(substeps * (math.pi - psi_start) / math.pi - 1e-9))
     h = (math.pi - psi_start) / n_pairs
     half = 0.5 * h
     rot1 = (math.cos(GL2[0] * half), math.sin(GL2[0] * half))

@@ -191,7 +191,8 @@ static void magnus_direct(const strip_def *d, const double za[2], double psi_lo,
     magnus_step(d, za, width, cos(p1), sin(p1), cos(p2), sin(p2), zb);
 }
 
-/* Slip zone from xi_start with direction e in ceil(substeps (pi - psi_start)/pi) Simpson pairs;
+/* Slip zone from xi_start with direction e in ceil(substeps (pi - psi_start)/pi) Simpson pairs
+ * (at least 2 with the parabolic bound, singular at the trailing edge);
  * returns 1 with the re-adhesion (psi, px, py), or 0 when it slides to the trailing edge. */
 static double clamp_unit(double v) { return v < -1.0 ? -1.0 : (v > 1.0 ? 1.0 : v); }
 
@@ -203,7 +204,7 @@ static int slip_zone(const strip_def *d, strip_sums *st, double xi_start, double
     const double span = M_PI - psi_start;
     int n_pairs = (int)ceil(substeps * span / M_PI - 1e-9), i, q;
     double h, half, rot1[2], rot2[2], rot_half[2], psi_a = psi_start, ca, sa, za[2], fa[6];
-    if (n_pairs < 1) n_pairs = 1;
+    if (n_pairs < (d->elliptic ? 1 : 2)) n_pairs = d->elliptic ? 1 : 2;
     h = span / n_pairs;
     half = 0.5 * h;
     rot1[0] = cos(GL2_LO * half);

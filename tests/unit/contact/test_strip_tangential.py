@@ -300,11 +300,13 @@ def test_friction_power_balances_the_creep_power_with_spin_for_equal_flexibiliti
 
 @pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
 def test_slip_zone_substeps_are_converged(bound):
-    """The default substeps per slip zone against 64: forces, moment and power within 2e-3."""
+    """The default substeps per slip zone against 128, from small creepage with a little spin to
+    spin-dominated full slip: forces, moment and power within 2e-3."""
     strips = hertz_strips(12)
     for xi, eta, phi in [(0.0, -6.25e-4, 0.625), (2e-3, 1e-3, 2.0), (1e-3, 5e-4, 0.3), (5e-3, -3e-3, 1.0),
-                         (0.0, 0.0, 3.0), (2e-2, 0.0, 0.5)]:
-        reference = model(strips, bound, xi, eta, phi, substeps=64)
+                         (0.0, 0.0, 3.0), (2e-2, 0.0, 0.5), (1e-4, 0.0, 0.05), (3e-4, 0.0, 0.1), (0.0, 1e-4, 0.1),
+                         (0.0, 0.0, 0.05), (2e-4, 1e-4, 0.02)]:
+        reference = model(strips, bound, xi, eta, phi, substeps=128)
         result = model(strips, bound, xi, eta, phi)
         assert max(errors(result, (reference.Fx, reference.Fy, reference.Mz, reference.P_fric))) < 2e-3
 
