@@ -2,9 +2,10 @@
 
 The Hertz patch of issue 9 (a = 8, b = 4 mm, 82 kN, G = 82 GPa, nu = 0.28, mu = 0.3) cut into
 12 Chebyshev strips; the C function is timed in a C loop (process CPU time around 20000 calls,
-best of 5, so neither ctypes, Python nor other processes on a shared machine are in the figure).  Prints one line per case,
-``strip tangential: X us per patch (12 strips), <case>``: pure longitudinal creepage (closed
-form), a typical crane spin and the spin case of issue 9 (direction equation integrated).
+best of 5, so neither ctypes, Python nor other processes on a shared machine are in the
+figure).  Prints one line per case, ``strip tangential: X us per patch (12 strips), <case>``:
+pure longitudinal creepage (closed form), a typical crane spin and the spin case of issue 9
+(direction equation integrated).
 """
 
 from __future__ import annotations

@@ -41,12 +41,14 @@ Riccati equation for tan(theta/2)), so each step is a fourth-order Magnus step (
 commutator term; Blanes, Casas, Oteo and Ros 2009) with the 2 x 2 exponential in closed form:
 exact without spin, stable for any creepage (the commutator term is dropped where it would
 outgrow the relaxation, leaving exponential midpoint).  A slip zone from psi_s takes
-ceil(SLIP_SUBSTEPS (pi - psi_s) / pi) Simpson pairs of such steps (parabolic: at least 2); the bound, pressure and moment
-weights are smooth in psi (sin^n psi), so Simpson on them is accurate.  Re-adhesion is tested at
+ceil(SLIP_SUBSTEPS (pi - psi_s) / pi) Simpson pairs of such steps (parabolic: at least 2); the
+bound, pressure and moment weights are smooth in psi (sin^n psi), so Simpson on them is
+accurate.  Re-adhesion is tested at
 the nodes and located by regula falsi on the Magnus dense output.  Measured convergence (Hertz
-patch, 12 strips, nine spin and combined cases, against 128 pairs): 8 pairs per pi give forces,
-moment and friction power within 1.1e-3 (elliptic) and 1.0e-3 (parabolic), 12 pairs 4e-5 and
-3e-4, 4 pairs 2-2.5e-2 (tests/unit/contact/test_strip_tangential.py keeps 2e-3).
+patch, 12 strips, fourteen spin and combined cases from xi = 1e-4 with phi = 0.05 1/m to
+spin-dominated full slip, against 256 pairs per pi; worst of Fx, Fy, Mz, P_fric): 8 pairs per pi
+(the default) 1.1e-3 (elliptic) and 1.2e-3 (parabolic), 12 pairs 4e-5 and 7e-4, 6 pairs 1.6e-3
+and 6e-3, 4 pairs 2.5e-2 and 2.1e-2 (tests/unit/contact/test_strip_tangential.py keeps 2e-3).
 
 Outputs per strip (N/m unless stated): work = integral of p_bound |s| dx (p_bound the pressure
 of the bound, so that P_fric = mu |V| sum_j work_j w_j exactly), vs (m/s) the traction-weighted
