@@ -41,12 +41,14 @@ Riccati equation for tan(theta/2)), so each step is a fourth-order Magnus step (
 commutator term; Blanes, Casas, Oteo and Ros 2009) with the 2 x 2 exponential in closed form:
 exact without spin, stable for any creepage (the commutator term is dropped where it would
 outgrow the relaxation, leaving exponential midpoint).  A slip zone from psi_s takes
-ceil(SLIP_SUBSTEPS (pi - psi_s) / pi) Simpson pairs of such steps; the bound, pressure and moment
-weights are smooth in psi (sin^n psi), so Simpson on them is accurate.  Re-adhesion is tested at
+ceil(SLIP_SUBSTEPS (pi - psi_s) / pi) Simpson pairs of such steps (parabolic: at least 2); the
+bound, pressure and moment weights are smooth in psi (sin^n psi), so Simpson on them is
+accurate.  Re-adhesion is tested at
 the nodes and located by regula falsi on the Magnus dense output.  Measured convergence (Hertz
-patch, 12 strips, nine spin and combined cases, against 128 pairs): 8 pairs per pi give forces,
-moment and friction power within 1.1e-3 (elliptic) and 1.0e-3 (parabolic), 12 pairs 4e-5 and
-3e-4, 4 pairs 2-2.5e-2 (tests/unit/contact/test_strip_tangential.py keeps 2e-3).
+patch, 12 strips, fourteen spin and combined cases from xi = 1e-4 with phi = 0.05 1/m to
+spin-dominated full slip, against 256 pairs per pi; worst of Fx, Fy, Mz, P_fric): 8 pairs per pi
+(the default) 1.1e-3 (elliptic) and 1.2e-3 (parabolic), 12 pairs 4e-5 and 7e-4, 6 pairs 1.6e-3
+and 6e-3, 4 pairs 2.5e-2 and 2.1e-2 (tests/unit/contact/test_strip_tangential.py keeps 2e-3).
 
 Outputs per strip (N/m unless stated): work = integral of p_bound |s| dx (p_bound the pressure
 of the bound, so that P_fric = mu |V| sum_j work_j w_j exactly), vs (m/s) the traction-weighted
@@ -213,8 +215,8 @@ def _magnus_step(zc, zs, h, c1, s1, c2, s2, elliptic, xl, m, gx, gy0, k):
     odd = (1.0 - decay) / (2.0 * r) if r > 1e-3 else 1.0 - r + (2.0 / 3.0) * r * r - r * r * r / 3.0
     nc = even * zc + odd * (alpha * zc + (beta + gamma) * zs)
     ns = even * zs + odd * ((beta - gamma) * zc - alpha * zs)
-    norm = _norm(nc, ns)
-    return nc / norm, ns / norm
+    norm = 1.0 / _norm(nc, ns)
+    return nc * norm, ns * norm
 
 
 def _node(elliptic, y, xl, m, L1, L2, gx, gy0, k, c, s, zc, zs):
@@ -258,14 +260,16 @@ def _pair(args, za, ca, sa, width):
 def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_start, ex, ey, substeps,
                readhesion=True):
     """Slip zone from xi_start (direction e) towards the trailing edge in Simpson pairs of
-    Magnus steps, ceil(substeps (pi - psi_start) / pi) of them (the psi grid's cos and sin by
-    rotation); returns the re-adhesion (psi, px, py), or None at the trailing edge."""
+    Magnus steps, ceil(substeps (pi - psi_start) / pi) of them and at least 2 for the parabolic
+    bound (its rate J ~ 1/sin psi is singular at the trailing edge, where the short slip zones of
+    small creepage sit: 1 pair there errs by 5e-3 in power); the psi grid's cos and sin by
+    rotation.  Returns the re-adhesion (psi, px, py), or None at the trailing edge."""
     args = (elliptic, xl, m, gx, gy0, k)
     node_args = (elliptic, y, xl, m, L1, L2, gx, gy0, k)
     cos_start = max(-1.0, min(1.0, 1.0 - xi_start / xl))
     sin_start = math.sqrt(max(xi_start * (2.0 * xl - xi_start), 0.0)) / xl
     psi_start = math.acos(cos_start)
-    n_pairs = max(1, math.ceil(substeps * (math.pi - psi_start) / math.pi - 1e-9))
+    n_pairs = max(1 if elliptic else 2, math.ceil(substeps * (math.pi - psi_start) / math.pi - 1e-9))
     h = (math.pi - psi_start) / n_pairs
     half = 0.5 * h
     rot1 = (math.cos(GL2[0] * half), math.sin(GL2[0] * half))
@@ -426,8 +430,8 @@ def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps):
 def validate(y, w, xl, p_peak, q_peak, L1, L2, L3, mu, xi, eta, phi, speed, bound) -> list[str]:
     """Every problem of the input, with its place (empty: fine)."""
     problems = []
-    if np.asarray(y).size > STRIPS_PER_PATCH:
-        problems.append(f"strips: at most STRIPS_PER_PATCH = {STRIPS_PER_PATCH}, got {np.asarray(y).size}")
+    if not 1 <= np.asarray(y).size <= STRIPS_PER_PATCH:
+        problems.append(f"strips: 1 .. STRIPS_PER_PATCH = {STRIPS_PER_PATCH} of them, got {np.asarray(y).size}")
     arrays = {"y": y, "w": w, "xl": xl, "p_peak": p_peak, "q_peak": q_peak}
     sizes = {name: np.asarray(a, dtype=float).shape for name, a in arrays.items()}
     if len({s for s in sizes.values()}) != 1 or len(next(iter(sizes.values()))) != 1:
