@@ -13,6 +13,7 @@ connections take a general path through fmpy's methods.
 from __future__ import annotations
 
 import ctypes
+import inspect
 import math
 import platform
 import re
@@ -231,13 +232,37 @@ class FmuInstance:
         self._call("exitInitializationMode", self.fmu.exitInitializationMode, time=time)
 
     def do_step(self, t: float, h: float) -> None:
-        """A doStep by fmpy's layer (the general path)."""
+        """A doStep by fmpy's layer (the general path); raises :class:`EndRequested` when the
+        FMU asks to end the run, a SimulationError when it fails."""
         if self.fmi3:
-            _, terminate, _, _ = self._call("doStep", self.fmu.doStep, t, h, time=t)
+            _, terminate, early, last = self._call("doStep", self.fmu.doStep, t, h, time=t)
             if terminate:
-                raise SimulationError(self.name, t, "terminateSimulation", self.log)
-        else:
-            self._call("doStep", self.fmu.doStep, t, h, time=t)
+                raise EndRequested(self.name, last if early else t + h)
+            return
+        try:
+            self.fmu.doStep(t, h)
+        except Exception as e:
+            self.step_failed(t, getattr(e, "status", 3), "doStep", cause=e)
+
+    def step_failed(self, t: float, status: int, what: str, cause: Exception | None = None):
+        """After a doStep that did not return OK: :class:`EndRequested` if an FMI 2 FMU
+        returned Discard and says it terminated (fmi2GetBooleanStatus(fmi2Terminated), FMI 2.0.4
+        section 4.2.3), at the time it reached (fmi2LastSuccessfulTime, else ``t``); a
+        SimulationError naming the status otherwise."""
+        if status == 2 and not self.fmi3:
+            from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+            try:
+                terminated = self.fmu.getBooleanStatus(fmi2Terminated)
+            except Exception:
+                terminated = False
+            if terminated:
+                try:
+                    reached = float(self.fmu.getRealStatus(fmi2LastSuccessfulTime))
+                except Exception:
+                    reached = t
+                raise EndRequested(self.name, reached)
+        raise SimulationError(self.name, t, status, self.log, what=what) from cause
 
     def reset(self) -> None:
         self._call("reset", self.fmu.reset)
@@ -252,9 +277,29 @@ class FmuInstance:
             self.component = None
 
 
+def _change(a, b) -> float:
+    """Relative change between two exchanged values (absolute below 1); inf for any change
+    of a non-numeric value."""
+    if isinstance(a, (bytes, str)) or isinstance(b, (bytes, str)):
+        return 0.0 if a == b else math.inf
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.maximum(np.abs(a), np.abs(b))), initial=0.0))
+
+
+class EndRequested(Exception):
+    """An FMU asked to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation)
+    having reached ``time``: the master stops there cleanly and records the final values."""
+
+    def __init__(self, instance: str, time: float):
+        super().__init__(f"instance {instance!r} requested termination at t = {time:.9g} s")
+        self.instance = instance
+        self.time = float(time)
+
+
 @dataclass
 class RunResult:
-    """How a run ended: stop time reached (complete) or an error, and what it cost."""
+    """How a run ended: stop time reached (complete), an FMU's termination request
+    (``ended`` says which and when) or an error, and what it cost."""
 
     complete: bool
     time: float
@@ -264,6 +309,7 @@ class RunResult:
     columns: list[str] = field(default_factory=list)
     data: np.ndarray | None = None  # rows of [time, signals...] when recorded in memory
     step_times: dict[str, np.ndarray] | None = None  # wall time of each doStep, by instance
+    ended: str = "stop time reached"  # or "instance 'x' requested termination at t = ... s", or the error
 
     def frame(self):
         import pandas as pd
@@ -284,6 +330,7 @@ class Master:
         self.logging_on = logging_on
         self.instances: dict[str, FmuInstance] = {}
         self.time = self.spec.start
+        self._k = 0  # communication points passed since the start: the time is start + k H
         self._initialized = False
 
     # ---- life cycle -----------------------------------------------------------------------
@@ -293,7 +340,8 @@ class Master:
             self.instances[name] = FmuInstance(name, self.system.fmus[name], self.logging_on)
 
     def initialize(self, parameters: dict[str, dict] | None = None) -> None:
-        """Set parameters, enter initialization, exchange initial values along the order, exit."""
+        """Set parameters, enter initialization, exchange initial values along the order until
+        they settle, exit."""
         if not self.instances:
             self.instantiate()
         spec = self.spec
@@ -304,19 +352,42 @@ class Master:
             values.update((parameters or {}).get(name, {}))
             if values:
                 inst.set_values(values, time=spec.start)
-        incoming: dict[str, list] = {}
-        for c in spec.connections:
-            si, sv = c.src.split(".", 1)
-            di, dv = c.dst.split(".", 1)
-            incoming.setdefault(di, []).append((si, sv, dv))
-        for name in self.system.order:
-            for si, sv, dv in incoming.get(name, []):
-                value = self.instances[si].get_values([sv], time=spec.start)[0]
-                self.instances[name].set_values({dv: value}, time=spec.start)
+        self._exchange_initial_values()
         for name in self.system.order:
             self.instances[name].exit_init(spec.start)
         self.time = spec.start
+        self._k = 0
         self._initialized = True
+
+    def _exchange_initial_values(self) -> None:
+        """Initial values along the order; with feedback (a connection into an instance earlier
+        in the order) an output computed in initialization mode may depend on an input not yet
+        set, so the passes repeat until no exchanged value changes by more than
+        ``init_tolerance`` (relative, at least absolute), at most ``init_passes`` times."""
+        spec = self.spec
+        pos = {n: k for k, n in enumerate(self.system.order)}
+        links = sorted(((c.src.split(".", 1), c.dst.split(".", 1)) for c in spec.connections),
+                       key=lambda link: pos[link[1][0]])
+        feedback = any(pos[si] >= pos[di] for (si, _), (di, _) in links)
+        previous: list | None = None
+        for _ in range(spec.init_passes if feedback else 1):
+            current = []
+            for (si, sv), (di, dv) in links:
+                value = self.instances[si].get_values([sv], time=spec.start)[0]
+                self.instances[di].set_values({dv: value}, time=spec.start)
+                current.append(value)
+            if previous is not None:
+                change = [(_change(a, b), k) for k, (a, b) in enumerate(zip(previous, current))]
+                worst, k = max(change, default=(0.0, 0))
+                if worst <= spec.init_tolerance:
+                    return
+            previous = current
+        if feedback:
+            (si, sv), (di, dv) = links[k]
+            raise SimulationError(
+                di, spec.start, f"not settled after {spec.init_passes} passes (tolerance {spec.init_tolerance:g}; "
+                f"{si}.{sv} -> {di}.{dv} still changed by {worst:.3g})", self.instances[di].log,
+                what="initial-value exchange")
 
     def terminate(self) -> None:
         for inst in self.instances.values():
@@ -368,17 +439,23 @@ class Master:
     def run(self, recorder=None, stop: float | None = None, progress: Callable[[float], None] | None = None) -> RunResult:
         """Step from the current time to ``stop`` (default: the spec's stop time).
 
-        The recorder receives rows ``[time, signals...]``; on failure its rows so far are kept
-        and it is closed as incomplete, then the SimulationError is raised.
+        Communication points are ``start + k H``, each computed from k (no accumulated
+        rounding), the last one ``stop`` itself, and every step ends exactly where the next
+        begins.  The recorder receives rows ``[time, signals...]``.  An FMU asking to end the
+        run stops it at the time it reached: the final values are recorded, the result says
+        why it ended (``ended``, and ``complete`` is false).  On failure the rows so far are
+        kept, the recorder is closed as incomplete, then the SimulationError is raised.
         """
         if not self._initialized:
             self.initialize()
         spec = self.spec
         stop = spec.stop if stop is None else stop
         h = spec.step
-        n_steps = int(round((stop - self.time) / h))
-        if n_steps < 0 or abs(self.time + n_steps * h - stop) > 1e-9 * max(1.0, abs(stop)):
+        k_end = int(round((stop - spec.start) / h))
+        if k_end < self._k or abs(spec.start + k_end * h - stop) > 1e-9 * max(1.0, abs(stop)):
             raise ValueError(f"stop {stop} is not a whole number of steps {h} from t = {self.time}")
+        points = _Points(spec.start, h, k_end, stop)
+        n_steps = k_end - self._k
         wall0 = _time.perf_counter()
         if self._fast_path_ok():
             loop = _NativeLoop(self) if self.native else _FastLoop(self)
@@ -391,27 +468,57 @@ class Master:
         rec = _MemoryRecorder(columns) if memory else recorder
         if hasattr(rec, "open"):
             rec.open(columns)
-        if self.time == spec.start:
+        if self._k == 0:
             rec.write(loop.record_row(self.time))
         error: SimulationError | None = None
-        steps = 0
+        end: EndRequested | None = None
+        k0 = self._k
         try:
-            steps = loop.run(self.time, h, n_steps, spec.record.every, rec, progress)
+            loop.run(points, k0, spec.record.every, rec, progress)
+            self._k = k_end
+            self.time = stop
+        except EndRequested as e:
+            end = e
+            self._k = k0 + loop.steps_done
+            self.time = e.time
+            if e.time > points.at(self._k) or self._k % spec.record.every:
+                try:
+                    rec.write(loop.record_row(e.time))
+                except SimulationError as failed:
+                    error = failed
         except SimulationError as e:
             error = e
-            steps = loop.steps_done
-        self.time = self.time + steps * h
+            self._k = k0 + loop.steps_done
+            self.time = points.at(self._k)
+        steps = self._k - k0
         wall = _time.perf_counter() - wall0
+        ended = str(error) if error else (str(end) if end else "stop time reached")
         if hasattr(rec, "close"):
-            rec.close(complete=error is None, error=str(error) if error else None)
-        result = RunResult(error is None, self.time, steps, wall, error, columns,
-                           rec.array() if memory else None)
+            status = {"complete": error is None and end is None, "error": str(error) if error else None}
+            if end is not None and "ended" in inspect.signature(rec.close).parameters:
+                status["ended"] = ended
+            rec.close(**status)
+        result = RunResult(error is None and end is None, self.time, steps, wall, error, columns,
+                           rec.array() if memory else None, ended=ended)
         if getattr(loop, "timing", None) is not None:
             result.step_times = {name: loop.timing[:steps, k] for k, name in enumerate(loop.names)}
         if error is not None:
             error.result = result
             raise error
         return result
+
+
+@dataclass(frozen=True)
+class _Points:
+    """The communication points of a run: ``start + k H``, and ``stop`` exactly at ``k_end``."""
+
+    start: float
+    step: float
+    k_end: int
+    stop: float
+
+    def at(self, k: int) -> float:
+        return self.stop if k >= self.k_end else self.start + k * self.step
 
 
 class _MemoryRecorder:
@@ -456,22 +563,21 @@ class _GeneralLoop:
                 raise SimulationError(inst.name, t, f"non-finite output {sv} = {value}", inst.log, what="output")
             self.m.instances[di].set_values({dv: value}, time=t)
 
-    def run(self, t0, h, n, every, rec, progress) -> int:
-        for k in range(n):
-            t = t0 + k * h
+    def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
+        for k in range(k0, points.k_end):
+            t, t_next = points.at(k), points.at(k + 1)
             for inst in self.order:
-                inst.do_step(t, h)
+                inst.do_step(t, t_next - t)
                 if not self.jacobi:
-                    self._exchange(inst, t + h)
+                    self._exchange(inst, t_next)
             if self.jacobi:
                 for inst in self.order:
-                    self._exchange(inst, t + h)
-            self.steps_done = k + 1
+                    self._exchange(inst, t_next)
+            self.steps_done = k + 1 - k0
             if (k + 1) % every == 0:
-                rec.write(self.record_row(t0 + (k + 1) * h))
+                rec.write(self.record_row(t_next))
             if progress is not None and (k + 1) % 1000 == 0:
-                progress(t0 + (k + 1) * h)
-        return n
+                progress(t_next)
 
 
 class _FastLoop:
@@ -547,7 +653,10 @@ class _FastLoop:
                 if not math.isfinite(v):
                     raise SimulationError(si, t, f"non-finite output {n} = {v}", self.m.instances[si].log, what="output")
 
-    def run(self, t0, h, n_steps, every, rec, progress) -> int:
+    def _step_failed(self, name: str, t: float, status: int):
+        self.m.instances[name].step_failed(t, status, "fmi2DoStep")
+
+    def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
         seq = self.seq
         jacobi = self.jacobi
         reduce = np.add.reduce
@@ -569,23 +678,24 @@ class _FastLoop:
                     self._fail(dname, t_next, 3, "fmi2SetReal")
 
         try:
-            for k in range(n_steps):
-                t = t0 + k * h
+            for k in range(k0, points.k_end):
+                t, t_next = points.at(k), points.at(k + 1)
+                h = t_next - t
                 for name, do, comp, outs in seq:
                     st = do(comp, t, h, 1)
                     if st > 1:
-                        self._fail(name, t, st, "fmi2DoStep")
+                        self._step_failed(name, t, st)
                     if not jacobi:
-                        exchange(name, outs, t + h)
+                        exchange(name, outs, t_next)
                 if jacobi:
                     for name, do, comp, outs in seq:
-                        exchange(name, outs, t + h)
-                self.steps_done = k + 1
+                        exchange(name, outs, t_next)
+                self.steps_done = k + 1 - k0
                 if (k + 1) % every == 0:
                     for get, comp, vrs, n, buf, name in rec_calls:
                         if get(comp, vrs, n, buf) > 1:
-                            self._fail(name, t + h, 3, "fmi2GetReal")
-                    row_np[0] = t0 + (k + 1) * h
+                            self._fail(name, t_next, 3, "fmi2GetReal")
+                    row_np[0] = t_next
                     block[filled] = row_np
                     filled += 1
                     if filled == self.BLOCK:
@@ -593,11 +703,10 @@ class _FastLoop:
                         block = np.empty_like(block)
                         filled = 0
                 if progress is not None and (k + 1) % 2000 == 0:
-                    progress(t0 + (k + 1) * h)
+                    progress(t_next)
         finally:
             if filled:
                 rec.write(block[:filled])
-        return n_steps
 
 
 class _NativeLoop(_FastLoop):
@@ -626,7 +735,8 @@ class _NativeLoop(_FastLoop):
         self.names = [name for name, *_rest in self.seq]
         self.timing = None  # set to an (n_steps, n_instances) array to time every doStep
 
-    def run(self, t0, h, n_steps, every, rec, progress) -> int:
+    def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
+        n_steps = points.k_end - k0
         width = len(self.row_np)
         block_rows = max(1, min(self.BLOCK, n_steps // every + 1))
         block = np.zeros((block_rows, width))
@@ -638,35 +748,35 @@ class _NativeLoop(_FastLoop):
         while k < n_steps:
             todo = min(chunk, n_steps - k)
             rc = self.lib.ml_run(self.c_insts, len(self.seq), self.c_pairs, self.c_recs, self.n_recs,
-                                 ctypes.cast(self.row, ctypes.POINTER(ctypes.c_double)), width, t0, h, k, todo, every,
-                                 1 if self.jacobi else 0, block_p, block_rows, ctypes.byref(rows), ctypes.byref(done),
-                                 ctypes.byref(fi), ctypes.byref(fs), ctypes.byref(fk),
-                                 self._timing_slice(k, todo))
+                                 ctypes.cast(self.row, ctypes.POINTER(ctypes.c_double)), width, points.start,
+                                 points.step, k0 + k, todo, every, 1 if self.jacobi else 0, block_p, block_rows,
+                                 ctypes.byref(rows), ctypes.byref(done), ctypes.byref(fi), ctypes.byref(fs),
+                                 ctypes.byref(fk), self._timing_slice(k, todo), points.k_end, points.stop)
             if rows.value:
                 rec.write(block[: rows.value].copy())
             k += done.value
             self.steps_done = k
             if rc == 2:
-                self._native_failure(fi.value, fs.value, fk.value, t0 + k * h, h)
+                t = points.at(k0 + k)
+                self._native_failure(fi.value, fs.value, fk.value, t, points.at(k0 + k + 1))
             if progress is not None:
-                progress(t0 + k * h)
-        return n_steps
+                progress(points.at(k0 + k))
 
     def _timing_slice(self, k: int, todo: int):
         if self.timing is None:
             return None
         return self.timing[k:k + todo].ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
-    def _native_failure(self, i: int, status: int, kind: int, t: float, h: float):
+    def _native_failure(self, i: int, status: int, kind: int, t: float, t_next: float):
         name = self.names[i]
         log = self.m.instances[name].log
         if kind == 1:
-            raise SimulationError(name, t, status, log, what="fmi2DoStep")
+            self._step_failed(name, t, status)
         if kind == 4:
-            self._nan_source(t + h)
-            raise SimulationError(name, t + h, "non-finite output", log, what="output")
+            self._nan_source(t_next)
+            raise SimulationError(name, t_next, "non-finite output", log, what="output")
         what = {2: "fmi2GetReal", 3: "fmi2SetReal", 5: "fmi2GetReal (recording)"}.get(kind, "call")
-        raise SimulationError(name, t + h, status, log, what=what)
+        raise SimulationError(name, t_next, status, log, what=what)
 
 
 def simulate(system: dict | System, recorder=None, base_dir=None, parameters=None, native: bool = True) -> RunResult:

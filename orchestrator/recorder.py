@@ -2,8 +2,8 @@
 
 Memory stays bounded for long runs: rows arrive in blocks from the master and are written as
 they come.  The resolved configuration goes into the file's key-value metadata when the file
-is opened; whether the run completed (and its error) is added when it is closed, so the rows of
-a failed run are kept and marked incomplete.
+is opened; whether the run completed (and its error, or why it ended early) is added when it is
+closed, so the rows of a failed run are kept and marked incomplete.
 """
 
 from __future__ import annotations
@@ -53,13 +53,17 @@ class ParquetRecorder:
         self._writer.write_batch(batch)
         self.rows += len(block)
 
-    def close(self, complete: bool = True, error: str | None = None) -> None:
+    def close(self, complete: bool = True, error: str | None = None, ended: str | None = None) -> None:
+        """Flush and mark the file: complete or not, the error, or why the run ended early
+        (``ended``: an FMU's termination request)."""
         if self._writer is None:
             return
         self._flush()
         status = {"cranewear.complete": "true" if complete else "false"}
         if error:
             status["cranewear.error"] = error
+        if ended:
+            status["cranewear.ended"] = ended
         self._writer.add_key_value_metadata(status)
         self._writer.close()
         self._writer = None

@@ -68,7 +68,7 @@ def library() -> ctypes.CDLL:
             P(MlInst), ctypes.c_int, P(MlPair), P(MlRec), ctypes.c_int, P(ctypes.c_double), ctypes.c_int,
             ctypes.c_double, ctypes.c_double, ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_int,
             P(ctypes.c_double), ctypes.c_long, P(ctypes.c_long), P(ctypes.c_long), P(ctypes.c_int), P(ctypes.c_int), P(ctypes.c_int),
-            P(ctypes.c_double),
+            P(ctypes.c_double), ctypes.c_long, ctypes.c_double,
         ]
         _LIB = lib
     return _LIB

@@ -5,7 +5,9 @@
  * written into a caller-owned block.  Returns when done, when the block is full, or at the
  * first failure (instance, status, kind).  With ``timing`` non-NULL it stores the wall time
  * of every doStep (step-major, n_steps x n_inst), for the component benchmark.  No global
- * state. */
+ * state.  Communication point k is t0 + k h, computed from k (no accumulated rounding), and
+ * t_end exactly at k_end; each step's size is the difference of its two points, so it ends
+ * exactly where the next begins and the last one exactly at t_end. */
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stddef.h>
@@ -58,20 +60,25 @@ static int exchange(ml_pair *p, int *fail_inst, int *fail_status, int *fail_kind
     return 1;
 }
 
+static double point(double t0, double h, long k, long k_end, double t_end) {
+    return k >= k_end ? t_end : t0 + (double)k * h;
+}
+
 int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, double *row,
            int row_len, double t0, double h, long k0, long n_steps, long every, int jacobi,
            double *block, long block_rows, long *rows_written, long *steps_done, int *fail_inst,
-           int *fail_status, int *fail_kind, double *timing) {
+           int *fail_status, int *fail_kind, double *timing, long k_end, double t_end) {
     long k;
     long rows = 0;
     int i, j, r, st;
     *steps_done = 0;
     for (k = 0; k < n_steps; k++) {
-        double t = t0 + (double)(k0 + k) * h;
+        double t = point(t0, h, k0 + k, k_end, t_end);
+        double t_next = point(t0, h, k0 + k + 1, k_end, t_end), step = t_next - t;
         for (i = 0; i < n_inst; i++) {
             struct timespec a, b;
             if (timing) clock_gettime(CLOCK_MONOTONIC, &a);
-            st = inst[i].do_step(inst[i].comp, t, h, 1);
+            st = inst[i].do_step(inst[i].comp, t, step, 1);
             if (timing) {
                 clock_gettime(CLOCK_MONOTONIC, &b);
                 timing[k * n_inst + i] = (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
@@ -91,7 +98,7 @@ int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, 
                 st = recs[r].get(recs[r].comp, recs[r].vr, (size_t)recs[r].n, recs[r].buf);
                 if (st > 1) { *fail_inst = recs[r].inst; *fail_status = st; *fail_kind = FAIL_RECORD; goto failed; }
             }
-            row[0] = t0 + (double)(k0 + k + 1) * h;
+            row[0] = t_next;
             for (j = 0; j < row_len; j++) block[rows * row_len + j] = row[j];
             rows++;
             if (rows == block_rows) {
