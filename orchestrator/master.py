@@ -208,10 +208,12 @@ class FmuInstance:
             self._call(f"set{t}", self._setter(t), vrs, vals, time=time)
 
     def get_values(self, names: Sequence[str], time: float = math.nan) -> list:
+        """Values by name; Strings as text (fmpy's FMI 2 getString gives the C bytes)."""
         out = []
         for n in names:
             t = self._accessor_type(n)
-            out.append(self._call(f"get{t}", self._getter(t), [self.info.variables[n].vr], time=time)[0])
+            value = self._call(f"get{t}", self._getter(t), [self.info.variables[n].vr], time=time)[0]
+            out.append(value.decode("utf-8") if t == "String" and isinstance(value, bytes) else value)
         return out
 
     def _setter(self, t: str):

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -10,6 +12,12 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2Ca
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 
 from components.wear.model import zero_inputs
+
+THIRD_PARTY = Path(__file__).resolve().parent / "fmu" / "third_party"
+_spec = importlib.util.spec_from_file_location("third_party_build", THIRD_PARTY / "build.py")
+#: tests/fmu/third_party/build.py: the hand-written vendor FMUs (``VENDOR_FMUS``, ``build_vendor_fmu``)
+vendor_build = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(vendor_build)
 
 
 def logging_callbacks(sink: Callable[[int, str], None]) -> fmi2CallbackFunctions:

@@ -5,7 +5,6 @@ against the exact discrete recurrence of the coupled system with zero-order hold
 from __future__ import annotations
 
 import ctypes
-import importlib.util
 import inspect
 import subprocess
 from pathlib import Path
@@ -19,19 +18,10 @@ from fmus.examples import LAG
 from orchestrator.errors import ConfigError, SimulationError
 from orchestrator.master import FmuInstance, Master, simulate
 from orchestrator.system import load_system, read_fmu_info
+from support import THIRD_PARTY, vendor_build
 
-THIRD_PARTY = Path(__file__).resolve().parent / "third_party"
-_spec = importlib.util.spec_from_file_location("third_party_build", THIRD_PARTY / "build.py")
-vendor_build = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(vendor_build)
 
 H = 0.01  # communication step, s
-
-
-@pytest.fixture(scope="module")
-def vendor(tmp_path_factory):
-    out = tmp_path_factory.mktemp("vendor_fmus")
-    return {name: str(vendor_build.build_vendor_fmu(name, out)) for name in vendor_build.VENDOR_FMUS}
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,172 @@
+"""What the FMI standard asks of a master beyond what the project's own FMUs use, pinned with
+hand-written vendor FMUs (tests/fmu/third_party): communication points that end exactly at the
+stop time, termination requests (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation),
+an initial-value exchange iterated until it settles, String connections."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from orchestrator.errors import SimulationError
+from orchestrator.master import Master, simulate
+from orchestrator.recorder import ParquetRecorder, read_metadata
+
+H = 0.01  # communication step, s
+
+
+def _edge(vendor, stop=1.0, step=H, record=("e.x",), every=1, **parameters):
+    return {
+        "instances": {"e": {"fmu": vendor["vendor_edge2"], "parameters": {"u": 1.0, **parameters}}},
+        "step": step, "stop": stop, "record": {"signals": list(record), "every": every},
+    }
+
+
+# ---- communication points -------------------------------------------------------------------
+
+STOP_2 = 0.5
+STEPS_2 = sorted({int(round(n)) for n in np.geomspace(STOP_2 / 1e-2, STOP_2 / 1e-4, 64)})
+
+
+def test_the_step_sizes_are_ones_an_accumulating_master_gets_wrong():
+    """More than 60 step sizes between 1e-4 and 1e-2 s, and for many of them the last step of
+    a master adding H (or taking (n-1) H + H) ends past the stop time."""
+    sizes = [STOP_2 / n for n in STEPS_2]
+    assert len(sizes) >= 60 and 1e-4 <= min(sizes) and max(sizes) <= 1e-2 * (1 + 1e-12)
+    overshoot = sum(((n - 1) * (STOP_2 / n) + STOP_2 / n) > STOP_2 for n in STEPS_2)
+    accumulated = sum(math.fsum([STOP_2 / n] * n) != STOP_2 or sum([STOP_2 / n] * n) > STOP_2 for n in STEPS_2)
+    assert overshoot + accumulated > 10
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_every_step_size_ends_exactly_at_the_stop_time_fmi2(vendor, native):
+    """The FMU refuses a step that ends past its stopTime or starts off where the last one ended."""
+    for n in STEPS_2:
+        result = simulate(_edge(vendor, stop=STOP_2, step=STOP_2 / n, every=n), native=native)
+        assert result.complete and result.steps == n, n
+        assert result.data[-1, 0] == STOP_2 and result.time == STOP_2
+        assert result.data[-1, 1] == pytest.approx(STOP_2, rel=1e-12)  # x = integral of u = 1
+
+
+def test_every_step_size_ends_exactly_at_the_stop_time_fmi3(vendor):
+    stop = 0.05
+    steps = sorted({int(round(n)) for n in np.geomspace(stop / 1e-2, stop / 1e-4, 72)})
+    assert len(steps) >= 60
+    for n in steps:
+        result = simulate({"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0}}},
+                           "step": stop / n, "stop": stop, "record": {"signals": ["f.y"], "every": n}})
+        assert result.complete and result.steps == n and result.data[-1, 0] == stop, n
+        assert result.data[-1, 1] == pytest.approx(1 - math.exp(-stop / 0.1), rel=1e-9)
+
+
+def test_runs_in_pieces_keep_the_points_of_one_run(vendor):
+    m = Master(_edge(vendor, stop=STOP_2, step=STOP_2 / 777))
+    try:
+        m.initialize()
+        first = m.run(stop=STOP_2 / 777 * 300)
+        second = m.run()
+        assert first.complete and second.complete and second.time == STOP_2
+        assert m.get("e.steps") == 777
+    finally:
+        m.free()
+
+
+# ---- termination requests ---------------------------------------------------------------------
+
+@pytest.mark.parametrize("native", [True, False])
+def test_an_fmi2_termination_request_ends_the_run_with_the_final_row(vendor, native):
+    result = simulate(_edge(vendor, terminate_at=0.505), native=native)
+    assert not result.complete and result.error is None
+    assert "instance 'e' requested termination at t = 0.505" in result.ended
+    np.testing.assert_allclose(result.data[:-1, 0], np.arange(51) * H, rtol=0, atol=1e-15)
+    assert result.data[-1, 0] == 0.505 and result.time == 0.505
+    assert result.data[-1, 1] == pytest.approx(0.505, rel=1e-12)  # x integrated up to 0.505
+    assert result.steps == 50  # whole steps; the 51st ended early
+
+
+def test_the_parquet_result_says_why_the_run_ended_early(vendor, tmp_path):
+    path = tmp_path / "run.parquet"
+    simulate(_edge(vendor, terminate_at=0.505, record=("e.x", "e.y"), every=7), recorder=ParquetRecorder(path))
+    import pandas as pd
+
+    frame = pd.read_parquet(path)
+    assert frame["time"].iloc[-1] == 0.505 and len(frame) == 50 // 7 + 2
+    meta = read_metadata(path)
+    assert meta["cranewear.complete"] == "false" and "cranewear.error" not in meta
+    assert "requested termination at t = 0.505" in meta["cranewear.ended"]
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_an_fmi3_termination_request_ends_the_run(vendor, scheme):
+    raw = {"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0, "terminate_at": 0.295}},
+                         "e": {"fmu": vendor["vendor_edge2"]}},
+           "connections": [{"src": "f.y", "dst": "e.u"}],
+           "step": H, "stop": 1.0, "scheme": scheme, "record": {"signals": ["f.y", "e.steps"]}}
+    result = simulate(raw)
+    assert not result.complete and "instance 'f' requested termination at t = 0.3" in result.ended
+    assert len(result.data) == 31 and result.data[-1, 0] == pytest.approx(0.3, abs=1e-15)
+    assert result.data[-1, 1] == pytest.approx(1 - math.exp(-0.3 / 0.1), rel=1e-12)
+    assert result.data[-1, 2] == 29  # f is first in the order: e did not step in the last step
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_a_discard_without_termination_is_an_error_naming_it(vendor, native):
+    with pytest.raises(SimulationError) as info:
+        simulate(_edge(vendor, discard_at=0.3), native=native)
+    e = info.value
+    assert e.status == "Discard" and e.instance == "e" and e.time == pytest.approx(0.3)
+    assert "returned Discard" in str(e) and "discarded: past discard_at = 0.3" in str(e)
+    assert len(e.result.data) == 31 and e.result.data[-1, 0] == pytest.approx(0.3)
+
+
+# ---- initial values in a loop ------------------------------------------------------------------
+
+def _feedback_pair(vendor, gain_a, offset_a, gain_b=1.0, offset_b=0.0):
+    """a.y = gain_a a.u + offset_a and b.y = gain_b b.u + offset_b in initialization, a.y -> b.u,
+    b.y -> a.u: the consistent start is the fixed point of both."""
+    return {
+        "instances": {"a": {"fmu": vendor["vendor_edge2"], "parameters": {"gain": gain_a, "offset": offset_a}},
+                      "b": {"fmu": vendor["vendor_edge2"], "parameters": {"gain": gain_b, "offset": offset_b}}},
+        "connections": [{"src": "a.y", "dst": "b.u"}, {"src": "b.y", "dst": "a.u"}],
+        "step": H, "stop": 0.1, "record": {"signals": ["a.y", "b.y", "a.x", "b.x"]},
+    }
+
+
+def test_initial_values_in_a_loop_are_exchanged_until_they_settle(vendor):
+    """a.y = 0.5 b.y + 1, b.y = a.y: a.y = b.y = 2 (one pass in order would leave a.u = 0)."""
+    m = Master(_feedback_pair(vendor, 0.5, 1.0))
+    try:
+        m.initialize()
+        assert m.get("a.u") == pytest.approx(2.0, rel=1e-9) and m.get("b.u") == pytest.approx(2.0, rel=1e-9)
+        frame = m.run().frame()
+        assert frame[["a.y", "b.y"]].iloc[0].tolist() == pytest.approx([2.0, 2.0], rel=1e-9)
+        # both inputs held at 2 over the steps: x = 2 t
+        assert frame[["a.x", "b.x"]].iloc[-1].tolist() == pytest.approx([0.2, 0.2], rel=1e-9)
+    finally:
+        m.free()
+
+
+def test_initial_values_that_never_settle_are_a_clear_error(vendor):
+    raw = _feedback_pair(vendor, 1.0, 1.0)  # a.y = b.y + 1, b.y = a.y: no fixed point
+    raw["init_passes"] = 20
+    with pytest.raises(SimulationError) as info:
+        simulate(raw)
+    text = str(info.value)
+    assert "initial-value exchange" in text and "not settled after 20 passes" in text and "b.y -> a.u still changed by" in text
+
+
+# ---- String connections --------------------------------------------------------------------------
+
+def test_an_fmi2_string_connection_carries_text(vendor):
+    raw = {"instances": {"a": {"fmu": vendor["vendor_edge2"], "parameters": {"label_in": "wheel 3, grüner Lauf"}},
+                         "b": {"fmu": vendor["vendor_edge2"]}},
+           "connections": [{"src": "a.label", "dst": "b.label_in"}], "step": H, "stop": 0.05}
+    m = Master(raw)
+    try:
+        m.initialize()
+        m.run()
+        assert m.get("b.label") == "wheel 3, grüner Lauf"
+    finally:
+        m.free()
