@@ -8,7 +8,8 @@
  *     i1..i2 touches at most four rows of the columns the strips reach (plus row 0 for full
  *     revolutions), whatever the grid size; the depth is its prefix sum along x, formed when read.
  * colsum[c] (sum over the rows of column c) is kept up to date, so the transverse profile costs
- * O(n_y) to read; the cell maxima and the amplified update are computed lazily in cw_refresh.
+ * O(n_y) to read; the cell maxima, the profile update (from colsum) and the out-of-roundness (from
+ * the amplified grid) are computed in cw_refresh when first read after a step, once per step.
  */
 #include <math.h>
 #include <stdint.h>
@@ -51,7 +52,7 @@ typedef struct {
     double s_prev;
     int stepped;
     double volume_archard, volume;
-    int fresh_profile, fresh_cells, fresh_update, warned_limit;
+    int fresh_profile, fresh_cells, fresh_update, fresh_roundness, warned_limit;
 } wear_model;
 
 /* ---- random numbers: splitmix64 + Box-Muller (components/wear/amplify.py) ---- */
@@ -461,22 +462,30 @@ int cw_step(cw_instance *inst, double h) {
     }
     inst->r[CW_R_volume_archard] = m->volume_archard;
     inst->r[CW_R_volume] = m->volume;
-    m->fresh_profile = m->fresh_cells = m->fresh_update = 0;
+    m->fresh_profile = m->fresh_cells = m->fresh_update = m->fresh_roundness = 0;
     return CW_OK;
 }
 
 /* ---- lazily computed outputs ---- */
 
+/* The columns ever worn: colsum > 0 exactly where some cell of the column was stamped; every
+ * other column is zero throughout, so the grid passes below visit [*lo, *hi] only.  0 if none. */
+static int worn_columns(const wear_model *m, int *lo, int *hi) {
+    for (*lo = 0; *lo < m->n_y && m->colsum[*lo] == 0.0; ++*lo) {}
+    for (*hi = m->n_y - 1; *hi >= *lo && m->colsum[*hi] == 0.0; --*hi) {}
+    return *lo <= *hi;
+}
+
 static const double *depth_grid(wear_model *m) {
     long i;
-    int c, n_y = m->n_y;
-    if (m->method != STRIP) return m->grid;
-    memcpy(m->dense, m->grid, sizeof(double) * (size_t)n_y);
+    int c, lo, hi, n_y = m->n_y;
+    if (m->method != STRIP || !worn_columns(m, &lo, &hi)) return m->method != STRIP ? m->grid : m->dense;
+    memcpy(m->dense + lo, m->grid + lo, sizeof(double) * (size_t)(hi - lo + 1));
     for (i = 1; i < m->n_x; i++) {
         const double *diff = m->grid + i * n_y;
         const double *above = m->dense + (i - 1) * n_y;
         double *row = m->dense + i * n_y;
-        for (c = 0; c < n_y; c++) row[c] = above[c] + diff[c];
+        for (c = lo; c <= hi; c++) row[c] = above[c] + diff[c];
     }
     return m->dense;
 }
@@ -498,11 +507,14 @@ static void refresh_cells(cw_instance *inst, wear_model *m) {
     const double *depth = depth_grid(m);
     double *colmax = m->scratch, best;
     long i;
-    int c, k;
-    for (c = 0; c < m->n_y; c++) colmax[c] = depth[c];
-    for (i = 1; i < m->n_x; i++)
-        for (c = 0; c < m->n_y; c++)
-            if (depth[i * m->n_y + c] > colmax[c]) colmax[c] = depth[i * m->n_y + c];
+    int c, k, lo, hi;
+    for (c = 0; c < m->n_y; c++) colmax[c] = 0.0;
+    if (worn_columns(m, &lo, &hi)) {
+        for (c = lo; c <= hi; c++) colmax[c] = depth[c];
+        for (i = 1; i < m->n_x; i++)
+            for (c = lo; c <= hi; c++)
+                if (depth[i * m->n_y + c] > colmax[c]) colmax[c] = depth[i * m->n_y + c];
+    }
     best = colmax[0];
     for (c = 1; c < m->n_y; c++)
         if (colmax[c] > best) best = colmax[c];
@@ -511,37 +523,26 @@ static void refresh_cells(cw_instance *inst, wear_model *m) {
     m->fresh_cells = 1;
 }
 
+/* The row mean of the amplified depth is the kernel applied to the row mean of the depth
+ * (the amplification is linear and acts along y only): O(n_y kernel_n), no grid pass. */
 static void refresh_update(cw_instance *inst, wear_model *m) {
-    const double *depth = depth_grid(m);
-    double *amp = m->amplified, *mean = m->lateral, *smoothed = m->scratch, *r = inst->r;
-    double lost = 0.0, oor = 0.0, increase = 0.0;
+    double *mean = m->lateral, *smoothed = m->scratch, *r = inst->r;
+    double lost = 0.0, increase = 0.0;
     int n_y = m->n_y, c, o, k, h = m->smooth_half;
-    long i, cells = (long)m->n_x * n_y;
-    memset(amp, 0, sizeof(double) * (size_t)cells);
+    for (c = 0; c < n_y; c++) mean[c] = 0.0;
     for (o = 0; o < m->kernel_n; o++) {
         int off = m->kernel_lo + o, c0 = off < 0 ? -off : 0, c1 = off > 0 ? n_y - off : n_y;
         double w = m->kernel[o];
         if (w == 0.0 || c1 <= c0) continue;
-        for (i = 0; i < m->n_x; i++) {
-            const double *src = depth + i * n_y;
-            double *dst = amp + i * n_y + off;
-            for (c = c0; c < c1; c++) dst[c] += w * src[c];
-        }
+        for (c = c0; c < c1; c++) mean[c + off] += w * m->colsum[c];
     }
     for (c = 0; c < n_y; c++) {
-        double off_tread = 0.0, total = 0.0, top;
+        double off_tread = 0.0;
         for (o = 0; o < m->kernel_n; o++) {
             int target = c + m->kernel_lo + o;
             if (target < 0 || target >= n_y) off_tread += m->kernel[o];
         }
-        top = amp[c];
-        for (i = 0; i < m->n_x; i++) {
-            double z = amp[i * n_y + c];
-            total += z;
-            if (z > top) top = z;
-        }
-        mean[c] = total / m->n_x;
-        if (c == 0 || top - mean[c] > oor) oor = top - mean[c];
+        mean[c] /= m->n_x;
         lost += m->colsum[c] * off_tread;
     }
     for (c = 0; c < n_y; c++) {
@@ -565,7 +566,6 @@ static void refresh_update(cw_instance *inst, wear_model *m) {
     }
     for (c = 0; c < n_y; c++) mean[c] = 0.0;
     r[CW_R_volume_lost] = lost * m->area;
-    r[CW_R_out_of_roundness] = oor;
     inst->b[CW_B_update_exceeds_limit] = increase > UPDATE_LIMIT;
     if (increase > UPDATE_LIMIT && !m->warned_limit) {
         cw_log(inst, CW_WARNING,
@@ -574,6 +574,44 @@ static void refresh_update(cw_instance *inst, wear_model *m) {
         m->warned_limit = 1;
     }
     m->fresh_update = 1;
+}
+
+/* Out-of-roundness needs the amplified grid itself (its maximum over the rows of each column),
+ * within the reach of the kernel from the worn columns (elsewhere it is zero). */
+static void refresh_roundness(cw_instance *inst, wear_model *m) {
+    const double *depth = depth_grid(m);
+    double *amp = m->amplified, oor = 0.0;
+    int n_y = m->n_y, c, o, lo, hi, t_lo, t_hi;
+    long i;
+    if (worn_columns(m, &lo, &hi)) {
+        t_lo = lo + m->kernel_lo < 0 ? 0 : lo + m->kernel_lo;
+        t_hi = hi + m->kernel_lo + m->kernel_n - 1 >= n_y ? n_y - 1 : hi + m->kernel_lo + m->kernel_n - 1;
+        for (i = 0; i < m->n_x; i++) memset(amp + i * n_y + t_lo, 0, sizeof(double) * (size_t)(t_hi - t_lo + 1));
+        for (o = 0; o < m->kernel_n; o++) {
+            int off = m->kernel_lo + o, c0 = off < 0 ? -off : 0, c1 = off > 0 ? n_y - off : n_y;
+            double w = m->kernel[o];
+            if (c0 < lo) c0 = lo;
+            if (c1 > hi + 1) c1 = hi + 1;
+            if (w == 0.0 || c1 <= c0) continue;
+            for (i = 0; i < m->n_x; i++) {
+                const double *src = depth + i * n_y;
+                double *dst = amp + i * n_y + off;
+                for (c = c0; c < c1; c++) dst[c] += w * src[c];
+            }
+        }
+        for (c = t_lo; c <= t_hi; c++) {
+            double total = 0.0, top = amp[c], mean;
+            for (i = 0; i < m->n_x; i++) {
+                double z = amp[i * n_y + c];
+                total += z;
+                if (z > top) top = z;
+            }
+            mean = total / m->n_x;
+            if (top - mean > oor) oor = top - mean;
+        }
+    }
+    inst->r[CW_R_out_of_roundness] = oor;
+    m->fresh_roundness = 1;
 }
 
 static int in_range(unsigned int vr, unsigned int first, unsigned int n) { return vr >= first && vr < first + n; }
@@ -589,9 +627,10 @@ int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
             refresh_profile(inst, m);
         if (!m->fresh_cells && (v == CW_VR_depth_max_cell || in_range(v, CW_VR_depth_profile_max, CW_N_depth_profile_max)))
             refresh_cells(inst, m);
-        if (!m->fresh_update && (v == CW_VR_volume_lost || v == CW_VR_out_of_roundness || v == CW_VR_update_exceeds_limit ||
+        if (!m->fresh_update && (v == CW_VR_volume_lost || v == CW_VR_update_exceeds_limit ||
                                  in_range(v, CW_VR_wheel_dr_new, CW_N_wheel_dr_new)))
             refresh_update(inst, m);
+        if (!m->fresh_roundness && v == CW_VR_out_of_roundness) refresh_roundness(inst, m);
     }
     return CW_OK;
 }
@@ -600,6 +639,7 @@ static void refresh_all(cw_instance *inst, wear_model *m) {
     if (!m->fresh_profile) refresh_profile(inst, m);
     if (!m->fresh_cells) refresh_cells(inst, m);
     if (!m->fresh_update) refresh_update(inst, m);
+    if (!m->fresh_roundness) refresh_roundness(inst, m);
 }
 
 int cw_outputs(cw_instance *inst) {

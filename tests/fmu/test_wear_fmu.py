@@ -117,6 +117,28 @@ def test_fmu_equals_python(wear_fmu, method, amplification):
         slave.close()
 
 
+@pytest.mark.parametrize("method", [PAPER, STRIP])
+def test_outputs_read_every_step_follow_every_step(wear_fmu, method):
+    """An observer reading every output after every step (twice) sees the Python model's values
+    of that step: what the FMU computes when first asked is kept only until the next doStep."""
+    params = WearParameters(method=method, amplification=2, N_amp=200, seed=3, smoothing=2e-3)
+    model = WearModel(params, s_roll=rolling_inputs(0.0)["s_roll"])
+    slave = Slave(wear_fmu, params)
+    try:
+        slave.initialize(rolling_inputs(0.0))
+        for k in range(1, 31):
+            inp = rolling_inputs(k * 0.02)
+            model.step(inp, 0.02)
+            slave.step(inp, 0.02)
+            first = slave.outputs()
+            assert_same(first, model.outputs())
+            again = slave.outputs()
+            assert all(np.array_equal(first[n], again[n]) for n in first)
+        assert model.outputs()["volume"] > 0.0
+    finally:
+        slave.close()
+
+
 def test_fmu_equals_python_on_a_fine_grid_with_volume_conserving_stamps(wear_fmu):
     for method in (PAPER, STRIP):
         params = WearParameters(method=method, cell=0.5e-3, volume_conserving=True, amplification=2, N_amp=50)
