@@ -4,7 +4,11 @@ Two layers, after FMPy's own: :class:`FmuInstance` is the thin typed layer over 
 calls (every bad status becomes a :class:`SimulationError`); :class:`Master` steps a validated
 :class:`~orchestrator.system.System` at the communication step H, Gauss-Seidel along the data
 flow (default) or Jacobi.  Initial values are exchanged in initialization mode before the first
-step, along the same order.  The hot loop calls the FMI 2 functions through ctypes with
+step, along the same order, repeated until they settle where connections feed back.
+Communication points are ``start + k H`` from k, the last one the stop time exactly; an FMU
+asking to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation) ends it
+cleanly with its final values recorded.  FMI 2 log messages are formatted in C
+(orchestrator/native/fmi2_logger.c).  The hot loop calls the FMI 2 functions through ctypes with
 preallocated arrays: an upstream ``fmi2GetReal`` writes straight into the array that the
 downstream ``fmi2SetReal`` reads, so no value is copied in Python.  FMI 3.0 FMUs and non-Real
 connections take a general path through fmpy's methods.
@@ -15,10 +19,6 @@ from __future__ import annotations
 import ctypes
 import inspect
 import math
-import platform
-import re
-import struct
-import sys
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,90 +40,6 @@ def _unzip(path: Path) -> str:
     if key not in _UNZIPPED:
         _UNZIPPED[key] = extract(str(path))
     return _UNZIPPED[key]
-
-
-# ---- FMI 2 log messages: printf format + variadic arguments ---------------------------------
-# fmi2CallbackLogger is variadic (FMI 2.0.4, 2.1.2: "message" is a printf format) and ctypes
-# callbacks see no variadic arguments.  fmpy's C proxy formats them but forwards to one
-# process-wide target, so it cannot serve several instances.  On x86-64 System V (Linux,
-# macOS) a variadic argument travels exactly like a fixed one: the sixth integer-class argument
-# in r9, the first eight doubles in xmm0-7, the rest on the stack in order.  The callback below
-# declares those slots as parameters and the formatter consumes them as the format says.
-
-_VARIADIC_SYSV = platform.machine().lower() in ("x86_64", "amd64") and sys.platform != "win32"
-_STACK_SLOTS = 32
-_LOGGER2_ARGS = (ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
-if _VARIADIC_SYSV:
-    _LOGGER2_ARGS += (ctypes.c_uint64,) + (ctypes.c_double,) * 8 + (ctypes.c_uint64,) * _STACK_SLOTS
-_Logger2Variadic = ctypes.CFUNCTYPE(None, *_LOGGER2_ARGS)
-
-_CONVERSION = re.compile(rb"%([-+ #0]*)(\*|\d+)?(?:\.(\*|\d*))?(hh|h|ll|l|j|z|t|q|L)?([diouxXeEfFgGaAcspn%])")
-
-
-class _VaArgs:
-    """The variadic arguments of one call, in the order the format asks for them."""
-
-    def __init__(self, int_regs: Sequence[int], float_regs: Sequence[float], stack: Sequence[int]):
-        self.ints, self.floats, self.stack = list(int_regs), list(float_regs), list(stack)
-
-    def _slot(self) -> int:
-        if not self.stack:
-            raise IndexError("more arguments than the logger can see")
-        return self.stack.pop(0)
-
-    def integer(self, bits: int, signed: bool) -> int:
-        v = (self.ints.pop(0) if self.ints else self._slot()) & ((1 << bits) - 1)
-        return v - (1 << bits) if signed and v >> (bits - 1) else v
-
-    def real(self) -> float:
-        return self.floats.pop(0) if self.floats else struct.unpack("<d", struct.pack("<Q", self._slot()))[0]
-
-
-def format_printf(fmt: bytes, args: _VaArgs) -> str:
-    """C printf formatting of ``fmt`` with the arguments in ``args``; what cannot be formatted
-    (long double, more arguments than seen) is left as written."""
-    out: list[str] = []
-    pos = 0
-    for m in _CONVERSION.finditer(fmt):
-        out.append(fmt[pos:m.start()].decode("utf-8", "replace"))
-        pos = m.end()
-        flags, width, prec, length, conv = (g.decode() if g is not None else None for g in m.groups())
-        if conv == "%":
-            out.append("%")
-            continue
-        try:
-            if width == "*":
-                width = str(args.integer(32, True))
-            if prec == "*":
-                prec = str(args.integer(32, True))
-            bits = 64 if length in ("l", "ll", "j", "z", "t", "q") else {"h": 16, "hh": 8}.get(length, 32)
-            if conv in "di":
-                value, conv = args.integer(bits, True), "d"
-            elif conv in "ouxX":
-                value, conv = args.integer(bits, False), ("d" if conv == "u" else conv)
-            elif conv == "c":
-                value = chr(args.integer(32, False) & 0xFF)
-            elif conv in "eEfFgGaA":
-                if length == "L":
-                    raise IndexError("long double")
-                value = args.real()
-                if conv in "aA":
-                    value, conv = value.hex(), "s"
-            elif conv == "s":
-                ptr = args.integer(64, False)
-                value = ctypes.string_at(ptr).decode("utf-8", "replace") if ptr else "(null)"
-            elif conv == "p":
-                value, conv = hex(args.integer(64, False)), "s"
-            else:  # %n writes, nothing to show
-                args.integer(64, False)
-                continue
-        except IndexError:
-            out.append(fmt[m.start():].decode("utf-8", "replace"))
-            return "".join(out)
-        spec = "%" + (flags or "") + (width or "") + ("." + prec if prec is not None else "") + conv
-        out.append(spec % value)
-    out.append(fmt[pos:].decode("utf-8", "replace"))
-    return "".join(out)
 
 
 class FmuInstance:
@@ -153,14 +69,15 @@ class FmuInstance:
             self.fmu = FMU2Slave(guid=info.guid, unzipDirectory=unzipdir,
                                  modelIdentifier=info.model_identifier, instanceName=name)
 
-            def log2(env, instance_name, status, category, message, *variadic):
-                if _VARIADIC_SYSV and b"%" in (message or b""):
-                    message = format_printf(message, _VaArgs(variadic[:1], variadic[1:9], variadic[9:]))
-                self._record_log(status, category, message)
+            from . import native
 
-            self._logger = _Logger2Variadic(log2)
+            # fmi2_logger.c formats the variadic message with vsnprintf and hands the text here
+            self._log_sink = native.LogSink(lambda owner, instance, status, category, text:
+                                            self._record_log(status, category, text))
+            self._log_env = native.LogEnv(self._log_sink, None)
             cb = fmi2CallbackFunctions()
-            cb.logger = ctypes.cast(self._logger, fmi2CallbackLoggerTYPE)
+            cb.logger = ctypes.cast(native.library().ml_fmi2_logger, fmi2CallbackLoggerTYPE)
+            cb.componentEnvironment = ctypes.addressof(self._log_env)
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             self._callbacks = cb

@@ -1,6 +1,7 @@
-"""The master's native inner loop (master_loop.c), compiled with gcc on first use.
+"""The master's native library, compiled with gcc on first use: the inner loop (master_loop.c)
+and the FMI 2 logger callback that formats messages with vsnprintf (fmi2_logger.c).
 
-The library is cached under fmus/build/_native by the hash of its source, so a fresh clone
+The library is cached under fmus/build/_native by the hash of its sources, so a fresh clone
 builds it once (``cranewear build`` does it up front) and parallel processes never see a
 half-written file.
 """
@@ -14,7 +15,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-SOURCE = Path(__file__).resolve().parent / "master_loop.c"
+HERE = Path(__file__).resolve().parent
+SOURCES = (HERE / "master_loop.c", HERE / "fmi2_logger.c")
 _LIB: ctypes.CDLL | None = None
 
 
@@ -30,6 +32,16 @@ class MlPair(ctypes.Structure):
     ]
 
 
+#: the sink of fmi2_logger.c: (owner, instance name, status, category, formatted text)
+LogSink = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
+
+
+class LogEnv(ctypes.Structure):
+    """The componentEnvironment of one FMI 2 instance: where ml_fmi2_logger sends its text."""
+
+    _fields_ = [("sink", LogSink), ("owner", ctypes.c_void_p)]
+
+
 class MlRec(ctypes.Structure):
     _fields_ = [("comp", ctypes.c_void_p), ("get", ctypes.c_void_p), ("vr", ctypes.c_void_p), ("buf", ctypes.c_void_p),
                 ("n", ctypes.c_int), ("inst", ctypes.c_int)]
@@ -38,7 +50,7 @@ class MlRec(ctypes.Structure):
 def library_path() -> Path:
     from fmus.build import DEFAULT_OUT
 
-    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:12]
+    digest = hashlib.sha256(b"".join(s.read_bytes() for s in SOURCES)).hexdigest()[:12]
     return DEFAULT_OUT / "_native" / f"libcwmaster-{digest}.so"
 
 
@@ -49,7 +61,7 @@ def build() -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=path.parent)
     os.close(fd)
-    cmd = ["gcc", "-std=gnu99", "-O2", "-fPIC", "-shared", "-Wall", str(SOURCE), "-o", tmp, "-lm"]
+    cmd = ["gcc", "-std=gnu99", "-O2", "-fPIC", "-shared", "-Wall", *map(str, SOURCES), "-o", tmp, "-lm"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         os.unlink(tmp)

@@ -293,7 +293,8 @@ def test_a_vendor_fmi3_parameter_check_fails_the_initialization(vendor, lag):
 
 def test_fmi2_log_messages_are_formatted_like_libc(vendor, tmp_path):
     """A vendor logger call with more arguments than the registers hold (ints, doubles, strings,
-    widths from arguments) reads the same as C's vsnprintf of the same call."""
+    widths from arguments) reads the same as C's vsnprintf of the same call, on any platform:
+    the master's logger formats in C and hands the text on."""
     library = tmp_path / "log_probe.so"
     subprocess.run(["gcc", "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Werror", f"-I{vendor_build.FMI_HEADERS}",
                     str(THIRD_PARTY / "log_probe.c"), "-o", str(library)], check=True)
@@ -302,10 +303,25 @@ def test_fmi2_log_messages_are_formatted_like_libc(vendor, tmp_path):
     inst = FmuInstance("v", read_fmu_info(Path(vendor["vendor_integrator"])))
     try:
         expected = ctypes.create_string_buffer(2048)
-        probe(ctypes.cast(inst._callbacks.logger, ctypes.c_void_p), None, expected, len(expected))
+        probe(ctypes.cast(inst._callbacks.logger, ctypes.c_void_p), inst._callbacks.componentEnvironment,
+              expected, len(expected))
         text = expected.value.decode()
         assert text.startswith("probe #7: 0.5 -1234567890123 ff Z | 3.14|42  | 1.000000e-300") and text.endswith("17|abc")
         assert inst.log == [f"[Warning] logProbe: {text}"]
+    finally:
+        inst.free()
+
+
+def test_a_log_message_longer_than_the_logger_buffer_arrives_whole(vendor):
+    from orchestrator import native
+
+    inst = FmuInstance("v", read_fmu_info(Path(vendor["vendor_integrator"])))
+    try:
+        logger = native.library().ml_fmi2_logger
+        long_text = "wear " * 1000
+        logger(ctypes.c_void_p(inst._callbacks.componentEnvironment), b"v", 1, b"logLong", b"%s| %d %s",
+               long_text.encode(), ctypes.c_int(-42), b"end")
+        assert inst.log == [f"[Warning] logLong: {long_text}| -42 end"]
     finally:
         inst.free()
 
