@@ -27,7 +27,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import SimulationError
-from .system import FmuInfo, System, load_system
+from .system import FmuInfo, System, load_system, record_columns, record_types
 
 _UNZIPPED: dict[tuple[str, float], str] = {}
 
@@ -120,16 +120,24 @@ class FmuInstance:
             t = self._accessor_type(n)
             by_type.setdefault(t, ([], []))
             by_type[t][0].append(self.info.variables[n].vr)
-            by_type[t][1].append(v)
+            if self.info.variables[n].shape:
+                by_type[t][1].extend(np.ravel(v).tolist())  # an FMI 3 array: its elements, row-major
+            else:
+                by_type[t][1].append(v)
         for t, (vrs, vals) in by_type.items():
             self._call(f"set{t}", self._setter(t), vrs, vals, time=time)
 
     def get_values(self, names: Sequence[str], time: float = math.nan) -> list:
-        """Values by name; Strings as text (fmpy's FMI 2 getString gives the C bytes)."""
+        """Values by name; Strings as text (fmpy's FMI 2 getString gives the C bytes), arrays as
+        lists."""
         out = []
         for n in names:
             t = self._accessor_type(n)
-            value = self._call(f"get{t}", self._getter(t), [self.info.variables[n].vr], time=time)[0]
+            var = self.info.variables[n]
+            if var.shape:  # an FMI 3 array: the list of its elements, row-major
+                out.append(self._call(f"get{t}", self._getter(t), [var.vr], var.size, time=time))
+                continue
+            value = self._call(f"get{t}", self._getter(t), [var.vr], time=time)[0]
             out.append(value.decode("utf-8") if t == "String" and isinstance(value, bytes) else value)
         return out
 
@@ -230,9 +238,14 @@ class RunResult:
     step_times: dict[str, np.ndarray] | None = None  # wall time of each doStep, by instance
     ended: str = "stop time reached"  # or "instance 'x' requested termination at t = ... s", or the error
 
+    typed: dict[str, np.ndarray] | None = None  # recorded in memory with non-Real columns: each in its type
+
     def frame(self):
+        """The recorded rows, each column in its type (Integer int64/uint64, Boolean bool)."""
         import pandas as pd
 
+        if self.typed is not None:
+            return pd.DataFrame(self.typed)
         return pd.DataFrame(self.data, columns=self.columns)
 
 
@@ -383,10 +396,11 @@ class Master:
         else:
             loop = _GeneralLoop(self)
         columns = loop.record_columns
+        types = record_types(self.system, columns)
         memory = recorder is None
-        rec = _MemoryRecorder(columns) if memory else recorder
+        rec = _MemoryRecorder(columns, types) if memory else recorder
         if hasattr(rec, "open"):
-            rec.open(columns)
+            rec.open(columns, types) if _accepts(rec.open, "types") else rec.open(columns)
         if self._k == 0:
             rec.write(loop.record_row(self.time))
         error: SimulationError | None = None
@@ -414,17 +428,24 @@ class Master:
         ended = str(error) if error else (str(end) if end else "stop time reached")
         if hasattr(rec, "close"):
             status = {"complete": error is None and end is None, "error": str(error) if error else None}
-            if end is not None and "ended" in inspect.signature(rec.close).parameters:
+            if end is not None and _accepts(rec.close, "ended"):
                 status["ended"] = ended
             rec.close(**status)
         result = RunResult(error is None and end is None, self.time, steps, wall, error, columns,
                            rec.array() if memory else None, ended=ended)
+        if memory:
+            result.typed = rec.typed()
         if getattr(loop, "timing", None) is not None:
             result.step_times = {name: loop.timing[:steps, k] for k, name in enumerate(loop.names)}
         if error is not None:
             error.result = result
             raise error
         return result
+
+
+def _accepts(method, keyword: str) -> bool:
+    """Whether a recorder's method takes ``keyword`` (recorders written before it was added do not)."""
+    return keyword in inspect.signature(method).parameters
 
 
 @dataclass(frozen=True)
@@ -440,16 +461,32 @@ class _Points:
         return self.stop if k >= self.k_end else self.start + k * self.step
 
 
-class _MemoryRecorder:
-    def __init__(self, columns):
-        self.columns = columns
-        self.blocks: list[np.ndarray] = []
+_NUMPY_TYPE = {"float64": float, "int64": np.int64, "uint64": np.uint64, "bool": bool}
 
-    def write(self, rows: np.ndarray) -> None:
+
+class _MemoryRecorder:
+    """Rows kept in memory: as floats (``array``) and, when some column is not Real, also with
+    each column's own type (``typed``: Integers exact, Booleans as bool)."""
+
+    def __init__(self, columns, types):
+        self.columns = columns
+        self.types = types
+        self.blocks: list[np.ndarray] = []
+        self.rows: list | None = None if all(t == "float64" for t in types) else []
+
+    def write(self, rows) -> None:
         self.blocks.append(np.array(rows, dtype=float, ndmin=2))
+        if self.rows is not None:
+            self.rows.extend(rows)
 
     def array(self) -> np.ndarray:
         return np.concatenate(self.blocks) if self.blocks else np.empty((0, len(self.columns)))
+
+    def typed(self) -> dict[str, np.ndarray] | None:
+        if self.rows is None:
+            return None
+        return {c: np.array([r[k] for r in self.rows], dtype=_NUMPY_TYPE[t])
+                for k, (c, t) in enumerate(zip(self.columns, self.types))}
 
 
 class _GeneralLoop:
@@ -465,20 +502,23 @@ class _GeneralLoop:
             di, dv = c.dst.split(".", 1)
             self.links.setdefault(si, []).append((sv, di, dv))
         self.signals = [r.split(".", 1) for r in spec.record.signals]
-        self.record_columns = ["time", *spec.record.signals]
+        self.record_columns = record_columns(master.system, spec.record.signals)
+        self.casts = [{"float64": float, "bool": bool}.get(t, int) for t in record_types(master.system, self.record_columns)[1:]]
         self.jacobi = spec.scheme == "jacobi"
         self.steps_done = 0
 
-    def record_row(self, t: float) -> np.ndarray:
+    def record_row(self, t: float) -> list[list]:
+        """One row [t, values...], each value of its column's type (float, int, bool)."""
         row = [t]
         for i, v in self.signals:
-            row.append(float(self.m.instances[i].get_values([v], time=t)[0]))
-        return np.array([row])
+            value = self.m.instances[i].get_values([v], time=t)[0]
+            row.extend(value if isinstance(value, list) else [value])
+        return [[t] + [cast(x) for cast, x in zip(self.casts, row[1:])]]
 
     def _exchange(self, inst: FmuInstance, t: float) -> None:
         for sv, di, dv in self.links.get(inst.name, []):
             value = inst.get_values([sv], time=t)[0]
-            if isinstance(value, float) and not math.isfinite(value):
+            if isinstance(value, (float, list)) and not np.all(np.isfinite(value)):
                 raise SimulationError(inst.name, t, f"non-finite output {sv} = {value}", inst.log, what="output")
             self.m.instances[di].set_values({dv: value}, time=t)
 

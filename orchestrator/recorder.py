@@ -28,17 +28,25 @@ class ParquetRecorder:
         self._n_pending = 0
         self.rows = 0
 
-    def open(self, columns: list[str]) -> None:
+    def open(self, columns: list[str], types: list[str] | None = None) -> None:
+        """Columns and their types (float64 by default; int64, uint64, bool)."""
         self.columns = list(columns)
+        self.types = list(types or ["float64"] * len(columns))
         meta = {b"cranewear.config": json.dumps(self.metadata, default=str).encode()}
-        self.schema = pa.schema([pa.field(c, pa.float64()) for c in columns], metadata=meta)
+        arrow = {"float64": pa.float64(), "int64": pa.int64(), "uint64": pa.uint64(), "bool": pa.bool_()}
+        self.schema = pa.schema([pa.field(c, arrow[t]) for c, t in zip(columns, self.types)], metadata=meta)
+        self._typed = any(t != "float64" for t in self.types)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._writer = pq.ParquetWriter(str(self.path), self.schema, compression="zstd")
 
-    def write(self, rows: np.ndarray) -> None:
-        rows = np.asarray(rows, dtype=float)
-        if rows.ndim == 1:
-            rows = rows[None, :]
+    def write(self, rows) -> None:
+        """Rows [time, values...]: a float array, or (with typed columns) lists of values."""
+        if self._typed:
+            rows = [list(r) for r in rows]
+        else:
+            rows = np.asarray(rows, dtype=float)
+            if rows.ndim == 1:
+                rows = rows[None, :]
         self._pending.append(rows)
         self._n_pending += len(rows)
         if self._n_pending >= self.batch_rows:
@@ -47,10 +55,14 @@ class ParquetRecorder:
     def _flush(self) -> None:
         if not self._pending:
             return
-        block = np.concatenate(self._pending)
+        if self._typed:
+            block = [r for rows in self._pending for r in rows]
+            arrays = [pa.array([r[k] for r in block], type=f.type) for k, f in enumerate(self.schema)]
+        else:
+            block = np.concatenate(self._pending)
+            arrays = [pa.array(block[:, k]) for k in range(block.shape[1])]
         self._pending, self._n_pending = [], 0
-        batch = pa.RecordBatch.from_arrays([pa.array(block[:, k]) for k in range(block.shape[1])], schema=self.schema)
-        self._writer.write_batch(batch)
+        self._writer.write_batch(pa.RecordBatch.from_arrays(arrays, schema=self.schema))
         self.rows += len(block)
 
     def close(self, complete: bool = True, error: str | None = None, ended: str | None = None) -> None:

@@ -29,7 +29,7 @@ class InstanceSpec(_Strict):
     """One FMU instance: the FMU file (or the name of one of the project's FMUs) and parameters."""
 
     fmu: str
-    parameters: dict[str, Scalar] = Field(default_factory=dict)
+    parameters: dict[str, Scalar | list[Scalar]] = Field(default_factory=dict)  # a list for an FMI 3 array
 
 
 class Connection(_Strict):
@@ -86,6 +86,25 @@ class VarInfo:
     unit: str
     depends_on: tuple[str, ...] | None  # direct feedthrough inputs (None: all inputs)
     fmi_type: str = ""  # the declared type (FMI 3: Float32, Int8, UInt64, ...), which picks the accessor
+    shape: tuple[int, ...] = ()  # FMI 3 array dimensions (row-major); () for a scalar
+
+    @property
+    def size(self) -> int:
+        """Number of elements: 1 for a scalar."""
+        return math.prod(self.shape)
+
+    def describe(self) -> str:
+        return "a scalar" if not self.shape else f"an array of shape {self.shape}"
+
+
+def column_type(var: VarInfo) -> str:
+    """The type a recorded variable's column has: float64, int64 (uint64 for an FMI 3 UInt64,
+    which int64 cannot hold), bool."""
+    if var.type == "Boolean":
+        return "bool"
+    if var.type == "Integer":
+        return "uint64" if var.fmi_type == "UInt64" else "int64"
+    return "float64"
 
 
 @dataclass
@@ -131,7 +150,7 @@ def read_fmu_info(path: Path) -> FmuInfo:
         unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
         variables[v.name] = VarInfo(
             v.name, v.valueReference, _TYPE_OF.get(v.type, v.type), v.causality, v.variability, unit, deps.get(v.name),
-            v.type,
+            v.type, tuple(getattr(v, "shape", None) or ()),
         )
     de = md.defaultExperiment
     info = FmuInfo(
@@ -149,6 +168,28 @@ class System:
     spec: SystemSpec
     fmus: dict[str, FmuInfo]
     order: list[str]
+
+
+def record_columns(system: "System", signals: list[str]) -> list[str]:
+    """``time``, then each signal; an FMI 3 array signal as one column per element,
+    ``instance.variable[k]`` in row-major order."""
+    columns = ["time"]
+    for ref in signals:
+        inst, var = ref.split(".", 1)
+        v = system.fmus[inst].variables[var]
+        columns += [f"{ref}[{k}]" for k in range(v.size)] if v.shape else [ref]
+    return columns
+
+
+def record_types(system: "System", columns: list[str]) -> list[str]:
+    """The column type of each recorded column (``time`` first, then ``instance.variable``
+    or an element ``instance.variable[k]`` of an array)."""
+    types = ["float64"]
+    for ref in columns[1:]:
+        inst, var = ref.split(".", 1)
+        variables = system.fmus[inst].variables
+        types.append(column_type(variables[var] if var in variables else variables[var.rsplit("[", 1)[0]]))
+    return types
 
 
 def _loc(err: dict) -> str:
@@ -270,7 +311,14 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
                 problems.append(f"{place}.parameters.{pname}: unknown variable of {path.name}")
             elif v.causality not in ("parameter", "input") or v.variability == "constant":
                 problems.append(f"{place}.parameters.{pname}: is a {v.causality}, not a parameter")
-            elif not _param_type_ok(value, v.type):
+            elif v.type == "Binary":
+                problems.append(f"{place}.parameters.{pname}: Binary parameters are not supported")
+            elif v.shape and not (isinstance(value, list) and len(value) == v.size):
+                problems.append(f"{place}.parameters.{pname}: is {v.describe()}, expects a list of {v.size} values, "
+                                f"got {value!r}")
+            elif not v.shape and isinstance(value, list):
+                problems.append(f"{place}.parameters.{pname}: is a scalar, got a list {value!r}")
+            elif not all(_param_type_ok(x, v.type) for x in (value if v.shape else [value])):
                 problems.append(f"{place}.parameters.{pname}: expects {v.type}, got {type(value).__name__} {value!r}")
 
     connected: dict[str, int] = {}
@@ -302,6 +350,10 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
         (si, sv), (di, dv) = ends["src"], ends["dst"]
         if sv.type != dv.type:
             problems.append(f"{place}: type mismatch: {c.src} is {sv.type}, {c.dst} is {dv.type}")
+        elif sv.type == "Binary":
+            problems.append(f"{place}: Binary connections are not supported ({c.src} -> {c.dst})")
+        if sv.shape != dv.shape:
+            problems.append(f"{place}: shape mismatch: {c.src} is {sv.describe()}, {c.dst} is {dv.describe()}")
         if not _same_unit(sv.unit, dv.unit):
             problems.append(f"{place}: unit mismatch: {c.src} in {sv.unit!r}, {c.dst} in {dv.unit!r}")
         if c.dst in connected:
@@ -323,8 +375,8 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
             problems.append(f"{place}: unknown instance {parts[0]!r}")
         elif parts[0] in fmus and parts[1] not in fmus[parts[0]].variables:
             problems.append(f"{place}: unknown variable {parts[1]!r} of instance {parts[0]!r}")
-        elif parts[0] in fmus and fmus[parts[0]].variables[parts[1]].type == "String":
-            problems.append(f"{place}: String variables cannot be recorded")
+        elif parts[0] in fmus and fmus[parts[0]].variables[parts[1]].type in ("String", "Binary"):
+            problems.append(f"{place}: {fmus[parts[0]].variables[parts[1]].type} variables cannot be recorded")
     dup = {s for s in spec.record.signals if spec.record.signals.count(s) > 1}
     if dup:
         problems.append(f"{where}record.signals: recorded twice: {sorted(dup)}")
