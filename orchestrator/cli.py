@@ -1,4 +1,5 @@
-"""The ``cranewear`` command: build and validate the FMUs, run studies and sweeps."""
+"""The ``cranewear`` command: build and validate the FMUs, run studies and sweeps, run the
+master on any system of FMUs, export a study's system as SSP."""
 
 from __future__ import annotations
 
@@ -120,6 +121,56 @@ def _show(args) -> int:
     return 0
 
 
+def _simulate(args) -> int:
+    from pathlib import Path
+
+    from tqdm import tqdm
+
+    from .master import Master
+    from .recorder import ParquetRecorder
+    from .system import load_system, read_system_file
+
+    raw, base = read_system_file(args.system)
+    raw = dict(raw)
+    for key in ("stop", "step", "scheme"):
+        if getattr(args, key) is not None:
+            raw[key] = getattr(args, key)
+    system = load_system(raw, base)  # every problem of the system, before anything runs
+    if not system.spec.record.signals:  # nothing named: every output that a column can hold
+        signals = [f"{i}.{n}" for i, info in system.fmus.items() for n, v in info.variables.items()
+                   if v.causality == "output" and v.type in ("Real", "Integer", "Boolean")]
+        system = load_system({**raw, "record": {**raw.get("record", {}), "signals": signals}}, base)
+    out = Path(args.out) if args.out else Path(args.system).with_suffix(".parquet").name
+    recorder = ParquetRecorder(out, {"system": str(args.system), "spec": system.spec.model_dump()})
+    spec = system.spec
+    master = Master(system)
+    try:
+        with tqdm(total=spec.stop - spec.start, unit="s", disable=args.quiet, desc=Path(args.system).name) as bar:
+            master.initialize()
+            result = master.run(recorder, progress=lambda t: bar.update(t - spec.start - bar.n))
+            bar.update(spec.stop - spec.start - bar.n if result.complete else 0)
+        master.terminate()
+    finally:
+        master.free()
+    print(f"{result.steps} steps to t = {result.time:.9g} s ({result.ended}); wall time {result.wall_time:.2f} s")
+    print(f"result in {out}")
+    return 0
+
+
+def _export_ssp(args) -> int:
+    from fmus.build import build_all
+
+    from .runner import study_system
+    from .ssp import export_ssp
+    from .study import load_study
+
+    study = load_study(args.study)  # every problem of the file, before anything is written
+    build_all()
+    path = export_ssp(study_system(study), args.out, name=study.study.name)
+    print(f"SSP 1.0 archive of {args.study} (its first chunk's system) in {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="cranewear", description="Wheel tread wear of stacker cranes by FMI co-simulation")
     ap.add_argument("--debug", action="store_true", help="show the traceback of an error")
@@ -160,6 +211,20 @@ def main(argv: list[str] | None = None) -> int:
     sh = sub.add_parser("show", help="print the resolved configuration of a study file")
     sh.add_argument("study")
     sh.set_defaults(func=_show)
+
+    si = sub.add_parser("simulate", help="run the master on any system of FMUs (.toml, .json or SSP 1.0 .ssp)")
+    si.add_argument("system", help="system file: instances, connections, step, stop, scheme, record")
+    si.add_argument("--out", default=None, help="Parquet result (default: <system name>.parquet here)")
+    si.add_argument("--stop", type=float, default=None, help="stop time, s (overrides the file)")
+    si.add_argument("--step", type=float, default=None, help="communication step, s (overrides the file)")
+    si.add_argument("--scheme", choices=["gauss-seidel", "jacobi"], default=None, help="overrides the file")
+    si.add_argument("--quiet", action="store_true", help="no progress bar")
+    si.set_defaults(func=_simulate)
+
+    ex = sub.add_parser("export-ssp", help="write a study's co-simulated system as an SSP 1.0 archive")
+    ex.add_argument("study")
+    ex.add_argument("out", help="the .ssp file to write")
+    ex.set_defaults(func=_export_ssp)
 
     args = ap.parse_args(argv)
     try:

@@ -27,7 +27,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import SimulationError
-from .system import FmuInfo, System, load_system, record_columns, record_types
+from .system import FmuInfo, System, load_system, read_system_file, record_columns, record_types
 
 _UNZIPPED: dict[tuple[str, float], str] = {}
 
@@ -252,11 +252,14 @@ class RunResult:
 class Master:
     """Fixed-step master over a validated system (see ``orchestrator.system.load_system``)."""
 
-    def __init__(self, system: System | dict, base_dir: str | Path | None = None, logging_on: bool = False,
+    def __init__(self, system: System | dict | str | Path, base_dir: str | Path | None = None, logging_on: bool = False,
                  native: bool = True):
+        """``system``: a validated System, a description (dict), or a .toml/.json/.ssp file."""
         self.native = native
         #: time every doStep of the native loop (``RunResult.step_times``), for benchmarks
         self.time_steps = False
+        if isinstance(system, (str, Path)):
+            system, base_dir = read_system_file(system)
         self.system = system if isinstance(system, System) else load_system(system, base_dir)
         self.spec = self.system.spec
         self.logging_on = logging_on
@@ -738,12 +741,14 @@ class _NativeLoop(_FastLoop):
         raise SimulationError(name, t_next, status, log, what=what)
 
 
-def simulate(system: dict | System, recorder=None, base_dir=None, parameters=None, native: bool = True) -> RunResult:
-    """Instantiate, initialize, run to the stop time, terminate and free: one call."""
+def simulate(system: dict | System | str | Path, recorder=None, base_dir=None, parameters=None, native: bool = True,
+             progress: Callable[[float], None] | None = None) -> RunResult:
+    """Instantiate, initialize, run to the stop time, terminate and free: one call.  ``system``
+    may be a .toml, .json or .ssp (SSP 1.0) file."""
     m = Master(system, base_dir, native=native)
     try:
         m.initialize(parameters)
-        result = m.run(recorder)
+        result = m.run(recorder, progress=progress)
         m.terminate()
         return result
     finally:

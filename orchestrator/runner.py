@@ -211,6 +211,21 @@ def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, Wh
     return specs
 
 
+def study_system(study: Study) -> dict:
+    """The system description of the study's first co-simulated chunk (first variant and
+    iteration, new wheels), as the runner steps it, with no wear grid file written
+    (``output_path`` empty): what ``cranewear export-ssp`` writes."""
+    states = {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS}
+    with tempfile.TemporaryDirectory(prefix="cranewear-export-") as tmp:
+        spec = chunk_specs(study, variants_of(study)[0], 0, states, Path(tmp), compare=study.study.compare_methods)[0]
+    system = dict(spec.system)
+    system["instances"] = {
+        name: {**inst, "parameters": {**inst["parameters"], "output_path": ""}} if name in spec.wear_instances else inst
+        for name, inst in spec.system["instances"].items()
+    }
+    return system
+
+
 def variants_of(study: Study) -> list[str]:
     pu = study.study.profile_update
     return ["update", "no_update"] if pu == "both" else (["update"] if pu else ["no_update"])

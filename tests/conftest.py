@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from fmus.build import build_fmu
+from support import vendor_build
 
 
 @pytest.fixture(scope="session")
@@ -19,3 +20,10 @@ def fmu_path():
         return cache[key]
 
     return get
+
+
+@pytest.fixture(scope="session")
+def vendor(tmp_path_factory):
+    """name -> path of each hand-written vendor FMU of tests/fmu/third_party (``VENDOR_FMUS``)."""
+    out = tmp_path_factory.mktemp("vendor_fmus")
+    return {name: str(vendor_build.build_vendor_fmu(name, out)) for name in vendor_build.VENDOR_FMUS}

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import subprocess
+import sys
 from pathlib import Path
 from typing import Callable
 
@@ -61,3 +63,10 @@ def rolling_inputs(t, v_max=4.0, t_ramp=1.0, a=6e-3, b=4e-3, normal_force=3e4, y
     inp["strip_work"][:n_strips] = pj * creep * math.pi * a * np.sqrt(1 - eta ** 2) / 2
     inp["strip_vs"][:n_strips] = creep * v
     return inp
+
+
+def cranewear(*args, cwd, timeout: float = 600) -> subprocess.CompletedProcess:
+    """The ``cranewear`` command of this environment, run in ``cwd``, output captured."""
+    exe = Path(sys.executable).with_name("cranewear")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "orchestrator.cli"]
+    return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd, timeout=timeout)

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +26,7 @@ from fmus.examples import LAG
 from orchestrator.results import read_meta
 from orchestrator.runner import StudyError, WheelState, chunk_specs, run_chunk, run_study
 from orchestrator.study import parse_study
+from support import cranewear
 
 ROOT = Path(__file__).resolve().parents[2]
 WHEELS = ("front", "rear")
@@ -309,10 +308,7 @@ N_amp = 10
 """
 
 
-def _cranewear(*args, cwd):
-    exe = Path(sys.executable).with_name("cranewear")
-    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "orchestrator.cli"]
-    return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd, timeout=600)
+_cranewear = cranewear
 
 
 def test_cranewear_run_writes_the_tables_report_and_plots(tmp_path):
