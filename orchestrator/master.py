@@ -61,6 +61,8 @@ class FmuInstance:
                 self._record_log(status, category, message)
 
             self._call("instantiate", lambda: self.fmu.instantiate(loggingOn=logging_on, logMessage=log3))
+            f = self.fmu._functions  # the FMU's own C functions, for the native loop
+            self.c_do_step, self.c_get_real, self.c_set_real = f["fmi3DoStep"], f["fmi3GetFloat64"], f["fmi3SetFloat64"]
         else:
             from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
             from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
@@ -87,6 +89,13 @@ class FmuInstance:
             self.c_get_real = f["fmi2GetReal"]
             self.c_set_real = f["fmi2SetReal"]
         self.component = self.fmu.component
+
+    def c_name(self, call: str) -> str:
+        """The C function of this FMU's version behind a native-loop call ("DoStep", "GetReal",
+        "SetReal"): fmi2DoStep / fmi3DoStep, fmi2GetReal / fmi3GetFloat64, ..."""
+        if self.fmi3:
+            return {"DoStep": "fmi3DoStep", "GetReal": "fmi3GetFloat64", "SetReal": "fmi3SetFloat64"}[call]
+        return f"fmi2{call}"
 
     def _record_log(self, status, category, message) -> None:
         def text(x):
@@ -358,18 +367,19 @@ class Master:
     # ---- stepping ---------------------------------------------------------------------------
 
     def _fast_path_ok(self) -> bool:
-        if any(i.fmi3 for i in self.instances.values()):
+        """Only scalar Real (FMI 2) / Float64 (FMI 3) connections and recorded signals; FMI 3
+        FMUs only in the native loop (the Python fast loop calls the FMI 2 signatures)."""
+        if not self.native and any(i.fmi3 for i in self.instances.values()):
             return False
         fmus = self.system.fmus
-        for c in self.spec.connections:
-            si, sv = c.src.split(".", 1)
-            if fmus[si].variables[sv].type != "Real":
-                return False
-        for ref in self.spec.record.signals:
-            i, v = ref.split(".", 1)
-            if fmus[i].variables[v].type != "Real":
-                return False
-        return True
+
+        def real(ref: str) -> bool:
+            inst, var = ref.split(".", 1)
+            v = fmus[inst].variables[var]
+            fmi3 = fmus[inst].fmi_version.startswith("3.")
+            return not v.shape and (v.fmi_type == "Float64" if fmi3 else v.type == "Real")
+
+        return all(real(c.src) for c in self.spec.connections) and all(real(r) for r in self.spec.record.signals)
 
     def run(self, recorder=None, stop: float | None = None, progress: Callable[[float], None] | None = None) -> RunResult:
         """Step from the current time to ``stop`` (default: the spec's stop time).
@@ -594,9 +604,9 @@ class _FastLoop:
 
     def record_row(self, t: float) -> np.ndarray:
         for get, comp, vrs, n, buf, name in self.rec_calls:
-            st = get(comp, vrs, n, buf)
+            st = get(comp, vrs, n, buf, *((n,) if self.m.instances[name].fmi3 else ()))  # fmi3 takes nValues
             if st > 1:
-                raise SimulationError(name, t, st, self.m.instances[name].log, what="fmi2GetReal")
+                raise SimulationError(name, t, st, self.m.instances[name].log, what=self.m.instances[name].c_name("GetReal"))
         self.row_np[0] = t
         return self.row_np.copy()[None, :]
 
@@ -616,7 +626,7 @@ class _FastLoop:
                     raise SimulationError(si, t, f"non-finite output {n} = {v}", self.m.instances[si].log, what="output")
 
     def _step_failed(self, name: str, t: float, status: int):
-        self.m.instances[name].step_failed(t, status, "fmi2DoStep")
+        self.m.instances[name].step_failed(t, status, self.m.instances[name].c_name("DoStep"))
 
     def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
         seq = self.seq
@@ -672,7 +682,8 @@ class _FastLoop:
 
 
 class _NativeLoop(_FastLoop):
-    """The same loop in C (orchestrator/native/master_loop.c) over the FMUs' own functions."""
+    """The same loop in C (orchestrator/native/master_loop.c) over the FMUs' own functions,
+    FMI 2 and FMI 3."""
 
     def __init__(self, master: Master):
         super().__init__(master)
@@ -682,15 +693,16 @@ class _NativeLoop(_FastLoop):
         addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
         index = {name: k for k, (name, *_rest) in enumerate(self.seq)}
         pairs, insts = [], []
+        fmi3 = {name: int(inst.fmi3) for name, inst in master.instances.items()}
         for name, do, comp, outs in self.seq:
             first = len(pairs)
             for get, cs, vs, n, buf, put, cd, vd, dname in outs:
                 pairs.append(native.MlPair(cs, addr(get), cd, addr(put), ctypes.addressof(vs), ctypes.addressof(vd),
-                                           ctypes.addressof(buf), n, index[name], index[dname]))
-            insts.append(native.MlInst(comp, addr(do), first, len(outs)))
+                                           ctypes.addressof(buf), n, index[name], index[dname], fmi3[name], fmi3[dname]))
+            insts.append(native.MlInst(comp, addr(do), first, len(outs), fmi3[name]))
         self.c_insts = (native.MlInst * len(insts))(*insts)
         self.c_pairs = (native.MlPair * max(len(pairs), 1))(*pairs)
-        recs = [native.MlRec(comp, addr(get), ctypes.addressof(vrs), ctypes.addressof(buf), n, index[name])
+        recs = [native.MlRec(comp, addr(get), ctypes.addressof(vrs), ctypes.addressof(buf), n, index[name], fmi3[name])
                 for get, comp, vrs, n, buf, name in self.rec_calls]
         self.c_recs = (native.MlRec * max(len(recs), 1))(*recs)
         self.n_recs = len(recs)
@@ -705,6 +717,7 @@ class _NativeLoop(_FastLoop):
         block_p = block.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         rows, done = ctypes.c_long(0), ctypes.c_long(0)
         fi, fs, fk = ctypes.c_int(0), ctypes.c_int(0), ctypes.c_int(0)
+        end_time = ctypes.c_double(0.0)
         chunk = max(every, 20000 // every * every) if progress is not None else n_steps
         k = 0
         while k < n_steps:
@@ -713,7 +726,8 @@ class _NativeLoop(_FastLoop):
                                  ctypes.cast(self.row, ctypes.POINTER(ctypes.c_double)), width, points.start,
                                  points.step, k0 + k, todo, every, 1 if self.jacobi else 0, block_p, block_rows,
                                  ctypes.byref(rows), ctypes.byref(done), ctypes.byref(fi), ctypes.byref(fs),
-                                 ctypes.byref(fk), self._timing_slice(k, todo), points.k_end, points.stop)
+                                 ctypes.byref(fk), self._timing_slice(k, todo), points.k_end, points.stop,
+                                 ctypes.byref(end_time))
             if rows.value:
                 rec.write(block[: rows.value].copy())
             k += done.value
@@ -721,6 +735,8 @@ class _NativeLoop(_FastLoop):
             if rc == 2:
                 t = points.at(k0 + k)
                 self._native_failure(fi.value, fs.value, fk.value, t, points.at(k0 + k + 1))
+            if rc == 3:  # an FMI 3 FMU set terminateSimulation
+                raise EndRequested(self.names[fi.value], end_time.value)
             if progress is not None:
                 progress(points.at(k0 + k))
 
@@ -737,7 +753,8 @@ class _NativeLoop(_FastLoop):
         if kind == 4:
             self._nan_source(t_next)
             raise SimulationError(name, t_next, "non-finite output", log, what="output")
-        what = {2: "fmi2GetReal", 3: "fmi2SetReal", 5: "fmi2GetReal (recording)"}.get(kind, "call")
+        c_name = self.m.instances[name].c_name
+        what = {2: c_name("GetReal"), 3: c_name("SetReal"), 5: f"{c_name('GetReal')} (recording)"}.get(kind, "call")
         raise SimulationError(name, t_next, status, log, what=what)
 
 

@@ -21,7 +21,8 @@ _LIB: ctypes.CDLL | None = None
 
 
 class MlInst(ctypes.Structure):
-    _fields_ = [("comp", ctypes.c_void_p), ("do_step", ctypes.c_void_p), ("first_pair", ctypes.c_int), ("n_pairs", ctypes.c_int)]
+    _fields_ = [("comp", ctypes.c_void_p), ("do_step", ctypes.c_void_p), ("first_pair", ctypes.c_int), ("n_pairs", ctypes.c_int),
+                ("fmi3", ctypes.c_int)]
 
 
 class MlPair(ctypes.Structure):
@@ -29,6 +30,7 @@ class MlPair(ctypes.Structure):
         ("src", ctypes.c_void_p), ("get", ctypes.c_void_p), ("dst", ctypes.c_void_p), ("set", ctypes.c_void_p),
         ("src_vr", ctypes.c_void_p), ("dst_vr", ctypes.c_void_p), ("buf", ctypes.c_void_p),
         ("n", ctypes.c_int), ("src_inst", ctypes.c_int), ("dst_inst", ctypes.c_int),
+        ("src_fmi3", ctypes.c_int), ("dst_fmi3", ctypes.c_int),
     ]
 
 
@@ -44,7 +46,7 @@ class LogEnv(ctypes.Structure):
 
 class MlRec(ctypes.Structure):
     _fields_ = [("comp", ctypes.c_void_p), ("get", ctypes.c_void_p), ("vr", ctypes.c_void_p), ("buf", ctypes.c_void_p),
-                ("n", ctypes.c_int), ("inst", ctypes.c_int)]
+                ("n", ctypes.c_int), ("inst", ctypes.c_int), ("fmi3", ctypes.c_int)]
 
 
 def library_path() -> Path:
@@ -80,7 +82,7 @@ def library() -> ctypes.CDLL:
             P(MlInst), ctypes.c_int, P(MlPair), P(MlRec), ctypes.c_int, P(ctypes.c_double), ctypes.c_int,
             ctypes.c_double, ctypes.c_double, ctypes.c_long, ctypes.c_long, ctypes.c_long, ctypes.c_int,
             P(ctypes.c_double), ctypes.c_long, P(ctypes.c_long), P(ctypes.c_long), P(ctypes.c_int), P(ctypes.c_int), P(ctypes.c_int),
-            P(ctypes.c_double), ctypes.c_long, ctypes.c_double,
+            P(ctypes.c_double), ctypes.c_long, ctypes.c_double, P(ctypes.c_double),
         ]
         _LIB = lib
     return _LIB

@@ -1,6 +1,8 @@
-/* Native inner loop of the fixed-step master: steps FMI 2.0 co-simulation FMUs through their
- * own exported C functions (fmi2DoStep, fmi2GetReal, fmi2SetReal), passed in as pointers, so
- * it drives any FMI 2.0 CS FMU, not only ours.  Gauss-Seidel or Jacobi, values exchanged
+/* Native inner loop of the fixed-step master: steps FMI 2.0 and 3.0 co-simulation FMUs through
+ * their own exported C functions (fmi2DoStep, fmi2GetReal, fmi2SetReal; fmi3DoStep,
+ * fmi3GetFloat64, fmi3SetFloat64), passed in as pointers, so it drives any such FMU, not only
+ * ours, with scalar Real / Float64 connections.  An FMI 3 FMU setting terminateSimulation ends
+ * the loop after its step (ML_TERMINATED, its lastSuccessfulTime in *end_time).  Gauss-Seidel or Jacobi, values exchanged
  * through preallocated arrays, every exchanged value checked for NaN/Inf, recorded rows
  * written into a caller-owned block.  Returns when done, when the block is full, or at the
  * first failure (instance, status, kind).  With ``timing`` non-NULL it stores the wall time
@@ -16,12 +18,16 @@
 typedef int (*do_step_fn)(void *, double, double, int);
 typedef int (*get_real_fn)(void *, const unsigned int *, size_t, double *);
 typedef int (*set_real_fn)(void *, const unsigned int *, size_t, const double *);
+typedef int (*do_step3_fn)(void *, double, double, int, int *, int *, int *, double *);
+typedef int (*get_float64_fn)(void *, const unsigned int *, size_t, double *, size_t);
+typedef int (*set_float64_fn)(void *, const unsigned int *, size_t, const double *, size_t);
 
 typedef struct {
     void *comp;
     do_step_fn do_step;
     int first_pair;   /* this instance's outgoing connection groups: pairs[first_pair .. +n_pairs) */
     int n_pairs;
+    int fmi3;         /* do_step is fmi3DoStep */
 } ml_inst;
 
 typedef struct {
@@ -35,6 +41,8 @@ typedef struct {
     int n;
     int src_inst;
     int dst_inst;
+    int src_fmi3;     /* get is fmi3GetFloat64 */
+    int dst_fmi3;     /* set is fmi3SetFloat64 */
 } ml_pair;
 
 typedef struct {
@@ -44,18 +52,27 @@ typedef struct {
     double *buf;   /* slice of the row */
     int n;
     int inst;
+    int fmi3;
 } ml_rec;
 
-enum { ML_DONE = 0, ML_BLOCK_FULL = 1, ML_FAILED = 2 };
+enum { ML_DONE = 0, ML_BLOCK_FULL = 1, ML_FAILED = 2, ML_TERMINATED = 3 };
 enum { FAIL_DOSTEP = 1, FAIL_GET = 2, FAIL_SET = 3, FAIL_NAN = 4, FAIL_RECORD = 5 };
 
+static int get_reals(void *fn, int fmi3, void *comp, const unsigned int *vr, int n, double *out) {
+    return fmi3 ? ((get_float64_fn)fn)(comp, vr, (size_t)n, out, (size_t)n) : ((get_real_fn)fn)(comp, vr, (size_t)n, out);
+}
+
+static int set_reals(void *fn, int fmi3, void *comp, const unsigned int *vr, int n, const double *in) {
+    return fmi3 ? ((set_float64_fn)fn)(comp, vr, (size_t)n, in, (size_t)n) : ((set_real_fn)fn)(comp, vr, (size_t)n, in);
+}
+
 static int exchange(ml_pair *p, int *fail_inst, int *fail_status, int *fail_kind) {
-    int st = p->get(p->src, p->src_vr, (size_t)p->n, p->buf);
+    int st = get_reals((void *)p->get, p->src_fmi3, p->src, p->src_vr, p->n, p->buf);
     int k;
     if (st > 1) { *fail_inst = p->src_inst; *fail_status = st; *fail_kind = FAIL_GET; return 0; }
     for (k = 0; k < p->n; k++)
         if (!isfinite(p->buf[k])) { *fail_inst = p->src_inst; *fail_status = k; *fail_kind = FAIL_NAN; return 0; }
-    st = p->set(p->dst, p->dst_vr, (size_t)p->n, p->buf);
+    st = set_reals((void *)p->set, p->dst_fmi3, p->dst, p->dst_vr, p->n, p->buf);
     if (st > 1) { *fail_inst = p->dst_inst; *fail_status = st; *fail_kind = FAIL_SET; return 0; }
     return 1;
 }
@@ -67,10 +84,10 @@ static double point(double t0, double h, long k, long k_end, double t_end) {
 int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, double *row,
            int row_len, double t0, double h, long k0, long n_steps, long every, int jacobi,
            double *block, long block_rows, long *rows_written, long *steps_done, int *fail_inst,
-           int *fail_status, int *fail_kind, double *timing, long k_end, double t_end) {
+           int *fail_status, int *fail_kind, double *timing, long k_end, double t_end, double *end_time) {
     long k;
     long rows = 0;
-    int i, j, r, st;
+    int i, j, r, st, terminate = 0, terminating = -1;
     *steps_done = 0;
     for (k = 0; k < n_steps; k++) {
         double t = point(t0, h, k0 + k, k_end, t_end);
@@ -78,12 +95,21 @@ int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, 
         for (i = 0; i < n_inst; i++) {
             struct timespec a, b;
             if (timing) clock_gettime(CLOCK_MONOTONIC, &a);
-            st = inst[i].do_step(inst[i].comp, t, step, 1);
+            if (inst[i].fmi3) {
+                int event = 0, early = 0;
+                double last = t_next;
+                terminate = 0;
+                st = ((do_step3_fn)(void *)inst[i].do_step)(inst[i].comp, t, step, 1, &event, &terminate, &early, &last);
+                if (terminate && st <= 1) { terminating = i; *end_time = early ? last : t_next; }
+            } else {
+                st = inst[i].do_step(inst[i].comp, t, step, 1);
+            }
             if (timing) {
                 clock_gettime(CLOCK_MONOTONIC, &b);
                 timing[k * n_inst + i] = (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
             }
             if (st > 1) { *fail_inst = i; *fail_status = st; *fail_kind = FAIL_DOSTEP; goto failed; }
+            if (terminating >= 0) { *fail_inst = terminating; *rows_written = rows; return ML_TERMINATED; }
             if (!jacobi)
                 for (j = inst[i].first_pair; j < inst[i].first_pair + inst[i].n_pairs; j++)
                     if (!exchange(&pairs[j], fail_inst, fail_status, fail_kind)) goto failed;
@@ -95,7 +121,7 @@ int ml_run(ml_inst *inst, int n_inst, ml_pair *pairs, ml_rec *recs, int n_recs, 
         *steps_done = k + 1;
         if ((k0 + k + 1) % every == 0) {
             for (r = 0; r < n_recs; r++) {
-                st = recs[r].get(recs[r].comp, recs[r].vr, (size_t)recs[r].n, recs[r].buf);
+                st = get_reals((void *)recs[r].get, recs[r].fmi3, recs[r].comp, recs[r].vr, recs[r].n, recs[r].buf);
                 if (st > 1) { *fail_inst = recs[r].inst; *fail_status = st; *fail_kind = FAIL_RECORD; goto failed; }
             }
             row[0] = t_next;

@@ -99,16 +99,30 @@ def test_the_parquet_result_says_why_the_run_ended_early(vendor, tmp_path):
 
 
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
-def test_an_fmi3_termination_request_ends_the_run(vendor, scheme):
+@pytest.mark.parametrize("native_loop", [True, False])
+def test_an_fmi3_termination_request_ends_the_run(vendor, scheme, native_loop):
+    """Recording e.x (Real) keeps the system in the native loop, e.steps (Integer) takes the
+    general path; both stop after f's step that reached terminate_at."""
     raw = {"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0, "terminate_at": 0.295}},
                          "e": {"fmu": vendor["vendor_edge2"]}},
            "connections": [{"src": "f.y", "dst": "e.u"}],
-           "step": H, "stop": 1.0, "scheme": scheme, "record": {"signals": ["f.y", "e.steps"]}}
-    result = simulate(raw)
+           "step": H, "stop": 1.0, "scheme": scheme, "record": {"signals": ["f.y", "e.x" if native_loop else "e.steps"]}}
+    m = Master(raw)
+    try:
+        m.initialize()
+        assert m._fast_path_ok() is native_loop
+        result = m.run()
+    finally:
+        m.free()
     assert not result.complete and "instance 'f' requested termination at t = 0.3" in result.ended
     assert len(result.data) == 31 and result.data[-1, 0] == pytest.approx(0.3, abs=1e-15)
     assert result.data[-1, 1] == pytest.approx(1 - math.exp(-0.3 / 0.1), rel=1e-12)
-    assert result.data[-1, 2] == 29  # f is first in the order: e did not step in the last step
+    if not native_loop:
+        assert result.data[-1, 2] == 29  # f is first in the order: e did not step in the last step
+    else:  # e.x integrates f.y as held over each of its 29 steps
+        y = [1 - math.exp(-k * H / 0.1) for k in range(29 + (scheme == "gauss-seidel"))]
+        held = y[1:] if scheme == "gauss-seidel" else y[:29]
+        assert result.data[-1, 2] == pytest.approx(sum(held) * H, rel=1e-12)
 
 
 @pytest.mark.parametrize("native", [True, False])

@@ -149,6 +149,13 @@ def _mixed_reference(n: int, jacobi: bool) -> np.ndarray:
 
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
 def test_mixed_system_equals_the_zoh_recurrence(vendor, lag, scheme):
+    """FMI 3, FMI 2 and our FMU in one native loop (Float64 / Real connections only)."""
+    m = Master(_mixed(vendor, lag, scheme))
+    try:
+        m.instantiate()
+        assert m._fast_path_ok()
+    finally:
+        m.free()
     result = simulate(_mixed(vendor, lag, scheme))
     exact = _mixed_reference(50, scheme == "jacobi")
     assert result.complete and result.steps == 50
@@ -270,13 +277,15 @@ def test_a_failing_vendor_fmi2_fmu_stops_the_general_run(vendor, lag):
 
 
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
-def test_a_failing_vendor_fmi3_fmu_stops_the_run(vendor, lag, scheme):
+@pytest.mark.parametrize("native, call", [(True, "fmi3DoStep"), (False, "doStep")])
+def test_a_failing_vendor_fmi3_fmu_stops_the_run(vendor, lag, scheme, native, call):
+    """In the native loop (FMI 3 C calls) and the general path (fmpy's doStep) alike."""
     system = _mixed(vendor, lag, scheme)
     system["instances"]["f3"]["parameters"]["fail_at"] = 0.2
     with pytest.raises(SimulationError) as info:
-        simulate(system)
+        simulate(system, native=native)
     e = info.value
-    assert (e.instance, e.status, e.what, e.time) == ("f3", "Error", "doStep", pytest.approx(0.2))
+    assert (e.instance, e.status, e.what, e.time) == ("f3", "Error", call, pytest.approx(0.2))
     assert "f3: step from t = 0.2 s fails, past fail_at = 0.2 s" in str(e)
     np.testing.assert_allclose(e.result.data, _mixed_reference(20, scheme == "jacobi"), rtol=1e-12, atol=1e-14)
 
