@@ -531,7 +531,8 @@ class _GeneralLoop:
     def _exchange(self, inst: FmuInstance, t: float) -> None:
         for sv, di, dv in self.links.get(inst.name, []):
             value = inst.get_values([sv], time=t)[0]
-            if isinstance(value, (float, list)) and not np.all(np.isfinite(value)):
+            finite = math.isfinite(value) if isinstance(value, float) else not isinstance(value, list) or np.all(np.isfinite(value))
+            if not finite:
                 raise SimulationError(inst.name, t, f"non-finite output {sv} = {value}", inst.log, what="output")
             self.m.instances[di].set_values({dv: value}, time=t)
 
