@@ -4,7 +4,11 @@ Two layers, after FMPy's own: :class:`FmuInstance` is the thin typed layer over 
 calls (every bad status becomes a :class:`SimulationError`); :class:`Master` steps a validated
 :class:`~orchestrator.system.System` at the communication step H, Gauss-Seidel along the data
 flow (default) or Jacobi.  Initial values are exchanged in initialization mode before the first
-step, along the same order.  The hot loop calls the FMI 2 functions through ctypes with
+step, along the same order, repeated until they settle where connections feed back.
+Communication points are ``start + k H`` from k, the last one the stop time exactly; an FMU
+asking to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation) ends it
+cleanly with its final values recorded.  FMI 2 log messages are formatted in C
+(orchestrator/native/fmi2_logger.c).  The hot loop calls the FMI 2 functions through ctypes with
 preallocated arrays: an upstream ``fmi2GetReal`` writes straight into the array that the
 downstream ``fmi2SetReal`` reads, so no value is copied in Python.  FMI 3.0 FMUs and non-Real
 connections take a general path through fmpy's methods.
@@ -13,11 +17,8 @@ connections take a general path through fmpy's methods.
 from __future__ import annotations
 
 import ctypes
+import inspect
 import math
-import platform
-import re
-import struct
-import sys
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +27,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import SimulationError
-from .system import FmuInfo, System, load_system
+from .system import FmuInfo, System, load_system, read_system_file, record_columns, record_types
 
 _UNZIPPED: dict[tuple[str, float], str] = {}
 
@@ -39,90 +40,6 @@ def _unzip(path: Path) -> str:
     if key not in _UNZIPPED:
         _UNZIPPED[key] = extract(str(path))
     return _UNZIPPED[key]
-
-
-# ---- FMI 2 log messages: printf format + variadic arguments ---------------------------------
-# fmi2CallbackLogger is variadic (FMI 2.0.4, 2.1.2: "message" is a printf format) and ctypes
-# callbacks see no variadic arguments.  fmpy's C proxy formats them but forwards to one
-# process-wide target, so it cannot serve several instances.  On x86-64 System V (Linux,
-# macOS) a variadic argument travels exactly like a fixed one: the sixth integer-class argument
-# in r9, the first eight doubles in xmm0-7, the rest on the stack in order.  The callback below
-# declares those slots as parameters and the formatter consumes them as the format says.
-
-_VARIADIC_SYSV = platform.machine().lower() in ("x86_64", "amd64") and sys.platform != "win32"
-_STACK_SLOTS = 32
-_LOGGER2_ARGS = (ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p)
-if _VARIADIC_SYSV:
-    _LOGGER2_ARGS += (ctypes.c_uint64,) + (ctypes.c_double,) * 8 + (ctypes.c_uint64,) * _STACK_SLOTS
-_Logger2Variadic = ctypes.CFUNCTYPE(None, *_LOGGER2_ARGS)
-
-_CONVERSION = re.compile(rb"%([-+ #0]*)(\*|\d+)?(?:\.(\*|\d*))?(hh|h|ll|l|j|z|t|q|L)?([diouxXeEfFgGaAcspn%])")
-
-
-class _VaArgs:
-    """The variadic arguments of one call, in the order the format asks for them."""
-
-    def __init__(self, int_regs: Sequence[int], float_regs: Sequence[float], stack: Sequence[int]):
-        self.ints, self.floats, self.stack = list(int_regs), list(float_regs), list(stack)
-
-    def _slot(self) -> int:
-        if not self.stack:
-            raise IndexError("more arguments than the logger can see")
-        return self.stack.pop(0)
-
-    def integer(self, bits: int, signed: bool) -> int:
-        v = (self.ints.pop(0) if self.ints else self._slot()) & ((1 << bits) - 1)
-        return v - (1 << bits) if signed and v >> (bits - 1) else v
-
-    def real(self) -> float:
-        return self.floats.pop(0) if self.floats else struct.unpack("<d", struct.pack("<Q", self._slot()))[0]
-
-
-def format_printf(fmt: bytes, args: _VaArgs) -> str:
-    """C printf formatting of ``fmt`` with the arguments in ``args``; what cannot be formatted
-    (long double, more arguments than seen) is left as written."""
-    out: list[str] = []
-    pos = 0
-    for m in _CONVERSION.finditer(fmt):
-        out.append(fmt[pos:m.start()].decode("utf-8", "replace"))
-        pos = m.end()
-        flags, width, prec, length, conv = (g.decode() if g is not None else None for g in m.groups())
-        if conv == "%":
-            out.append("%")
-            continue
-        try:
-            if width == "*":
-                width = str(args.integer(32, True))
-            if prec == "*":
-                prec = str(args.integer(32, True))
-            bits = 64 if length in ("l", "ll", "j", "z", "t", "q") else {"h": 16, "hh": 8}.get(length, 32)
-            if conv in "di":
-                value, conv = args.integer(bits, True), "d"
-            elif conv in "ouxX":
-                value, conv = args.integer(bits, False), ("d" if conv == "u" else conv)
-            elif conv == "c":
-                value = chr(args.integer(32, False) & 0xFF)
-            elif conv in "eEfFgGaA":
-                if length == "L":
-                    raise IndexError("long double")
-                value = args.real()
-                if conv in "aA":
-                    value, conv = value.hex(), "s"
-            elif conv == "s":
-                ptr = args.integer(64, False)
-                value = ctypes.string_at(ptr).decode("utf-8", "replace") if ptr else "(null)"
-            elif conv == "p":
-                value, conv = hex(args.integer(64, False)), "s"
-            else:  # %n writes, nothing to show
-                args.integer(64, False)
-                continue
-        except IndexError:
-            out.append(fmt[m.start():].decode("utf-8", "replace"))
-            return "".join(out)
-        spec = "%" + (flags or "") + (width or "") + ("." + prec if prec is not None else "") + conv
-        out.append(spec % value)
-    out.append(fmt[pos:].decode("utf-8", "replace"))
-    return "".join(out)
 
 
 class FmuInstance:
@@ -144,6 +61,8 @@ class FmuInstance:
                 self._record_log(status, category, message)
 
             self._call("instantiate", lambda: self.fmu.instantiate(loggingOn=logging_on, logMessage=log3))
+            f = self.fmu._functions  # the FMU's own C functions, for the native loop
+            self.c_do_step, self.c_get_real, self.c_set_real = f["fmi3DoStep"], f["fmi3GetFloat64"], f["fmi3SetFloat64"]
         else:
             from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
             from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
@@ -152,14 +71,15 @@ class FmuInstance:
             self.fmu = FMU2Slave(guid=info.guid, unzipDirectory=unzipdir,
                                  modelIdentifier=info.model_identifier, instanceName=name)
 
-            def log2(env, instance_name, status, category, message, *variadic):
-                if _VARIADIC_SYSV and b"%" in (message or b""):
-                    message = format_printf(message, _VaArgs(variadic[:1], variadic[1:9], variadic[9:]))
-                self._record_log(status, category, message)
+            from . import native
 
-            self._logger = _Logger2Variadic(log2)
+            # fmi2_logger.c formats the variadic message with vsnprintf and hands the text here
+            self._log_sink = native.LogSink(lambda owner, instance, status, category, text:
+                                            self._record_log(status, category, text))
+            self._log_env = native.LogEnv(self._log_sink, None)
             cb = fmi2CallbackFunctions()
-            cb.logger = ctypes.cast(self._logger, fmi2CallbackLoggerTYPE)
+            cb.logger = ctypes.cast(native.library().ml_fmi2_logger, fmi2CallbackLoggerTYPE)
+            cb.componentEnvironment = ctypes.addressof(self._log_env)
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
             self._callbacks = cb
@@ -169,6 +89,13 @@ class FmuInstance:
             self.c_get_real = f["fmi2GetReal"]
             self.c_set_real = f["fmi2SetReal"]
         self.component = self.fmu.component
+
+    def c_name(self, call: str) -> str:
+        """The C function of this FMU's version behind a native-loop call ("DoStep", "GetReal",
+        "SetReal"): fmi2DoStep / fmi3DoStep, fmi2GetReal / fmi3GetFloat64, ..."""
+        if self.fmi3:
+            return {"DoStep": "fmi3DoStep", "GetReal": "fmi3GetFloat64", "SetReal": "fmi3SetFloat64"}[call]
+        return f"fmi2{call}"
 
     def _record_log(self, status, category, message) -> None:
         def text(x):
@@ -202,15 +129,25 @@ class FmuInstance:
             t = self._accessor_type(n)
             by_type.setdefault(t, ([], []))
             by_type[t][0].append(self.info.variables[n].vr)
-            by_type[t][1].append(v)
+            if self.info.variables[n].shape:
+                by_type[t][1].extend(np.ravel(v).tolist())  # an FMI 3 array: its elements, row-major
+            else:
+                by_type[t][1].append(v)
         for t, (vrs, vals) in by_type.items():
             self._call(f"set{t}", self._setter(t), vrs, vals, time=time)
 
     def get_values(self, names: Sequence[str], time: float = math.nan) -> list:
+        """Values by name; Strings as text (fmpy's FMI 2 getString gives the C bytes), arrays as
+        lists."""
         out = []
         for n in names:
             t = self._accessor_type(n)
-            out.append(self._call(f"get{t}", self._getter(t), [self.info.variables[n].vr], time=time)[0])
+            var = self.info.variables[n]
+            if var.shape:  # an FMI 3 array: the list of its elements, row-major
+                out.append(self._call(f"get{t}", self._getter(t), [var.vr], var.size, time=time))
+                continue
+            value = self._call(f"get{t}", self._getter(t), [var.vr], time=time)[0]
+            out.append(value.decode("utf-8") if t == "String" and isinstance(value, bytes) else value)
         return out
 
     def _setter(self, t: str):
@@ -231,13 +168,37 @@ class FmuInstance:
         self._call("exitInitializationMode", self.fmu.exitInitializationMode, time=time)
 
     def do_step(self, t: float, h: float) -> None:
-        """A doStep by fmpy's layer (the general path)."""
+        """A doStep by fmpy's layer (the general path); raises :class:`EndRequested` when the
+        FMU asks to end the run, a SimulationError when it fails."""
         if self.fmi3:
-            _, terminate, _, _ = self._call("doStep", self.fmu.doStep, t, h, time=t)
+            _, terminate, early, last = self._call("doStep", self.fmu.doStep, t, h, time=t)
             if terminate:
-                raise SimulationError(self.name, t, "terminateSimulation", self.log)
-        else:
-            self._call("doStep", self.fmu.doStep, t, h, time=t)
+                raise EndRequested(self.name, last if early else t + h)
+            return
+        try:
+            self.fmu.doStep(t, h)
+        except Exception as e:
+            self.step_failed(t, getattr(e, "status", 3), "doStep", cause=e)
+
+    def step_failed(self, t: float, status: int, what: str, cause: Exception | None = None):
+        """After a doStep that did not return OK: :class:`EndRequested` if an FMI 2 FMU
+        returned Discard and says it terminated (fmi2GetBooleanStatus(fmi2Terminated), FMI 2.0.4
+        section 4.2.3), at the time it reached (fmi2LastSuccessfulTime, else ``t``); a
+        SimulationError naming the status otherwise."""
+        if status == 2 and not self.fmi3:
+            from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+            try:
+                terminated = self.fmu.getBooleanStatus(fmi2Terminated)
+            except Exception:
+                terminated = False
+            if terminated:
+                try:
+                    reached = float(self.fmu.getRealStatus(fmi2LastSuccessfulTime))
+                except Exception:
+                    reached = t
+                raise EndRequested(self.name, reached)
+        raise SimulationError(self.name, t, status, self.log, what=what) from cause
 
     def reset(self) -> None:
         self._call("reset", self.fmu.reset)
@@ -252,9 +213,29 @@ class FmuInstance:
             self.component = None
 
 
+def _change(a, b) -> float:
+    """Relative change between two exchanged values (absolute below 1); inf for any change
+    of a non-numeric value."""
+    if isinstance(a, (bytes, str)) or isinstance(b, (bytes, str)):
+        return 0.0 if a == b else math.inf
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.max(np.abs(a - b) / np.maximum(1.0, np.maximum(np.abs(a), np.abs(b))), initial=0.0))
+
+
+class EndRequested(Exception):
+    """An FMU asked to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation)
+    having reached ``time``: the master stops there cleanly and records the final values."""
+
+    def __init__(self, instance: str, time: float):
+        super().__init__(f"instance {instance!r} requested termination at t = {time:.9g} s")
+        self.instance = instance
+        self.time = float(time)
+
+
 @dataclass
 class RunResult:
-    """How a run ended: stop time reached (complete) or an error, and what it cost."""
+    """How a run ended: stop time reached (complete), an FMU's termination request
+    (``ended`` says which and when) or an error, and what it cost."""
 
     complete: bool
     time: float
@@ -264,26 +245,36 @@ class RunResult:
     columns: list[str] = field(default_factory=list)
     data: np.ndarray | None = None  # rows of [time, signals...] when recorded in memory
     step_times: dict[str, np.ndarray] | None = None  # wall time of each doStep, by instance
+    ended: str = "stop time reached"  # or "instance 'x' requested termination at t = ... s", or the error
+
+    typed: dict[str, np.ndarray] | None = None  # recorded in memory with non-Real columns: each in its type
 
     def frame(self):
+        """The recorded rows, each column in its type (Integer int64/uint64, Boolean bool)."""
         import pandas as pd
 
+        if self.typed is not None:
+            return pd.DataFrame(self.typed)
         return pd.DataFrame(self.data, columns=self.columns)
 
 
 class Master:
     """Fixed-step master over a validated system (see ``orchestrator.system.load_system``)."""
 
-    def __init__(self, system: System | dict, base_dir: str | Path | None = None, logging_on: bool = False,
+    def __init__(self, system: System | dict | str | Path, base_dir: str | Path | None = None, logging_on: bool = False,
                  native: bool = True):
+        """``system``: a validated System, a description (dict), or a .toml/.json/.ssp file."""
         self.native = native
         #: time every doStep of the native loop (``RunResult.step_times``), for benchmarks
         self.time_steps = False
+        if isinstance(system, (str, Path)):
+            system, base_dir = read_system_file(system)
         self.system = system if isinstance(system, System) else load_system(system, base_dir)
         self.spec = self.system.spec
         self.logging_on = logging_on
         self.instances: dict[str, FmuInstance] = {}
         self.time = self.spec.start
+        self._k = 0  # communication points passed since the start: the time is start + k H
         self._initialized = False
 
     # ---- life cycle -----------------------------------------------------------------------
@@ -293,7 +284,8 @@ class Master:
             self.instances[name] = FmuInstance(name, self.system.fmus[name], self.logging_on)
 
     def initialize(self, parameters: dict[str, dict] | None = None) -> None:
-        """Set parameters, enter initialization, exchange initial values along the order, exit."""
+        """Set parameters, enter initialization, exchange initial values along the order until
+        they settle, exit."""
         if not self.instances:
             self.instantiate()
         spec = self.spec
@@ -304,19 +296,42 @@ class Master:
             values.update((parameters or {}).get(name, {}))
             if values:
                 inst.set_values(values, time=spec.start)
-        incoming: dict[str, list] = {}
-        for c in spec.connections:
-            si, sv = c.src.split(".", 1)
-            di, dv = c.dst.split(".", 1)
-            incoming.setdefault(di, []).append((si, sv, dv))
-        for name in self.system.order:
-            for si, sv, dv in incoming.get(name, []):
-                value = self.instances[si].get_values([sv], time=spec.start)[0]
-                self.instances[name].set_values({dv: value}, time=spec.start)
+        self._exchange_initial_values()
         for name in self.system.order:
             self.instances[name].exit_init(spec.start)
         self.time = spec.start
+        self._k = 0
         self._initialized = True
+
+    def _exchange_initial_values(self) -> None:
+        """Initial values along the order; with feedback (a connection into an instance earlier
+        in the order) an output computed in initialization mode may depend on an input not yet
+        set, so the passes repeat until no exchanged value changes by more than
+        ``init_tolerance`` (relative, at least absolute), at most ``init_passes`` times."""
+        spec = self.spec
+        pos = {n: k for k, n in enumerate(self.system.order)}
+        links = sorted(((c.src.split(".", 1), c.dst.split(".", 1)) for c in spec.connections),
+                       key=lambda link: pos[link[1][0]])
+        feedback = any(pos[si] >= pos[di] for (si, _), (di, _) in links)
+        previous: list | None = None
+        for _ in range(spec.init_passes if feedback else 1):
+            current = []
+            for (si, sv), (di, dv) in links:
+                value = self.instances[si].get_values([sv], time=spec.start)[0]
+                self.instances[di].set_values({dv: value}, time=spec.start)
+                current.append(value)
+            if previous is not None:
+                change = [(_change(a, b), k) for k, (a, b) in enumerate(zip(previous, current))]
+                worst, k = max(change, default=(0.0, 0))
+                if worst <= spec.init_tolerance:
+                    return
+            previous = current
+        if feedback:
+            (si, sv), (di, dv) = links[k]
+            raise SimulationError(
+                di, spec.start, f"not settled after {spec.init_passes} passes (tolerance {spec.init_tolerance:g}; "
+                f"{si}.{sv} -> {di}.{dv} still changed by {worst:.3g})", self.instances[di].log,
+                what="initial-value exchange")
 
     def terminate(self) -> None:
         for inst in self.instances.values():
@@ -352,33 +367,40 @@ class Master:
     # ---- stepping ---------------------------------------------------------------------------
 
     def _fast_path_ok(self) -> bool:
-        if any(i.fmi3 for i in self.instances.values()):
+        """Only scalar Real (FMI 2) / Float64 (FMI 3) connections and recorded signals; FMI 3
+        FMUs only in the native loop (the Python fast loop calls the FMI 2 signatures)."""
+        if not self.native and any(i.fmi3 for i in self.instances.values()):
             return False
         fmus = self.system.fmus
-        for c in self.spec.connections:
-            si, sv = c.src.split(".", 1)
-            if fmus[si].variables[sv].type != "Real":
-                return False
-        for ref in self.spec.record.signals:
-            i, v = ref.split(".", 1)
-            if fmus[i].variables[v].type != "Real":
-                return False
-        return True
+
+        def real(ref: str) -> bool:
+            inst, var = ref.split(".", 1)
+            v = fmus[inst].variables[var]
+            fmi3 = fmus[inst].fmi_version.startswith("3.")
+            return not v.shape and (v.fmi_type == "Float64" if fmi3 else v.type == "Real")
+
+        return all(real(c.src) for c in self.spec.connections) and all(real(r) for r in self.spec.record.signals)
 
     def run(self, recorder=None, stop: float | None = None, progress: Callable[[float], None] | None = None) -> RunResult:
         """Step from the current time to ``stop`` (default: the spec's stop time).
 
-        The recorder receives rows ``[time, signals...]``; on failure its rows so far are kept
-        and it is closed as incomplete, then the SimulationError is raised.
+        Communication points are ``start + k H``, each computed from k (no accumulated
+        rounding), the last one ``stop`` itself, and every step ends exactly where the next
+        begins.  The recorder receives rows ``[time, signals...]``.  An FMU asking to end the
+        run stops it at the time it reached: the final values are recorded, the result says
+        why it ended (``ended``, and ``complete`` is false).  On failure the rows so far are
+        kept, the recorder is closed as incomplete, then the SimulationError is raised.
         """
         if not self._initialized:
             self.initialize()
         spec = self.spec
         stop = spec.stop if stop is None else stop
         h = spec.step
-        n_steps = int(round((stop - self.time) / h))
-        if n_steps < 0 or abs(self.time + n_steps * h - stop) > 1e-9 * max(1.0, abs(stop)):
+        k_end = int(round((stop - spec.start) / h))
+        if k_end < self._k or abs(spec.start + k_end * h - stop) > 1e-9 * max(1.0, abs(stop)):
             raise ValueError(f"stop {stop} is not a whole number of steps {h} from t = {self.time}")
+        points = _Points(spec.start, h, k_end, stop)
+        n_steps = k_end - self._k
         wall0 = _time.perf_counter()
         if self._fast_path_ok():
             loop = _NativeLoop(self) if self.native else _FastLoop(self)
@@ -387,25 +409,45 @@ class Master:
         else:
             loop = _GeneralLoop(self)
         columns = loop.record_columns
+        types = record_types(self.system, columns)
         memory = recorder is None
-        rec = _MemoryRecorder(columns) if memory else recorder
+        rec = _MemoryRecorder(columns, types) if memory else recorder
         if hasattr(rec, "open"):
-            rec.open(columns)
-        if self.time == spec.start:
+            rec.open(columns, types) if _accepts(rec.open, "types") else rec.open(columns)
+        if self._k == 0:
             rec.write(loop.record_row(self.time))
         error: SimulationError | None = None
-        steps = 0
+        end: EndRequested | None = None
+        k0 = self._k
         try:
-            steps = loop.run(self.time, h, n_steps, spec.record.every, rec, progress)
+            loop.run(points, k0, spec.record.every, rec, progress)
+            self._k = k_end
+            self.time = stop
+        except EndRequested as e:
+            end = e
+            self._k = k0 + loop.steps_done
+            self.time = e.time
+            if e.time > points.at(self._k) or self._k % spec.record.every:
+                try:
+                    rec.write(loop.record_row(e.time))
+                except SimulationError as failed:
+                    error = failed
         except SimulationError as e:
             error = e
-            steps = loop.steps_done
-        self.time = self.time + steps * h
+            self._k = k0 + loop.steps_done
+            self.time = points.at(self._k)
+        steps = self._k - k0
         wall = _time.perf_counter() - wall0
+        ended = str(error) if error else (str(end) if end else "stop time reached")
         if hasattr(rec, "close"):
-            rec.close(complete=error is None, error=str(error) if error else None)
-        result = RunResult(error is None, self.time, steps, wall, error, columns,
-                           rec.array() if memory else None)
+            status = {"complete": error is None and end is None, "error": str(error) if error else None}
+            if end is not None and _accepts(rec.close, "ended"):
+                status["ended"] = ended
+            rec.close(**status)
+        result = RunResult(error is None and end is None, self.time, steps, wall, error, columns,
+                           rec.array() if memory else None, ended=ended)
+        if memory:
+            result.typed = rec.typed()
         if getattr(loop, "timing", None) is not None:
             result.step_times = {name: loop.timing[:steps, k] for k, name in enumerate(loop.names)}
         if error is not None:
@@ -414,16 +456,50 @@ class Master:
         return result
 
 
-class _MemoryRecorder:
-    def __init__(self, columns):
-        self.columns = columns
-        self.blocks: list[np.ndarray] = []
+def _accepts(method, keyword: str) -> bool:
+    """Whether a recorder's method takes ``keyword`` (recorders written before it was added do not)."""
+    return keyword in inspect.signature(method).parameters
 
-    def write(self, rows: np.ndarray) -> None:
+
+@dataclass(frozen=True)
+class _Points:
+    """The communication points of a run: ``start + k H``, and ``stop`` exactly at ``k_end``."""
+
+    start: float
+    step: float
+    k_end: int
+    stop: float
+
+    def at(self, k: int) -> float:
+        return self.stop if k >= self.k_end else self.start + k * self.step
+
+
+_NUMPY_TYPE = {"float64": float, "int64": np.int64, "uint64": np.uint64, "bool": bool}
+
+
+class _MemoryRecorder:
+    """Rows kept in memory: as floats (``array``) and, when some column is not Real, also with
+    each column's own type (``typed``: Integers exact, Booleans as bool)."""
+
+    def __init__(self, columns, types):
+        self.columns = columns
+        self.types = types
+        self.blocks: list[np.ndarray] = []
+        self.rows: list | None = None if all(t == "float64" for t in types) else []
+
+    def write(self, rows) -> None:
         self.blocks.append(np.array(rows, dtype=float, ndmin=2))
+        if self.rows is not None:
+            self.rows.extend(rows)
 
     def array(self) -> np.ndarray:
         return np.concatenate(self.blocks) if self.blocks else np.empty((0, len(self.columns)))
+
+    def typed(self) -> dict[str, np.ndarray] | None:
+        if self.rows is None:
+            return None
+        return {c: np.array([r[k] for r in self.rows], dtype=_NUMPY_TYPE[t])
+                for k, (c, t) in enumerate(zip(self.columns, self.types))}
 
 
 class _GeneralLoop:
@@ -439,39 +515,42 @@ class _GeneralLoop:
             di, dv = c.dst.split(".", 1)
             self.links.setdefault(si, []).append((sv, di, dv))
         self.signals = [r.split(".", 1) for r in spec.record.signals]
-        self.record_columns = ["time", *spec.record.signals]
+        self.record_columns = record_columns(master.system, spec.record.signals)
+        self.casts = [{"float64": float, "bool": bool}.get(t, int) for t in record_types(master.system, self.record_columns)[1:]]
         self.jacobi = spec.scheme == "jacobi"
         self.steps_done = 0
 
-    def record_row(self, t: float) -> np.ndarray:
+    def record_row(self, t: float) -> list[list]:
+        """One row [t, values...], each value of its column's type (float, int, bool)."""
         row = [t]
         for i, v in self.signals:
-            row.append(float(self.m.instances[i].get_values([v], time=t)[0]))
-        return np.array([row])
+            value = self.m.instances[i].get_values([v], time=t)[0]
+            row.extend(value if isinstance(value, list) else [value])
+        return [[t] + [cast(x) for cast, x in zip(self.casts, row[1:])]]
 
     def _exchange(self, inst: FmuInstance, t: float) -> None:
         for sv, di, dv in self.links.get(inst.name, []):
             value = inst.get_values([sv], time=t)[0]
-            if isinstance(value, float) and not math.isfinite(value):
+            finite = math.isfinite(value) if isinstance(value, float) else not isinstance(value, list) or np.all(np.isfinite(value))
+            if not finite:
                 raise SimulationError(inst.name, t, f"non-finite output {sv} = {value}", inst.log, what="output")
             self.m.instances[di].set_values({dv: value}, time=t)
 
-    def run(self, t0, h, n, every, rec, progress) -> int:
-        for k in range(n):
-            t = t0 + k * h
+    def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
+        for k in range(k0, points.k_end):
+            t, t_next = points.at(k), points.at(k + 1)
             for inst in self.order:
-                inst.do_step(t, h)
+                inst.do_step(t, t_next - t)
                 if not self.jacobi:
-                    self._exchange(inst, t + h)
+                    self._exchange(inst, t_next)
             if self.jacobi:
                 for inst in self.order:
-                    self._exchange(inst, t + h)
-            self.steps_done = k + 1
+                    self._exchange(inst, t_next)
+            self.steps_done = k + 1 - k0
             if (k + 1) % every == 0:
-                rec.write(self.record_row(t0 + (k + 1) * h))
+                rec.write(self.record_row(t_next))
             if progress is not None and (k + 1) % 1000 == 0:
-                progress(t0 + (k + 1) * h)
-        return n
+                progress(t_next)
 
 
 class _FastLoop:
@@ -526,9 +605,9 @@ class _FastLoop:
 
     def record_row(self, t: float) -> np.ndarray:
         for get, comp, vrs, n, buf, name in self.rec_calls:
-            st = get(comp, vrs, n, buf)
+            st = get(comp, vrs, n, buf, *((n,) if self.m.instances[name].fmi3 else ()))  # fmi3 takes nValues
             if st > 1:
-                raise SimulationError(name, t, st, self.m.instances[name].log, what="fmi2GetReal")
+                raise SimulationError(name, t, st, self.m.instances[name].log, what=self.m.instances[name].c_name("GetReal"))
         self.row_np[0] = t
         return self.row_np.copy()[None, :]
 
@@ -547,7 +626,10 @@ class _FastLoop:
                 if not math.isfinite(v):
                     raise SimulationError(si, t, f"non-finite output {n} = {v}", self.m.instances[si].log, what="output")
 
-    def run(self, t0, h, n_steps, every, rec, progress) -> int:
+    def _step_failed(self, name: str, t: float, status: int):
+        self.m.instances[name].step_failed(t, status, self.m.instances[name].c_name("DoStep"))
+
+    def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
         seq = self.seq
         jacobi = self.jacobi
         reduce = np.add.reduce
@@ -569,23 +651,24 @@ class _FastLoop:
                     self._fail(dname, t_next, 3, "fmi2SetReal")
 
         try:
-            for k in range(n_steps):
-                t = t0 + k * h
+            for k in range(k0, points.k_end):
+                t, t_next = points.at(k), points.at(k + 1)
+                h = t_next - t
                 for name, do, comp, outs in seq:
                     st = do(comp, t, h, 1)
                     if st > 1:
-                        self._fail(name, t, st, "fmi2DoStep")
+                        self._step_failed(name, t, st)
                     if not jacobi:
-                        exchange(name, outs, t + h)
+                        exchange(name, outs, t_next)
                 if jacobi:
                     for name, do, comp, outs in seq:
-                        exchange(name, outs, t + h)
-                self.steps_done = k + 1
+                        exchange(name, outs, t_next)
+                self.steps_done = k + 1 - k0
                 if (k + 1) % every == 0:
                     for get, comp, vrs, n, buf, name in rec_calls:
                         if get(comp, vrs, n, buf) > 1:
-                            self._fail(name, t + h, 3, "fmi2GetReal")
-                    row_np[0] = t0 + (k + 1) * h
+                            self._fail(name, t_next, 3, "fmi2GetReal")
+                    row_np[0] = t_next
                     block[filled] = row_np
                     filled += 1
                     if filled == self.BLOCK:
@@ -593,15 +676,15 @@ class _FastLoop:
                         block = np.empty_like(block)
                         filled = 0
                 if progress is not None and (k + 1) % 2000 == 0:
-                    progress(t0 + (k + 1) * h)
+                    progress(t_next)
         finally:
             if filled:
                 rec.write(block[:filled])
-        return n_steps
 
 
 class _NativeLoop(_FastLoop):
-    """The same loop in C (orchestrator/native/master_loop.c) over the FMUs' own functions."""
+    """The same loop in C (orchestrator/native/master_loop.c) over the FMUs' own functions,
+    FMI 2 and FMI 3."""
 
     def __init__(self, master: Master):
         super().__init__(master)
@@ -611,70 +694,79 @@ class _NativeLoop(_FastLoop):
         addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
         index = {name: k for k, (name, *_rest) in enumerate(self.seq)}
         pairs, insts = [], []
+        fmi3 = {name: int(inst.fmi3) for name, inst in master.instances.items()}
         for name, do, comp, outs in self.seq:
             first = len(pairs)
             for get, cs, vs, n, buf, put, cd, vd, dname in outs:
                 pairs.append(native.MlPair(cs, addr(get), cd, addr(put), ctypes.addressof(vs), ctypes.addressof(vd),
-                                           ctypes.addressof(buf), n, index[name], index[dname]))
-            insts.append(native.MlInst(comp, addr(do), first, len(outs)))
+                                           ctypes.addressof(buf), n, index[name], index[dname], fmi3[name], fmi3[dname]))
+            insts.append(native.MlInst(comp, addr(do), first, len(outs), fmi3[name]))
         self.c_insts = (native.MlInst * len(insts))(*insts)
         self.c_pairs = (native.MlPair * max(len(pairs), 1))(*pairs)
-        recs = [native.MlRec(comp, addr(get), ctypes.addressof(vrs), ctypes.addressof(buf), n, index[name])
+        recs = [native.MlRec(comp, addr(get), ctypes.addressof(vrs), ctypes.addressof(buf), n, index[name], fmi3[name])
                 for get, comp, vrs, n, buf, name in self.rec_calls]
         self.c_recs = (native.MlRec * max(len(recs), 1))(*recs)
         self.n_recs = len(recs)
         self.names = [name for name, *_rest in self.seq]
         self.timing = None  # set to an (n_steps, n_instances) array to time every doStep
 
-    def run(self, t0, h, n_steps, every, rec, progress) -> int:
+    def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
+        n_steps = points.k_end - k0
         width = len(self.row_np)
         block_rows = max(1, min(self.BLOCK, n_steps // every + 1))
         block = np.zeros((block_rows, width))
         block_p = block.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         rows, done = ctypes.c_long(0), ctypes.c_long(0)
         fi, fs, fk = ctypes.c_int(0), ctypes.c_int(0), ctypes.c_int(0)
+        end_time = ctypes.c_double(0.0)
         chunk = max(every, 20000 // every * every) if progress is not None else n_steps
         k = 0
         while k < n_steps:
             todo = min(chunk, n_steps - k)
             rc = self.lib.ml_run(self.c_insts, len(self.seq), self.c_pairs, self.c_recs, self.n_recs,
-                                 ctypes.cast(self.row, ctypes.POINTER(ctypes.c_double)), width, t0, h, k, todo, every,
-                                 1 if self.jacobi else 0, block_p, block_rows, ctypes.byref(rows), ctypes.byref(done),
-                                 ctypes.byref(fi), ctypes.byref(fs), ctypes.byref(fk),
-                                 self._timing_slice(k, todo))
+                                 ctypes.cast(self.row, ctypes.POINTER(ctypes.c_double)), width, points.start,
+                                 points.step, k0 + k, todo, every, 1 if self.jacobi else 0, block_p, block_rows,
+                                 ctypes.byref(rows), ctypes.byref(done), ctypes.byref(fi), ctypes.byref(fs),
+                                 ctypes.byref(fk), self._timing_slice(k, todo), points.k_end, points.stop,
+                                 ctypes.byref(end_time))
             if rows.value:
                 rec.write(block[: rows.value].copy())
             k += done.value
             self.steps_done = k
             if rc == 2:
-                self._native_failure(fi.value, fs.value, fk.value, t0 + k * h, h)
+                t = points.at(k0 + k)
+                self._native_failure(fi.value, fs.value, fk.value, t, points.at(k0 + k + 1))
+            if rc == 3:  # an FMI 3 FMU set terminateSimulation
+                raise EndRequested(self.names[fi.value], end_time.value)
             if progress is not None:
-                progress(t0 + k * h)
-        return n_steps
+                progress(points.at(k0 + k))
 
     def _timing_slice(self, k: int, todo: int):
         if self.timing is None:
             return None
         return self.timing[k:k + todo].ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
-    def _native_failure(self, i: int, status: int, kind: int, t: float, h: float):
+    def _native_failure(self, i: int, status: int, kind: int, t: float, t_next: float):
         name = self.names[i]
         log = self.m.instances[name].log
         if kind == 1:
-            raise SimulationError(name, t, status, log, what="fmi2DoStep")
+            self._step_failed(name, t, status)
         if kind == 4:
-            self._nan_source(t + h)
-            raise SimulationError(name, t + h, "non-finite output", log, what="output")
-        what = {2: "fmi2GetReal", 3: "fmi2SetReal", 5: "fmi2GetReal (recording)"}.get(kind, "call")
-        raise SimulationError(name, t + h, status, log, what=what)
+            self._nan_source(t_next)
+            raise SimulationError(name, t_next, "non-finite output", log, what="output")
+        c_name = self.m.instances[name].c_name
+        what = {2: c_name("GetReal"), 3: c_name("SetReal"), 5: f"{c_name('GetReal')} (recording)"}.get(kind, "call")
+        raise SimulationError(name, t_next, status, log, what=what)
 
 
-def simulate(system: dict | System, recorder=None, base_dir=None, parameters=None, native: bool = True) -> RunResult:
-    """Instantiate, initialize, run to the stop time, terminate and free: one call."""
+def simulate(system: dict | System | str | Path, recorder=None, base_dir=None, parameters=None, native: bool = True,
+             progress: Callable[[float], None] | None = None) -> RunResult:
+    """Instantiate, initialize, run to the stop time, terminate and free: one call.  ``system``
+    may be a .toml, .json or .ssp (SSP 1.0) file."""
     m = Master(system, base_dir, native=native)
     try:
         m.initialize(parameters)
-        result = m.run(recorder)
+        result = m.run(recorder, progress=progress)
         m.terminate()
         return result
     finally:

@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import subprocess
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -12,6 +16,12 @@ from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2Ca
 
 from components.variables import STRIPS_PER_PATCH
 from components.wear.model import zero_inputs
+
+THIRD_PARTY = Path(__file__).resolve().parent / "fmu" / "third_party"
+_spec = importlib.util.spec_from_file_location("third_party_build", THIRD_PARTY / "build.py")
+#: tests/fmu/third_party/build.py: the hand-written vendor FMUs (``VENDOR_FMUS``, ``build_vendor_fmu``)
+vendor_build = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(vendor_build)
 
 
 def logging_callbacks(sink: Callable[[int, str], None]) -> fmi2CallbackFunctions:
@@ -190,3 +200,10 @@ def jendel_run_inputs(phases=JENDEL_RUN, h=JENDEL_RUN_H):
                         inp[name][j] = value
             steps.append((phase, inp))
     return start, steps
+
+
+def cranewear(*args, cwd, timeout: float = 600) -> subprocess.CompletedProcess:
+    """The ``cranewear`` command of this environment, run in ``cwd``, output captured."""
+    exe = Path(sys.executable).with_name("cranewear")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "orchestrator.cli"]
+    return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd, timeout=timeout)

@@ -5,7 +5,6 @@ against the exact discrete recurrence of the coupled system with zero-order hold
 from __future__ import annotations
 
 import ctypes
-import importlib.util
 import inspect
 import subprocess
 from pathlib import Path
@@ -19,19 +18,10 @@ from fmus.examples import LAG
 from orchestrator.errors import ConfigError, SimulationError
 from orchestrator.master import FmuInstance, Master, simulate
 from orchestrator.system import load_system, read_fmu_info
+from support import THIRD_PARTY, vendor_build
 
-THIRD_PARTY = Path(__file__).resolve().parent / "third_party"
-_spec = importlib.util.spec_from_file_location("third_party_build", THIRD_PARTY / "build.py")
-vendor_build = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(vendor_build)
 
 H = 0.01  # communication step, s
-
-
-@pytest.fixture(scope="module")
-def vendor(tmp_path_factory):
-    out = tmp_path_factory.mktemp("vendor_fmus")
-    return {name: str(vendor_build.build_vendor_fmu(name, out)) for name in vendor_build.VENDOR_FMUS}
 
 
 @pytest.fixture(scope="module")
@@ -159,6 +149,13 @@ def _mixed_reference(n: int, jacobi: bool) -> np.ndarray:
 
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
 def test_mixed_system_equals_the_zoh_recurrence(vendor, lag, scheme):
+    """FMI 3, FMI 2 and our FMU in one native loop (Float64 / Real connections only)."""
+    m = Master(_mixed(vendor, lag, scheme))
+    try:
+        m.instantiate()
+        assert m._fast_path_ok()
+    finally:
+        m.free()
     result = simulate(_mixed(vendor, lag, scheme))
     exact = _mixed_reference(50, scheme == "jacobi")
     assert result.complete and result.steps == 50
@@ -280,13 +277,15 @@ def test_a_failing_vendor_fmi2_fmu_stops_the_general_run(vendor, lag):
 
 
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
-def test_a_failing_vendor_fmi3_fmu_stops_the_run(vendor, lag, scheme):
+@pytest.mark.parametrize("native, call", [(True, "fmi3DoStep"), (False, "doStep")])
+def test_a_failing_vendor_fmi3_fmu_stops_the_run(vendor, lag, scheme, native, call):
+    """In the native loop (FMI 3 C calls) and the general path (fmpy's doStep) alike."""
     system = _mixed(vendor, lag, scheme)
     system["instances"]["f3"]["parameters"]["fail_at"] = 0.2
     with pytest.raises(SimulationError) as info:
-        simulate(system)
+        simulate(system, native=native)
     e = info.value
-    assert (e.instance, e.status, e.what, e.time) == ("f3", "Error", "doStep", pytest.approx(0.2))
+    assert (e.instance, e.status, e.what, e.time) == ("f3", "Error", call, pytest.approx(0.2))
     assert "f3: step from t = 0.2 s fails, past fail_at = 0.2 s" in str(e)
     np.testing.assert_allclose(e.result.data, _mixed_reference(20, scheme == "jacobi"), rtol=1e-12, atol=1e-14)
 
@@ -303,7 +302,8 @@ def test_a_vendor_fmi3_parameter_check_fails_the_initialization(vendor, lag):
 
 def test_fmi2_log_messages_are_formatted_like_libc(vendor, tmp_path):
     """A vendor logger call with more arguments than the registers hold (ints, doubles, strings,
-    widths from arguments) reads the same as C's vsnprintf of the same call."""
+    widths from arguments) reads the same as C's vsnprintf of the same call, on any platform:
+    the master's logger formats in C and hands the text on."""
     library = tmp_path / "log_probe.so"
     subprocess.run(["gcc", "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Werror", f"-I{vendor_build.FMI_HEADERS}",
                     str(THIRD_PARTY / "log_probe.c"), "-o", str(library)], check=True)
@@ -312,10 +312,25 @@ def test_fmi2_log_messages_are_formatted_like_libc(vendor, tmp_path):
     inst = FmuInstance("v", read_fmu_info(Path(vendor["vendor_integrator"])))
     try:
         expected = ctypes.create_string_buffer(2048)
-        probe(ctypes.cast(inst._callbacks.logger, ctypes.c_void_p), None, expected, len(expected))
+        probe(ctypes.cast(inst._callbacks.logger, ctypes.c_void_p), inst._callbacks.componentEnvironment,
+              expected, len(expected))
         text = expected.value.decode()
         assert text.startswith("probe #7: 0.5 -1234567890123 ff Z | 3.14|42  | 1.000000e-300") and text.endswith("17|abc")
         assert inst.log == [f"[Warning] logProbe: {text}"]
+    finally:
+        inst.free()
+
+
+def test_a_log_message_longer_than_the_logger_buffer_arrives_whole(vendor):
+    from orchestrator import native
+
+    inst = FmuInstance("v", read_fmu_info(Path(vendor["vendor_integrator"])))
+    try:
+        logger = native.library().ml_fmi2_logger
+        long_text = "wear " * 1000
+        logger(ctypes.c_void_p(inst._callbacks.componentEnvironment), b"v", 1, b"logLong", b"%s| %d %s",
+               long_text.encode(), ctypes.c_int(-42), b"end")
+        assert inst.log == [f"[Warning] logLong: {long_text}| -42 end"]
     finally:
         inst.free()
 
