@@ -1,4 +1,4 @@
-"""Stacker-crane dynamics as CasADi functions: the FMU ``crane`` (DESIGN 4.2).
+"""Stacker-crane dynamics as CasADi functions: the FMU ``crane`` (DESIGN 5).
 
 Plane of travel (x along the rail, z up), wheels at x_ref +- wheelbase/2 (front = +x, driven;
 rear idle):

@@ -1,4 +1,4 @@
-"""Named parameter sets of the stacker crane (DESIGN section 5), as data with a name.
+"""Named parameter sets of the stacker crane (DESIGN 8.2), as data with a name.
 
 Each value carries its source: "paper" for what Yu, Zhang and Fottner (2025) state, "A: ..."
 for an assumption of this project (the paper refers the remaining crane data to Yu & Fottner
@@ -19,28 +19,28 @@ class ParameterValue(NamedTuple):
 
 
 PAPER_CRANE: dict[str, ParameterValue] = {
-    "m_traverse": ParameterValue(4000.0, "A: bottom traverse mass (DESIGN 5)"),
-    "m_mast": ParameterValue(6000.0, "A: mast mass (DESIGN 5)"),
-    "m_top": ParameterValue(400.0, "A: top traverse mass (DESIGN 5)"),
-    "m_carriage": ParameterValue(1500.0, "A: lift carriage mass without payload (DESIGN 5)"),
+    "m_traverse": ParameterValue(4000.0, "A: bottom traverse mass (DESIGN 8.2)"),
+    "m_mast": ParameterValue(6000.0, "A: mast mass (DESIGN 8.2)"),
+    "m_top": ParameterValue(400.0, "A: top traverse mass (DESIGN 8.2)"),
+    "m_carriage": ParameterValue(1500.0, "A: lift carriage mass without payload (DESIGN 8.2)"),
     "L_mast": ParameterValue(30.0, "paper: mast height 30 m"),
-    "EI_mast": ParameterValue(1.0e9, "A: mast bending stiffness, first mode about 1 Hz (DESIGN 5)"),
+    "EI_mast": ParameterValue(1.0e9, "A: mast bending stiffness, first mode about 1 Hz (DESIGN 8.2)"),
     "zeta_mast": ParameterValue(0.02, "A: modal damping ratio of a welded steel mast"),
     "h_base": ParameterValue(0.5, "A: height of the mast clamp above the rail top"),
     "h_traverse": ParameterValue(0.4, "A: height of the bottom traverse's centre of gravity above the rail top"),
-    "x_mast": ParameterValue(0.0, "A: mast axis at the middle of the wheelbase (equal static wheel loads, DESIGN 5 note on mu N)"),
+    "x_mast": ParameterValue(0.0, "A: mast axis at the middle of the wheelbase (equal static wheel loads, DESIGN 8.2)"),
     "x_traverse": ParameterValue(0.0, "A: bottom traverse centre of gravity at the middle of the wheelbase"),
-    "wheelbase": ParameterValue(4.0, "A: wheelbase (DESIGN 5)"),
-    "z_carriage_max": ParameterValue(28.0, "A: highest carriage position = rack height 28 m (DESIGN 5)"),
+    "wheelbase": ParameterValue(4.0, "A: wheelbase (DESIGN 8.2)"),
+    "z_carriage_max": ParameterValue(28.0, "A: highest carriage position = rack height 28 m (DESIGN 8.2)"),
     "R0": ParameterValue(0.25, "paper: wheel diameter 500 mm"),
     "c_roll": ParameterValue(0.002, "A: rolling resistance coefficient of a steel wheel with bearings on a steel rail"),
     "mu": ParameterValue(0.2, "paper: wheel-rail friction coefficient 0.2"),
-    "k_guide": ParameterValue(5.0e6, "A: guide roller stiffness (DESIGN 5)"),
-    "guide_clearance": ParameterValue(2.0e-3, "A: guide roller clearance +-2 mm (DESIGN 5)"),
+    "k_guide": ParameterValue(5.0e6, "A: guide roller stiffness (DESIGN 8.2)"),
+    "guide_clearance": ParameterValue(2.0e-3, "A: guide roller clearance +-2 mm (DESIGN 8.2)"),
     "v_eps": ParameterValue(0.01, "A: regularisation speed of the creepage at standstill"),
-    "irr_rms": ParameterValue(0.5e-3, "A: lateral rail irregularity 0.5 mm rms (DESIGN 5)"),
-    "irr_wavelength_min": ParameterValue(3.0, "A: shortest irregularity wavelength (DESIGN 5)"),
-    "irr_wavelength_max": ParameterValue(30.0, "A: longest irregularity wavelength (DESIGN 5)"),
+    "irr_rms": ParameterValue(0.5e-3, "A: lateral rail irregularity 0.5 mm rms (DESIGN 8.2)"),
+    "irr_wavelength_min": ParameterValue(3.0, "A: shortest irregularity wavelength (DESIGN 8.2)"),
+    "irr_wavelength_max": ParameterValue(30.0, "A: longest irregularity wavelength (DESIGN 8.2)"),
     "irr_seed": ParameterValue(1.0, "A: seed of the irregularity phases"),
 }
 

@@ -1,4 +1,4 @@
-"""Motion references of a stacker crane over FEM 9.851 work cycles (DESIGN section 4.1).
+"""Motion references of a stacker crane over FEM 9.851 work cycles (DESIGN 4).
 
 A run is ``n_cycles`` consecutive work cycles ``first_cycle .. first_cycle + n_cycles - 1``.
 Every cycle starts and ends at standstill at the I/O point, so a cycle depends only on the
@@ -64,7 +64,7 @@ class MotionParameterError(ValueError):
 
 @dataclass(frozen=True)
 class MotionParameters:
-    """The motion FMU's parameters (names as DESIGN section 3, defaults section 5).
+    """The motion FMU's parameters (names as DESIGN 3.2, defaults DESIGN 8.3).
 
     Raises :class:`MotionParameterError` naming every bad field at once.
     """

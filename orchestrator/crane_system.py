@@ -1,4 +1,4 @@
-"""The co-simulated system of DESIGN section 2: six instances of four FMUs and their wiring.
+"""The co-simulated system of DESIGN 2.1: six instances of four FMUs and their wiring.
 
 ::
 

@@ -1,4 +1,4 @@
-"""The study report: PNG plots and report.md, our figures beside the paper's (DESIGN section 6).
+"""The study report: PNG plots and report.md, our figures beside the paper's (DESIGN 9).
 
 Reads only the study's output folder (the Parquet tables), so ``cranewear report DIR`` can redo
 it for finished or partial results.
@@ -289,7 +289,7 @@ def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
         f"- The idle rear wheel wears {'nothing' if rear == 0 else f'{rear * 1e3:.2g} mm at most'}: it only rolls "
         "against its rolling resistance (creepage about 2e-5), which FASTSIM on 12 x 12 elements carries without "
         "slip. The paper does not say which wheel its figures show; ours are the driven front wheel's.",
-        "- The crane is partly assumed (DESIGN section 5: masses, mast stiffness and damping, wheelbase, drive limits, "
+        "- The crane is partly assumed (docs/DESIGN.md section 8.2: masses, mast stiffness and damping, wheelbase, drive limits, "
         "rack, handling times); the paper's crane (Yu & Fottner 2024) is not published in full. Wear scales with the "
         "driven wheel's creep force demand, so with the assumed masses and accelerations; the mast's damping ratio "
         "matters too (the study tests measured half the front wheel's wear at damping 0.3 instead of 0.02).",

@@ -1,4 +1,4 @@
-"""The wear iteration loop of a study (DESIGN section 2, paper section 3.5).
+"""The wear iteration loop of a study (DESIGN 2.3, paper section 3.5).
 
 One *iteration* co-simulates ``cycles_per_iteration`` work cycles with a fixed wheel profile.
 Its cycles are cut into chunks that run in parallel (dask, local cluster by default), each
@@ -222,7 +222,7 @@ def amplification_factor(study: Study) -> int:
 
 
 def _combine(study: Study, results: list[ChunkResult], name: str, profile: np.ndarray) -> dict[str, Any]:
-    """Add the chunks of one wear instance (the increments are linear: DESIGN section 3)."""
+    """Add the chunks of one wear instance (the increments are linear: DESIGN 3.6)."""
     from components.wear.profile import combine_chunks
 
     outs = [r.outputs[name] for r in results]

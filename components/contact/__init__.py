@@ -5,7 +5,7 @@ contact live in ``rail``, ``geometry`` and ``hertz``; the tangential problem (Ka
 theory, FASTSIM, the inverse creep problem) in ``kalker``, ``fastsim`` and ``creep``; ``model``
 evaluates one communication step and is the oracle of ``components/native/contact.c``.
 
-Sign conventions (DESIGN 4.3): x is the rolling direction (+V), y lateral from the rail centre
+Sign conventions (DESIGN 6): x is the rolling direction (+V), y lateral from the rail centre
 line.  Forces are those the rail applies on the wheel.  The longitudinal creepage is
 xi = (V - omega r) / V, so a driven wheel (omega r > V) has xi < 0 and gets the forward force
 Fx_c = -f11 xi > 0 in the linear limit (Kalker: Fx = -G c^2 C11 xi).
@@ -24,7 +24,7 @@ _CREEP_INPUTS = ("N", "V", "dy", "Fx", "eta")
 def nominal_creep_coefficients(normal_force: float, R0: float = 0.25, E: float = 2.1e11,
                                nu: float = 0.3) -> tuple[float, float]:
     """(f11, f22) in N of a new cylindrical wheel on the R300 crown: f11 = G a b C11,
-    f22 = G a b C22 (Kalker 1990 linear theory, Hertz patch of DESIGN 4.3), G = E / (2 (1 + nu));
+    f22 = G a b C22 (Kalker 1990 linear theory, Hertz patch of DESIGN 6.4), G = E / (2 (1 + nu));
     the start values of the crane's creep-coefficient inputs."""
     from components.contact.hertz import nominal_patch
     from components.contact.kalker import kalker_coefficients

@@ -1,5 +1,5 @@
 """The inverse tangential problem: the longitudinal creepage xi that makes FASTSIM's Fx equal
-the force the crane demands (DESIGN 4.3).
+the force the crane demands (DESIGN 6.5).
 
 Fx(xi) is monotone (non-increasing: Fx = -f11 xi in the linear limit) and saturates at mu N when
 the whole patch slides.  In the demand's direction t = |xi| the force F(t) grows from 0; the

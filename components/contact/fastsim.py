@@ -3,7 +3,7 @@ simplified theory of rolling contact", Vehicle System Dynamics 11).
 
 The elliptic patch (semi-axes a along the rolling direction x, b lateral) is cut into lateral
 strips; each strip is marched from its leading edge in steps dx.  The surface displacement is
-L p (flexibilities L1, L2, L3 from Kalker's coefficients, DESIGN 4.3), so while the patch
+L p (flexibilities L1, L2, L3 from Kalker's coefficients, DESIGN 6.5), so while the patch
 adheres the traction grows by the rigid slip times the rolled distance; where it would exceed
 the parabolic traction bound mu p_n (p_n = 2N/(pi a b) (1 - x^2/a^2 - y^2/b^2), the simplified
 theory's pressure of the same total force as Hertz's ellipsoid, here scaled so that its sum over
@@ -46,7 +46,7 @@ class FastsimResult:
 def flexibilities(a: float, b: float, shear_modulus: float, c11: float, c22: float,
                   c23: float) -> tuple[float, float, float]:
     """Kalker's flexibilities (m/Pa): L1 = 8a/(3 C11 G), L2 = 8a/(3 C22 G),
-    L3 = pi a sqrt(a/b) / (4 C23 G) (Kalker 1982; DESIGN 4.3)."""
+    L3 = pi a sqrt(a/b) / (4 C23 G) (Kalker 1982; DESIGN 6.5)."""
     return (8.0 * a / (3.0 * c11 * shear_modulus),
             8.0 * a / (3.0 * c22 * shear_modulus),
             math.pi * a * math.sqrt(a / b) / (4.0 * c23 * shear_modulus))

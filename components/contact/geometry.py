@@ -1,5 +1,5 @@
 """Wheel profile, wheel-rail contact search and the contact table over the lateral offset
-(DESIGN 4.3).
+(DESIGN 6.3).
 
 Coordinates (shared with the contact FMU): rail y lateral from the rail centre line, z down from
 the crown (``rail.py``).  The tread coordinate y_t in [0, tread_width] runs from one tread edge;
@@ -75,7 +75,7 @@ SAMPLES_PER_INTERVAL = 20
 #: Newton / bisection iterations of the contact refinement (converged to rounding long before).
 _REFINE_ITERATIONS = 60
 #: Reference normal force (N) of the equivalent curvature's window: the static wheel load of
-#: the paper crane (DESIGN 5).
+#: the paper crane (DESIGN 8.4).
 N_REF = 68.0e3
 #: Fixed-point passes (fit over the Hertz half-width, recompute the half-width); a fixed count so
 #: that the C kernel makes the same passes.  From the local patch of a rippled tread (b 1 mm)
@@ -88,7 +88,7 @@ _GAUSS_WEIGHTS = (5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0)
 
 class WheelProfile:
     """Worn transverse wheel profile r(y_t) = R0 - wheel_dr(y_t): natural cubic spline through
-    the radius losses at M evenly spaced tread points (DESIGN 4.3)."""
+    the radius losses at M evenly spaced tread points (DESIGN 6.2)."""
 
     def __init__(self, wheel_dr, R0: float = 0.25, tread_width: float = 0.060):
         dr = np.asarray(wheel_dr, dtype=float)
@@ -194,7 +194,7 @@ class ContactPoint:
     rolling radius R0 - wheel_dr(yc)), R_wx = r_roll / cos(gamma) (m, wheel radius in the rolling
     direction normal to the contact plane), R_wy (m, wheel transverse radius: +inf flat, convex
     positive, concave negative), R_ry (m, rail transverse radius, +inf on the flank), A and B
-    (1/m, the Hertz relative curvatures of DESIGN 4.3), share (of the normal force carried here),
+    (1/m, the Hertz relative curvatures of DESIGN 6.4), share (of the normal force carried here),
     conformal (the gap stays within CONFORMAL_TOLERANCE over more than CONFORMAL_WIDTH),
     band_width (m, width of that band), in_range (False at a tread edge, beyond the rail head or
     beyond the table).  ``points`` holds all points (1 or 2, sorted by y_rail) when this is the
@@ -341,7 +341,7 @@ def _bisect_level(profile, rail_offset, dy, inside, outside, level):
 def contact_points(profile: WheelProfile, rail_offset: float, dy_values, search: ContactSearch = ContactSearch(),
                    window: CurvatureWindow = CurvatureWindow()) -> list[list[ContactPoint]]:
     """Contact points (1 or 2 per offset, sorted by y_rail) for each lateral offset dy (m): the
-    minimum-gap search of the module docstring (DESIGN 4.3), with the equivalent wheel
+    minimum-gap search of the module docstring (DESIGN 6.3), with the equivalent wheel
     curvature over the patch of ``window``."""
     dy_values = np.atleast_1d(np.asarray(dy_values, dtype=float))
     n_samples = SAMPLES_PER_INTERVAL * (profile.wheel_dr.size - 1)
@@ -462,7 +462,7 @@ _FIELDS = ("yc", "y_rail", "gamma", "r_roll", "k_wx", "k_wy", "k_ry", "share", "
 
 class ContactTable:
     """Contact points over the lateral offset dy, made once per wheel profile; ``lookup``
-    interpolates linearly between the nodes (DESIGN 4.3: precompute, then interpolate).
+    interpolates linearly between the nodes (DESIGN 6.3: precompute, then interpolate).
 
     Per node up to two points (sorted by y_rail).  Between nodes, points are paired (in order
     when both nodes have the same count, else the single point with the nearer of the two); an

@@ -1,4 +1,4 @@
-"""Hertz normal contact of two elastic bodies of the same material (DESIGN 4.3).
+"""Hertz normal contact of two elastic bodies of the same material (DESIGN 6.4).
 
 With the relative curvatures A (rolling direction x) and B (lateral y), the contact patch is an
 ellipse; its eccentricity e follows from the curvature ratio through the complete elliptic
@@ -94,7 +94,7 @@ def ellipse_axes(k: float) -> tuple[float, float]:
 
 def hertz_contact(normal_force: float, A: float, B: float, E: float, nu: float) -> HertzPatch:
     """Hertz ellipse for normal force N (N) and relative curvatures A (x), B (y) in 1/m
-    (DESIGN 4.3, Johnson 1985 section 4.2).  N <= 0 gives the empty patch (zeros)."""
+    (DESIGN 6.4, Johnson 1985 section 4.2).  N <= 0 gives the empty patch (zeros)."""
     _check_material(E, nu)
     for name, value in (("A", A), ("B", B), ("normal_force", normal_force)):
         if not math.isfinite(value):
@@ -123,21 +123,21 @@ def hertz_patch(normal_force: float, A: float, B: float, E: float, nu: float) ->
 
 
 def relative_curvatures(R_wx: float, R_wy: float, R_ry: float, R_rx: float = math.inf) -> tuple[float, float]:
-    """A = (1/R_wx + 1/R_rx)/2, B = (1/R_wy + 1/R_ry)/2 (DESIGN 4.3; radii in m, convex
+    """A = (1/R_wx + 1/R_rx)/2, B = (1/R_wy + 1/R_ry)/2 (DESIGN 6.4; radii in m, convex
     positive, concave negative, ``inf`` for flat)."""
     return 0.5 * (1.0 / R_wx + 1.0 / R_rx), 0.5 * (1.0 / R_wy + 1.0 / R_ry)
 
 
 def hertz_from_radii(normal_force: float, R_wx: float, R_wy: float, R_ry: float, E: float, nu: float) -> tuple[float, float, float]:
     """(a, b, p0) of a wheel (rolling radius R_wx, transverse radius R_wy) on a straight rail of
-    transverse radius R_ry (DESIGN 4.3)."""
+    transverse radius R_ry (DESIGN 6.4)."""
     A, B = relative_curvatures(R_wx, R_wy, R_ry)
     return hertz_patch(normal_force, A, B, E, nu)
 
 
 def nominal_patch(normal_force: float, R0: float = 0.25, E: float = 2.1e11, nu: float = 0.3) -> tuple[float, float, float]:
     """(a, b, p0) of a new cylindrical wheel of radius R0 on the R300 crown of the 60E1 rail:
-    the start values of the crane's creep coefficients (DESIGN 4.3)."""
+    the start values of the crane's creep coefficients (DESIGN 5.6)."""
     return hertz_from_radii(normal_force, R0, math.inf, CROWN_RADIUS, E, nu)
 
 

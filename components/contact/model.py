@@ -1,5 +1,5 @@
 """One communication step of the contact FMU: geometry table lookup, Hertz, Kalker, FASTSIM and
-the inverse creep problem (DESIGN 4.3).  ``ContactModel.step`` (and ``evaluate``, which does
+the inverse creep problem (DESIGN 6).  ``ContactModel.step`` (and ``evaluate``, which does
 not advance the warm start) is the oracle of ``components/native/contact.c``'s cw_step (and
 cw_outputs).
 
@@ -8,7 +8,7 @@ Choices (documented here once):
   Fx_c = -f11 xi in the linear limit for both travel directions.  eta is the crane's lateral
   creepage and already holds the yaw angle; ``yaw`` is not used otherwise (a rimless wheel on a
   straight rail: the yaw's shift of the contact point is negligible).  Spin from the contact
-  angle: phi = sign(V) sin(gamma) / r_roll (DESIGN 4.3; Omega_z / |V|).
+  angle: phi = sign(V) sin(gamma) / r_roll (DESIGN 6.5; Omega_z / |V|).
 - Two-point contact: the normal force is shared by the table's load shares; each point has
   its own Hertz patch and FASTSIM solution, with the creepage of its own rolling radius
   (xi_i = sign(V) (1 - r_i/r_1) + xi r_i/r_1); forces, moments and friction power are summed,
@@ -174,7 +174,7 @@ class ContactModel:
                              first.strip_y, first.strip_work, first.strip_p, first.strip_vs)
 
     def evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
-        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3), the
+        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3.4), the
         inverse problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
         return self._evaluate(N, V, dy, yaw, Fx, eta, advance=False)
 

@@ -1,4 +1,4 @@
-"""The 60E1 (UIC60) rail head built from its arcs (EN 13674-1; DESIGN 4.3).
+"""The 60E1 (UIC60) rail head built from its arcs (EN 13674-1; DESIGN 6.1).
 
 Coordinates: y lateral from the rail centre line, z downward from the crown, both in m.  The
 head is symmetric in y; from the crown outwards it is made of

@@ -1,4 +1,4 @@
-/* Wheel-rail contact geometry and Hertz normal contact (DESIGN 4.3); see contact_geometry.h.
+/* Wheel-rail contact geometry and Hertz normal contact (DESIGN 6.3, 6.4); see contact_geometry.h.
  *
  * Mirrors components/contact/rail.py (60E1 head from its arcs, EN 13674-1),
  * components/contact/geometry.py (spline wheel profile, minimum-gap contact search, equivalent

@@ -1,4 +1,4 @@
-/* Wheel-rail contact geometry and Hertz normal contact for the contact FMU (DESIGN 4.3).
+/* Wheel-rail contact geometry and Hertz normal contact for the contact FMU (DESIGN 6.3, 6.4).
  *
  * The C twin of components/contact/rail.py, geometry.py and hertz.py (the Python is the
  * oracle; tests compare the two).  Coordinates: rail y lateral from the rail centre line, z down

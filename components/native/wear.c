@@ -1,5 +1,5 @@
 /* cranewear FMU "wear": Archard wear of one wheel on its tread grid, amplification and the
- * worn-profile update (DESIGN 4.4; Yu, Zhang and Fottner 2025, eq. (1)-(7)).
+ * worn-profile update (DESIGN 7; Yu, Zhang and Fottner 2025, eq. (1)-(7)).
  *
  * The oracle is components/wear (model.py and the modules it uses); every formula here is the
  * one documented there.  Storage:

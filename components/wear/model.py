@@ -1,7 +1,7 @@
 """One wear FMU instance in Python: the oracle of components/native/wear.c.
 
 It accumulates the run's wear grid step by step (method "paper" or "strip") and computes the
-outputs of DESIGN section 3 from it: unamplified depths and profiles, the amplified and smoothed
+outputs of DESIGN 3.5 from it: unamplified depths and profiles, the amplified and smoothed
 profile update, out-of-roundness and the volumes.
 """
 

@@ -1,4 +1,4 @@
-"""Worn-profile update (paper section 3.5; DESIGN 4.4).
+"""Worn-profile update (paper section 3.5; DESIGN 7.7).
 
 Wear is taken as uniform around the circumference for the profile (Braghin et al. 2006): the new
 radius loss is the old one plus the circumferential mean of the amplified wear, optionally
@@ -57,7 +57,7 @@ class ProfileUpdate:
 
 def profile_update(grid: TreadGrid, amplified: np.ndarray, wheel_dr: np.ndarray,
                    smoothing: float = 0.0) -> ProfileUpdate:
-    """New radius loss at the profile points y_k from an amplified wear grid (DESIGN 4.4)."""
+    """New radius loss at the profile points y_k from an amplified wear grid (DESIGN 7.7)."""
     wheel_dr = np.asarray(wheel_dr, dtype=float)
     mean = amplified.mean(axis=0)
     out_of_roundness = float(np.max(amplified.max(axis=0) - mean))
@@ -68,7 +68,7 @@ def profile_update(grid: TreadGrid, amplified: np.ndarray, wheel_dr: np.ndarray,
 
 def combine_chunks(wheel_dr, chunk_profiles) -> np.ndarray:
     """Profile after an iteration run in chunks (same seed): wheel_dr plus the sum over chunks of
-    (wheel_dr_new - wheel_dr), exact because amplification and smoothing are linear (DESIGN 3).
+    (wheel_dr_new - wheel_dr), exact because amplification and smoothing are linear (DESIGN 3.6).
     Out-of-roundness is a maximum and does not combine this way: sum the chunks' grids for it."""
     wheel_dr = np.asarray(wheel_dr, dtype=float)
     increments = [np.asarray(p, dtype=float) - wheel_dr for p in chunk_profiles]

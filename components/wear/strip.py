@@ -1,4 +1,4 @@
-"""Local Archard integration over the contact FMU's FASTSIM strips (DESIGN 4.4, method "strip").
+"""Local Archard integration over the contact FMU's FASTSIM strips (DESIGN 7.4, method "strip").
 
 The baseline playing Simpack's built-in wear model.  Per passage of the contact patch, strip j
 wears the depth d_j = k(p_j, v_s,j) W_j / H, W_j = integral over the strip of p |s| dx

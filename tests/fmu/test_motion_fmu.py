@@ -10,7 +10,7 @@ from fmpy.fmi2 import FMU2Slave
 from components.motion import MotionParameters, schedule
 from fmus.build import build_fmu
 
-H = 0.005  # s, the default communication step (DESIGN section 5)
+H = 0.005  # s, the default communication step (DESIGN 8.1)
 REALS = ("x_ref", "v_ref", "a_ref", "z_ref", "vz_ref", "az_ref", "m_payload")
 
 

@@ -1,6 +1,6 @@
 """A whole double cycle of the paper crane co-simulated with the master (issue: motion and crane).
 
-The six instances of DESIGN section 2 over one FEM 9.851 double cycle at H = 5 ms: wheel loads
+The six instances of DESIGN 2.1 over one FEM 9.851 double cycle at H = 5 ms: wheel loads
 stay positive and add up to the weight, nothing is NaN, the traction demand obeys the momentum
 balance and its dynamic bound, and the contact saturates exactly where the demand exceeds
 mu N.

@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[2]
 WHEELS = ("front", "rear")
 #: A crane whose state does not carry over from one cycle to the next: the mast's vibration
 #: dies out during the 8 s handling (zeta 0.3 instead of 0.02) and a straight rail leaves no
-#: lateral offset frozen at standstill (DESIGN 4.2).
+#: lateral offset frozen at standstill (DESIGN 5.4).
 SETTLING_CRANE = {"zeta_mast": 0.3, "irr_rms": 0.0}
 
 
@@ -67,7 +67,7 @@ def _rel(a, b) -> float:
 
 
 def test_strip_grid_volume_equals_its_archard_volume_in_a_cosimulated_cycle():
-    """Strip method: the grid keeps the Archard volume of the run exactly (DESIGN 4.4); the
+    """Strip method: the grid keeps the Archard volume of the run exactly (DESIGN 7.4); the
     paper's eq. (6) beside it carries its 80 % (1.5 * 8/15) on the 1 mm grid."""
     r = _run(_study(study={"compare_methods": True}, wear={"method": "strip", "amplification": "none"}))
     grid = TreadGrid()

@@ -1,5 +1,5 @@
 """The crane model (components/crane.py): what its CasADi functions compute against hand
-calculations, analytic beam theory and conservation laws (DESIGN 4.2)."""
+calculations, analytic beam theory and conservation laws (DESIGN 5)."""
 
 from __future__ import annotations
 

@@ -137,7 +137,7 @@ def test_double_cycle_time_is_the_closed_form_sum():
     expected = move(p, io, p1) + move(p, p1, p2) + move(p, p2, io) + 4 * p.t_handling
     assert cycle_duration(p, 0) == pytest.approx(expected, rel=1e-12)
     assert schedule(p).duration == pytest.approx(3 * expected, rel=1e-12)
-    assert 80.0 < expected < 95.0  # DESIGN section 7: a double cycle of about 90 s
+    assert 80.0 < expected < 95.0  # DESIGN 4.4: a double cycle of 86.4 s
 
 
 def test_single_and_quadruple_cycle_times():

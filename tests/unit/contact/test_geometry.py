@@ -1,4 +1,4 @@
-"""Wheel profile, contact search and contact table (DESIGN 4.3)."""
+"""Wheel profile, contact search and contact table (DESIGN 6.3)."""
 
 import ctypes
 import math

@@ -1,4 +1,4 @@
-"""Hertz normal contact (DESIGN 4.3) against closed forms and the classical coefficient tables."""
+"""Hertz normal contact (DESIGN 6.4) against closed forms and the classical coefficient tables."""
 
 import ctypes
 import math

@@ -1,4 +1,4 @@
-"""Kalker's linear-theory coefficients: Table E.3 nodes, DESIGN's nu = 0.25 values, the
+"""Kalker's linear-theory coefficients: Table E.3 nodes, the nu = 0.25 values of DESIGN 6.5, the
 asymptotes outside the table and continuity where they join."""
 
 import math

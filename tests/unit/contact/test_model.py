@@ -48,7 +48,7 @@ def test_new_cylindrical_wheel_touches_the_crown_of_the_r300_arc(new_wheel, dy):
 
 @pytest.mark.parametrize("V", [2.0, -2.0])
 def test_spin_follows_the_contact_angle_of_a_conical_tread(V):
-    """phi = sign(V) sin(gamma) / r (DESIGN 4.3); a 1:50 cone touches where the rail slope is 1/50."""
+    """phi = sign(V) sin(gamma) / r (DESIGN 6.5); a 1:50 cone touches where the rail slope is 1/50."""
     y = np.linspace(0.0, 0.060, TREAD_POINTS)
     model = ContactModel({"wheel_dr": 0.02 * (y - 0.030)})
     out = model.evaluate(N, V, 0.0, 0.0, 1000.0, 0.0)

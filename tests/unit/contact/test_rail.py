@@ -1,4 +1,4 @@
-"""60E1 head from its arcs against the benchmark points and its own geometry (DESIGN 4.3)."""
+"""60E1 head from its arcs against the benchmark points and its own geometry (DESIGN 6.1)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Local Archard over the FASTSIM strips (DESIGN 4.4 "strip") and the step independence of both
+"""Local Archard over the FASTSIM strips (DESIGN 7.4) and the step independence of both
 methods."""
 
 import numpy as np
