@@ -55,6 +55,7 @@ from scipy.optimize import brentq
 from components.casadi_model import CasadiModel, first_violation
 from components.contact import nominal_creep_coefficients
 from components.crane_params import PAPER_CRANE, WHEEL_MATERIAL, resolve_parameters
+from components.motion import MotionParameters
 from components.variables import Variable, table
 
 #: Standard gravity (m/s2, CGPM 1901).
@@ -142,8 +143,8 @@ def nominal_creep_start(params: dict[str, float] | None = None) -> tuple[float, 
     return nominal_creep_coefficients(0.5 * weight, p["R0"], WHEEL_MATERIAL["E"].value, WHEEL_MATERIAL["nu"].value)
 
 
-#: Payload at the start (kg): the paper's average load capacity (paper, section 4).
-PAYLOAD_START = 2000.0
+#: Payload at the start (kg): one unit load of the motion FMU, the paper's average load capacity (paper, section 4).
+PAYLOAD_START = MotionParameters.m_load
 
 _UNITS = {
     "m_traverse": "kg", "m_mast": "kg", "m_top": "kg", "m_carriage": "kg", "L_mast": "m",

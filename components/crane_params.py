@@ -50,7 +50,21 @@ WHEEL_MATERIAL = {
     "nu": ParameterValue(0.3, "paper: 42CrMo4, nu 0.3"),
 }
 
+#: Tread geometry of the rimless wheel (contact and wear FMUs, the study's [wheel]).
+WHEEL_GEOMETRY = {
+    "tread_width": ParameterValue(0.060, "A: width of the rimless tread"),
+    "rail_offset": ParameterValue(0.030, "A: rail centre line on the tread; the paper's maximum wear sits at 30 mm"),
+}
+
 PARAMETER_SETS: dict[str, dict[str, ParameterValue]] = {"paper_crane": PAPER_CRANE}
+
+#: The wheel's defaults shared by crane, contact and wear (DESIGN 8.4), each written once above.
+R0 = PAPER_CRANE["R0"].value
+FRICTION = PAPER_CRANE["mu"].value
+TREAD_WIDTH = WHEEL_GEOMETRY["tread_width"].value
+RAIL_OFFSET = WHEEL_GEOMETRY["rail_offset"].value
+YOUNGS_MODULUS = WHEEL_MATERIAL["E"].value
+POISSON_RATIO = WHEEL_MATERIAL["nu"].value
 
 
 def resolve_parameters(name: str = "paper_crane", overrides: Mapping[str, float] | None = None) -> dict[str, float]:
@@ -68,4 +82,5 @@ def resolve_parameters(name: str = "paper_crane", overrides: Mapping[str, float]
     return values
 
 
-__all__ = ["ParameterValue", "PAPER_CRANE", "WHEEL_MATERIAL", "PARAMETER_SETS", "resolve_parameters"]
+__all__ = ["ParameterValue", "PAPER_CRANE", "WHEEL_MATERIAL", "WHEEL_GEOMETRY", "PARAMETER_SETS", "resolve_parameters",
+           "R0", "FRICTION", "TREAD_WIDTH", "RAIL_OFFSET", "YOUNGS_MODULUS", "POISSON_RATIO"]

@@ -67,3 +67,9 @@ def table(*items: Variable | Sequence[Variable]) -> tuple[Variable, ...]:
         if v.causality == "output" and v.start is not None:
             raise ValueError(f"{v.name}: outputs are calculated and take no start value")
     return tuple(out)
+
+
+def start_values(variables: Sequence[Variable]) -> dict[str, float | int | bool | str]:
+    """Start values of the scalar parameters of a table (arrays left out): the defaults that the
+    Python models and the study file take from the FMU interface, so that each is written once."""
+    return {v.name: v.start for v in variables if v.causality == "parameter" and "[" not in v.name}

@@ -122,7 +122,8 @@ def _build_in(sp, out_dir: Path, fmu_path: Path, build_dir: Path, force: bool) -
         variables, model_sources, extra = _casadi_parts(sp.model(), build_dir)
         defines = ["-DCW_CASADI_HOST"]
     else:
-        variables, model_sources, extra = tuple(sp.variables()), sp.source_paths(), ""
+        variables, model_sources = tuple(sp.variables()), sp.source_paths()
+        extra = "\n".join(f"#define CW_CONST_{name} {float(value)!r}" for name, value in sp.constants().items())
         defines = []
     for src in model_sources:
         if not src.exists():

@@ -28,6 +28,11 @@ class NativeSpec:
     def variables(self):
         return importlib.import_module(self.module).VARIABLES
 
+    def constants(self) -> dict[str, float]:
+        """The module's ``C_CONSTANTS``: physics constants the C kernel reads as ``CW_CONST_<name>``
+        from cw_vars.h, so that Python and C share one value."""
+        return dict(getattr(importlib.import_module(self.module), "C_CONSTANTS", {}))
+
     def source_paths(self) -> list[Path]:
         return [Path(s) if Path(s).is_absolute() else NATIVE_DIR / s for s in self.sources]
 

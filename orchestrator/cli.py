@@ -112,7 +112,7 @@ def _report(args) -> int:
 def _show(args) -> int:
     import json
 
-    from .runner import json_default
+    from .results import json_default
     from .study import load_study
 
     study = load_study(args.study)

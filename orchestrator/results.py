@@ -20,7 +20,18 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from components.wear.grid import profile_positions
+
 from .recorder import read_metadata as read_meta  # noqa: F401  (re-exported for the readers of study folders)
+
+
+def json_default(o):
+    """JSON for the numpy values of a configuration (arrays as lists, scalars as numbers)."""
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
 
 
 def versions() -> dict[str, str]:
@@ -62,8 +73,6 @@ def _write(frame: pd.DataFrame, path: Path, meta: dict[str, str]) -> None:
 
 
 def metadata(study, complete: bool, error: str) -> dict[str, str]:
-    from .runner import json_default
-
     return {
         "cranewear.config": json.dumps(study.resolved(), default=json_default),
         "cranewear.versions": json.dumps(versions()),
@@ -86,9 +95,7 @@ def write_tables(study, iterations: list[dict], profiles: list[dict], complete: 
 
 
 def write_first_iteration(study, first: dict) -> None:
-    from .runner import tread_positions
-
-    y = tread_positions(study)
+    y = profile_positions(study.wheel.tread_width)
     rows = []
     n = study.wear.N_amp
     for name, comb in first.items():

@@ -24,13 +24,12 @@ from typing import Any
 import numpy as np
 
 from components.variables import TREAD_POINTS
+from components.wear.grid import profile_positions
+from components.wear.profile import UPDATE_LIMIT
 
 from .crane_system import WHEELS, crane_system
 from .errors import SimulationError
 from .study import AMPLIFICATIONS, Study
-
-#: Braghin et al. (2006): one profile update should not exceed 0.1 mm of wear.
-UPDATE_LIMIT = 1.0e-4
 SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
           "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
           "contact_rear.yc", "wear_front.volume", "wear_rear.volume"]
@@ -271,10 +270,6 @@ def _capped_amplification(study: Study, variant: str, combs: dict[str, dict]) ->
     return max(1, int(n * cap / worst))
 
 
-def tread_positions(study: Study) -> np.ndarray:
-    return np.linspace(0.0, study.wheel.tread_width, TREAD_POINTS)
-
-
 def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True) -> StudyResult:
     """Run every iteration of every variant; write the results after each iteration."""
     from . import results as results_io
@@ -283,7 +278,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     s = study.study
     variants = variants_of(study)
     states = {v: {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS} for v in variants}
-    y = tread_positions(study)
+    y = profile_positions(study.wheel.tread_width)
     n_amp = amplification_factor(study)
     cycles = {v: 0 for v in variants}
     warned: set[tuple[str, str]] = set()
@@ -391,12 +386,4 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     return result
 
 
-def json_default(o):
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    return str(o)
-
-
-__all__ = ["run_study", "run_chunk", "chunk_specs", "StudyResult", "StudyError", "json_default"]
+__all__ = ["run_study", "run_chunk", "chunk_specs", "StudyResult", "StudyError"]

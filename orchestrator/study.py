@@ -29,6 +29,10 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from components import contact, crane_params, wear
+from components.variables import start_values
+from components.wear.analysis import PAPER_STAGE_BOUNDS
+
 from .errors import ConfigError
 
 MODES = {"single": 1, "double": 2, "quadruple": 4}
@@ -36,6 +40,9 @@ PLACEMENTS = {"fem": 0, "random": 1}
 METHODS = {"paper": 0, "strip": 1}
 AMPLIFICATIONS = {"none": 0, "linear": 1, "normal": 2, "gaussian": 3}
 WHEELS = ("front", "rear")
+#: The FMUs' parameter start values: the defaults of [contact] and [wear] (DESIGN 8.4).
+_CONTACT = start_values(contact.VARIABLES)
+_WEAR = start_values(wear.VARIABLES)
 
 
 class _Section(BaseModel):
@@ -57,42 +64,42 @@ class StudySection(_Section):
     warmup: bool = Field(False, description="one extra cycle before each chunk whose wear is not counted (start-up transients)")
     max_update: float = Field(0.0, ge=0.0, description="largest profile update of one iteration, m (0: off); "
                               "above it the iteration's amplification N is lowered and it stands for fewer real cycles")
-    stage_bounds: list[float] = Field(default_factory=lambda: [0.0, 3.0e4, 7.0e4], description="real cycles where the wear-rate stages begin")
+    stage_bounds: list[float] = Field(default_factory=lambda: list(PAPER_STAGE_BOUNDS[:-1]), description="real cycles where the wear-rate stages begin")
 
 
 class WheelSection(_Section):
-    R0: float = Field(0.25, gt=0.0, description="new wheel radius, m")
-    tread_width: float = Field(0.060, gt=0.0, description="m")
-    rail_offset: float = Field(0.030, ge=0.0, description="rail centre line on the tread, m")
-    friction: float = Field(0.2, gt=0.0, le=1.0, description="wheel-rail friction coefficient")
+    R0: float = Field(crane_params.R0, gt=0.0, description="new wheel radius, m")
+    tread_width: float = Field(crane_params.TREAD_WIDTH, gt=0.0, description="m")
+    rail_offset: float = Field(crane_params.RAIL_OFFSET, ge=0.0, description="rail centre line on the tread, m")
+    friction: float = Field(crane_params.FRICTION, gt=0.0, le=1.0, description="wheel-rail friction coefficient")
 
 
 class ContactSection(_Section):
-    E: float = Field(2.1e11, gt=0.0)
-    nu: float = Field(0.3, ge=0.0, le=0.5)
-    n_strips: int = Field(12, ge=1)
-    n_elem: int = Field(12, ge=2)
-    v_slip_drive: float = Field(0.1, gt=0.0)
-    N_ref: float = Field(68000.0, ge=0.0, description="reference wheel load of the contact table's equivalent curvature, N (0: local curvature)")
+    E: float = Field(_CONTACT["E"], gt=0.0)
+    nu: float = Field(_CONTACT["nu"], ge=0.0, le=0.5)
+    n_strips: int = Field(_CONTACT["n_strips"], ge=1)
+    n_elem: int = Field(_CONTACT["n_elem"], ge=2)
+    v_slip_drive: float = Field(_CONTACT["v_slip_drive"], gt=0.0)
+    N_ref: float = Field(_CONTACT["N_ref"], ge=0.0, description="reference wheel load of the contact table's equivalent curvature, N (0: local curvature)")
 
 
 class WearSection(_Section):
     method: Literal["paper", "strip"] = "paper"
     amplification: Literal["none", "linear", "normal", "gaussian"] = "normal"
-    N_amp: int = Field(100, ge=1)
-    sigma: float = Field(1.0e-3, ge=0.0, description="m")
+    N_amp: int = Field(_WEAR["N_amp"], ge=1)
+    sigma: float = Field(_WEAR["sigma"], ge=0.0, description="m")
     seed: int = 1
-    smoothing: float = Field(0.0, ge=0.0, description="volume-kept smoothing window, m (0: off)")
+    smoothing: float = Field(_WEAR["smoothing"], ge=0.0, description="volume-kept smoothing window, m (0: off)")
     volume_conserving: bool = False
-    hardness: float = Field(2.55e9, gt=0.0, description="Pa")
-    k1: float = Field(5e-4, ge=0.0)
-    k2: float = Field(35e-4, ge=0.0)
-    k3: float = Field(5e-4, ge=0.0)
-    k4: float = Field(350e-4, ge=0.0)
-    vs_12: float = Field(0.2, gt=0.0)
-    vs_23: float = Field(0.7, gt=0.0)
-    p_ratio: float = Field(0.8, gt=0.0)
-    cell: float = Field(1e-3, gt=0.0)
+    hardness: float = Field(_WEAR["hardness"], gt=0.0, description="Pa")
+    k1: float = Field(_WEAR["k1"], ge=0.0)
+    k2: float = Field(_WEAR["k2"], ge=0.0)
+    k3: float = Field(_WEAR["k3"], ge=0.0)
+    k4: float = Field(_WEAR["k4"], ge=0.0)
+    vs_12: float = Field(_WEAR["vs_12"], gt=0.0)
+    vs_23: float = Field(_WEAR["vs_23"], gt=0.0)
+    p_ratio: float = Field(_WEAR["p_ratio"], gt=0.0)
+    cell: float = Field(_WEAR["cell"], gt=0.0)
 
 
 _SECTIONS = {"study": StudySection, "wheel": WheelSection, "contact": ContactSection, "wear": WearSection}

@@ -404,7 +404,7 @@ def _frames(case: CaseSpec, result: CaseResult) -> dict[str, pd.DataFrame]:
 
 
 def _case_meta(sweep: Sweep, case: CaseSpec, result: CaseResult) -> dict[str, str]:
-    from .runner import json_default
+    from .results import json_default
 
     study = sweep.studies[case.case]
     return {
@@ -420,7 +420,7 @@ def _case_meta(sweep: Sweep, case: CaseSpec, result: CaseResult) -> dict[str, st
 
 def _entry(sweep: Sweep, case: CaseSpec, status: str, error: str = "", wall: float | None = None,
            sim: float | None = None, notes: list[str] | None = None) -> dict[str, Any]:
-    from .runner import json_default
+    from .results import json_default
 
     return json.loads(json.dumps({
         "case": case.case, "partition": dataset.case_dir(case.case), "case_hash": case.case_hash,

@@ -13,6 +13,8 @@ Fx_c = -f11 xi > 0 in the linear limit (Kalker: Fx = -G c^2 C11 xi).
 
 from __future__ import annotations
 
+from components.contact.geometry import N_REF
+from components.crane_params import FRICTION, POISSON_RATIO, R0, RAIL_OFFSET, TREAD_WIDTH, YOUNGS_MODULUS
 from components.variables import MAX_STRIPS, TREAD_POINTS, Variable, array, table
 
 #: Inputs that fix the contact patch (position, size, pressure): the normal force and the offset.
@@ -21,8 +23,8 @@ _PATCH_INPUTS = ("N", "dy")
 _CREEP_INPUTS = ("N", "V", "dy", "Fx", "eta")
 
 
-def nominal_creep_coefficients(normal_force: float, R0: float = 0.25, E: float = 2.1e11,
-                               nu: float = 0.3) -> tuple[float, float]:
+def nominal_creep_coefficients(normal_force: float, R0: float = R0, E: float = YOUNGS_MODULUS,
+                               nu: float = POISSON_RATIO) -> tuple[float, float]:
     """(f11, f22) in N of a new cylindrical wheel on the R300 crown: f11 = G a b C11,
     f22 = G a b C22 (Kalker 1990 linear theory, Hertz patch of DESIGN 6.4), G = E / (2 (1 + nu));
     the start values of the crane's creep-coefficient inputs."""
@@ -38,16 +40,16 @@ def nominal_creep_coefficients(normal_force: float, R0: float = 0.25, E: float =
 
 
 VARIABLES = table(
-    Variable("R0", "parameter", unit="m", start=0.25, description="nominal wheel radius"),
-    Variable("tread_width", "parameter", unit="m", start=0.060, description="width of the rimless tread"),
-    Variable("rail_offset", "parameter", unit="m", start=0.030,
+    Variable("R0", "parameter", unit="m", start=R0, description="nominal wheel radius"),
+    Variable("tread_width", "parameter", unit="m", start=TREAD_WIDTH, description="width of the rimless tread"),
+    Variable("rail_offset", "parameter", unit="m", start=RAIL_OFFSET,
              description="tread position over the rail centre line at dy = 0"),
-    Variable("E", "parameter", unit="Pa", start=2.1e11, description="Young's modulus of wheel and rail"),
-    Variable("nu", "parameter", start=0.3, description="Poisson's ratio of wheel and rail"),
-    Variable("mu", "parameter", start=0.2, description="coefficient of friction"),
+    Variable("E", "parameter", unit="Pa", start=YOUNGS_MODULUS, description="Young's modulus of wheel and rail"),
+    Variable("nu", "parameter", start=POISSON_RATIO, description="Poisson's ratio of wheel and rail"),
+    Variable("mu", "parameter", start=FRICTION, description="coefficient of friction"),
     Variable("v_slip_drive", "parameter", unit="m/s", start=0.1,
              description="sliding velocity of a wheel in gross slip, set by the drive's slip control (assumption)"),
-    Variable("N_ref", "parameter", unit="N", start=68000.0,
+    Variable("N_ref", "parameter", unit="N", start=N_REF,
              description="reference (static) wheel load whose Hertz patch sets the window of the equivalent "
                          "transverse curvature of the worn tread (0: local curvature)"),
     Variable("n_strips", "parameter", type="Integer", start=12,

@@ -61,6 +61,7 @@ import numpy as np
 
 from components.contact import rail
 from components.contact.hertz import hertz_patch
+from components.crane_params import POISSON_RATIO, R0, RAIL_OFFSET, TREAD_WIDTH, YOUNGS_MODULUS
 
 #: Gap above the lowest minimum (m) within which a second local minimum takes load: the
 #: elastic approach of a 0.25 m wheel at about 60 kN (Hertz), so that the second point is in
@@ -90,7 +91,7 @@ class WheelProfile:
     """Worn transverse wheel profile r(y_t) = R0 - wheel_dr(y_t): natural cubic spline through
     the radius losses at M evenly spaced tread points (DESIGN 6.2)."""
 
-    def __init__(self, wheel_dr, R0: float = 0.25, tread_width: float = 0.060):
+    def __init__(self, wheel_dr, R0: float = R0, tread_width: float = TREAD_WIDTH):
         dr = np.asarray(wheel_dr, dtype=float)
         if dr.ndim != 1 or dr.size < 4:
             raise ValueError(f"wheel_dr: needs a 1-D array of at least 4 radius losses, got shape {dr.shape}")
@@ -258,8 +259,8 @@ class CurvatureWindow:
     Poisson's ratio nu of wheel and rail."""
 
     N_ref: float = N_REF
-    E: float = 2.1e11
-    nu: float = 0.3
+    E: float = YOUNGS_MODULUS
+    nu: float = POISSON_RATIO
 
     def __post_init__(self):
         if not (math.isfinite(self.N_ref) and self.N_ref >= 0.0):
@@ -443,7 +444,7 @@ def _sample_minima(g: np.ndarray, merge_tolerance: float) -> list[int]:
     return merged
 
 
-def find_contact(wheel_dr, dy: float, R0: float = 0.25, tread_width: float = 0.060, rail_offset: float = 0.030,
+def find_contact(wheel_dr, dy: float, R0: float = R0, tread_width: float = TREAD_WIDTH, rail_offset: float = RAIL_OFFSET,
                  window: CurvatureWindow = CurvatureWindow()) -> ContactPoint:
     """Contact of the worn wheel on the 60E1 head at lateral offset dy (m), searched directly
     (the table's reference); the result's ``points`` holds both points of a two-point contact."""
@@ -490,9 +491,9 @@ class ContactTable:
     def build(
         cls,
         wheel_dr,
-        R0: float = 0.25,
-        tread_width: float = 0.060,
-        rail_offset: float = 0.030,
+        R0: float = R0,
+        tread_width: float = TREAD_WIDTH,
+        rail_offset: float = RAIL_OFFSET,
         dy_min: float = -0.020,
         dy_max: float = 0.020,
         n: int = 401,

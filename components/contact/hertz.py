@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 from scipy.special import ellipe, elliprd
 
+from components.crane_params import POISSON_RATIO, R0, YOUNGS_MODULUS
+
 #: Smallest ratio (smaller / larger relative curvature) Hertz is evaluated at; below it the
 #: smaller curvature is clipped (conformal contact).  1/100 gives a semi-axis ratio of 0.055: the
 #: lateral semi-axis of a 0.25 m wheel at 60 kN is then 34 mm, about the half width of the 60E1
@@ -135,7 +137,7 @@ def hertz_from_radii(normal_force: float, R_wx: float, R_wy: float, R_ry: float,
     return hertz_patch(normal_force, A, B, E, nu)
 
 
-def nominal_patch(normal_force: float, R0: float = 0.25, E: float = 2.1e11, nu: float = 0.3) -> tuple[float, float, float]:
+def nominal_patch(normal_force: float, R0: float = R0, E: float = YOUNGS_MODULUS, nu: float = POISSON_RATIO) -> tuple[float, float, float]:
     """(a, b, p0) of a new cylindrical wheel of radius R0 on the R300 crown of the 60E1 rail:
     the start values of the crane's creep coefficients (DESIGN 5.6)."""
     return hertz_from_radii(normal_force, R0, math.inf, CROWN_RADIUS, E, nu)

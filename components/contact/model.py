@@ -31,13 +31,16 @@ from typing import Mapping
 
 import numpy as np
 
+from components.contact import VARIABLES
 from components.contact.creep import WarmStart, solve_longitudinal_creepage
 from components.contact.fastsim import FastsimResult, fastsim
 from components.contact.geometry import ContactPoint, ContactTable, CurvatureWindow
 from components.contact.hertz import hertz_patch
 from components.contact.kalker import kalker_coefficients
-from components.variables import MAX_STRIPS, TREAD_POINTS
+from components.variables import MAX_STRIPS, TREAD_POINTS, start_values
 
+#: The FMU's parameter start values: the defaults of ContactParameters.
+_START = start_values(VARIABLES)
 #: Load share below which a second contact point is ignored.
 MIN_SHARE = 1.0e-9
 
@@ -46,16 +49,16 @@ MIN_SHARE = 1.0e-9
 class ContactParameters:
     """Parameters of the contact FMU (names and defaults of ``components.contact.VARIABLES``)."""
 
-    R0: float = 0.25
-    tread_width: float = 0.060
-    rail_offset: float = 0.030
-    E: float = 2.1e11
-    nu: float = 0.3
-    mu: float = 0.2
-    v_slip_drive: float = 0.1
-    N_ref: float = 68000.0
-    n_strips: int = 12
-    n_elem: int = 12
+    R0: float = _START["R0"]
+    tread_width: float = _START["tread_width"]
+    rail_offset: float = _START["rail_offset"]
+    E: float = _START["E"]
+    nu: float = _START["nu"]
+    mu: float = _START["mu"]
+    v_slip_drive: float = _START["v_slip_drive"]
+    N_ref: float = _START["N_ref"]
+    n_strips: int = _START["n_strips"]
+    n_elem: int = _START["n_elem"]
     wheel_dr: tuple[float, ...] = (0.0,) * TREAD_POINTS
 
     @classmethod
@@ -104,8 +107,6 @@ class ContactParameters:
 
 def output_names() -> list[str]:
     """Names of the FMU outputs in table order."""
-    from components.contact import VARIABLES
-
     return [v.name for v in VARIABLES if v.causality == "output"]
 
 

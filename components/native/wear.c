@@ -29,7 +29,7 @@
 #define AMP_LINEAR 1
 #define AMP_NORMAL 2
 #define AMP_GAUSSIAN 3
-#define UPDATE_LIMIT 1e-4            /* m, Braghin et al. 2006 */
+#define UPDATE_LIMIT CW_CONST_UPDATE_LIMIT /* m, Braghin et al. 2006: components.wear.profile */
 #define GAUSSIAN_HALF_WIDTH_SIGMAS 8.0
 #define NODE_TOLERANCE 1e-9
 #define MAX_CELLS 50000000L

@@ -11,31 +11,38 @@ accumulated depth over iterations (fit, stage wear rates, cycles to a wear limit
 
 from __future__ import annotations
 
+from components.crane_params import R0, TREAD_WIDTH
 from components.variables import MAX_STRIPS, TREAD_POINTS, Variable, array, table
+from components.wear.amplify import N_AMP, NORMAL, SIGMA
+from components.wear.archard import JendelMap
+from components.wear.grid import CELL
+from components.wear.profile import UPDATE_LIMIT
 
+#: Constants the C kernel reads from cw_vars.h (``CW_CONST_<name>``; fmus.registry).
+C_CONSTANTS = {"UPDATE_LIMIT": UPDATE_LIMIT}
 #: Outputs are functions of the accumulated grid only: no direct feedthrough from the inputs.
 _STATE_ONLY: tuple[str, ...] = ()
 
 VARIABLES = table(
     Variable("method", "parameter", type="Integer", start=0,
              description="wear distribution: 0 paper (eq. 1-6 parabolic stamp), 1 strip (local Archard over FASTSIM strips)"),
-    Variable("hardness", "parameter", unit="Pa", start=2.55e9,
+    Variable("hardness", "parameter", unit="Pa", start=JendelMap.hardness,
              description="hardness H of the softer material (R260 rail, 260 HB)"),
-    Variable("k1", "parameter", start=5e-4, description="Jendel wear coefficient, region 1 (mild, low sliding velocity)"),
-    Variable("k2", "parameter", start=35e-4, description="Jendel wear coefficient, region 2 (severe)"),
-    Variable("k3", "parameter", start=5e-4, description="Jendel wear coefficient, region 3 (mild, high sliding velocity)"),
-    Variable("k4", "parameter", start=350e-4, description="Jendel wear coefficient, region 4 (catastrophic, high pressure)"),
-    Variable("vs_12", "parameter", unit="m/s", start=0.2, description="sliding velocity bounding Jendel regions 1 and 2"),
-    Variable("vs_23", "parameter", unit="m/s", start=0.7, description="sliding velocity bounding Jendel regions 2 and 3"),
-    Variable("p_ratio", "parameter", start=0.8,
+    Variable("k1", "parameter", start=JendelMap.k1, description="Jendel wear coefficient, region 1 (mild, low sliding velocity)"),
+    Variable("k2", "parameter", start=JendelMap.k2, description="Jendel wear coefficient, region 2 (severe)"),
+    Variable("k3", "parameter", start=JendelMap.k3, description="Jendel wear coefficient, region 3 (mild, high sliding velocity)"),
+    Variable("k4", "parameter", start=JendelMap.k4, description="Jendel wear coefficient, region 4 (catastrophic, high pressure)"),
+    Variable("vs_12", "parameter", unit="m/s", start=JendelMap.vs_12, description="sliding velocity bounding Jendel regions 1 and 2"),
+    Variable("vs_23", "parameter", unit="m/s", start=JendelMap.vs_23, description="sliding velocity bounding Jendel regions 2 and 3"),
+    Variable("p_ratio", "parameter", start=JendelMap.p_ratio,
              description="pressure over hardness from which Jendel region 4 applies"),
-    Variable("cell", "parameter", unit="m", start=1e-3, description="edge length of the tread grid cells"),
-    Variable("R0", "parameter", unit="m", start=0.25, description="nominal wheel radius (grid circumference 2 pi R0)"),
-    Variable("tread_width", "parameter", unit="m", start=0.060, description="width of the rimless tread"),
-    Variable("amplification", "parameter", type="Integer", start=2,
+    Variable("cell", "parameter", unit="m", start=CELL, description="edge length of the tread grid cells"),
+    Variable("R0", "parameter", unit="m", start=R0, description="nominal wheel radius (grid circumference 2 pi R0)"),
+    Variable("tread_width", "parameter", unit="m", start=TREAD_WIDTH, description="width of the rimless tread"),
+    Variable("amplification", "parameter", type="Integer", start=NORMAL,
              description="amplification of the run's wear: 0 none, 1 linear, 2 normal (paper eq. 7), 3 gaussian"),
-    Variable("N_amp", "parameter", type="Integer", start=100, description="amplification factor N"),
-    Variable("sigma", "parameter", unit="m", start=1e-3,
+    Variable("N_amp", "parameter", type="Integer", start=N_AMP, description="amplification factor N"),
+    Variable("sigma", "parameter", unit="m", start=SIGMA,
              description="standard deviation of the lateral shift of the amplification (paper eq. 7)"),
     Variable("seed", "parameter", type="Integer", start=0,
              description="seed of the lateral shifts of the normal amplification (splitmix64)"),
@@ -84,5 +91,5 @@ VARIABLES = table(
     Variable("out_of_roundness", "output", unit="m", depends_on=_STATE_ONLY,
              description="largest circumferential max minus mean of the amplified wear"),
     Variable("update_exceeds_limit", "output", type="Boolean", depends_on=_STATE_ONLY,
-             description="one profile update deepens the profile by more than 0.1 mm (Braghin et al. 2006)"),
+             description=f"one profile update deepens the profile by more than {UPDATE_LIMIT * 1e3:g} mm (Braghin et al. 2006)"),
 )

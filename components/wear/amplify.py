@@ -28,6 +28,10 @@ import numpy as np
 from components.wear.grid import TreadGrid
 
 NONE, LINEAR, NORMAL, GAUSSIAN = 0, 1, 2, 3
+#: Amplification factor N of one iteration (paper section 4: 100).
+N_AMP = 100
+#: Standard deviation of the lateral shift of eq. (7), m (A: 1 mm).
+SIGMA = 1e-3
 _MASK64 = (1 << 64) - 1
 #: Half width of the "gaussian" kernel in standard deviations; weights beyond are below 1e-15.
 GAUSSIAN_HALF_WIDTH_SIGMAS = 8.0
@@ -129,7 +133,7 @@ def apply_kernel(depth: np.ndarray, kernel: dict[int, float]) -> np.ndarray:
     return out
 
 
-def amplify(depth: np.ndarray, grid: TreadGrid, mode: int, factor: int = 100, sigma: float = 1e-3,
+def amplify(depth: np.ndarray, grid: TreadGrid, mode: int, factor: int = N_AMP, sigma: float = SIGMA,
             seed: int = 0) -> tuple[np.ndarray, float]:
     """Amplified grid and the volume (m^3) that left the tread laterally."""
     kernel = amplification_kernel(mode, factor, sigma, seed, grid.dy)

@@ -19,19 +19,28 @@ from pathlib import Path
 
 import numpy as np
 
+from components.crane_params import R0, TREAD_WIDTH
 from components.variables import TREAD_POINTS
+
+#: Nominal edge of the tread grid's cells, m: 1 x 1 mm (paper section 3.3.2).
+CELL = 1e-3
 
 #: Relative tolerance that keeps a profile point lying on a node in the cell above it.
 _NODE_TOLERANCE = 1e-9
+
+
+def profile_positions(tread_width: float) -> np.ndarray:
+    """Tread positions y_k = k tread_width / (TREAD_POINTS - 1) of the profile points, m."""
+    return np.linspace(0.0, tread_width, TREAD_POINTS)
 
 
 @dataclass(frozen=True)
 class TreadGrid:
     """Geometry of the tread grid of one wheel."""
 
-    R0: float = 0.25
-    tread_width: float = 0.060
-    cell: float = 1e-3
+    R0: float = R0
+    tread_width: float = TREAD_WIDTH
+    cell: float = CELL
 
     def __post_init__(self) -> None:
         problems = []
@@ -79,7 +88,7 @@ class TreadGrid:
 
     def profile_positions(self) -> np.ndarray:
         """Tread positions y_k of the transverse profile points, m."""
-        return np.arange(TREAD_POINTS) * (self.tread_width / (TREAD_POINTS - 1))
+        return profile_positions(self.tread_width)
 
     def profile_columns(self) -> np.ndarray:
         """Grid column read for each profile point y_k (module docstring)."""

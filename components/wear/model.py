@@ -12,7 +12,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from components.variables import MAX_STRIPS, TREAD_POINTS
+from components.variables import MAX_STRIPS, TREAD_POINTS, start_values
+from components.wear import VARIABLES
 from components.wear.amplify import amplify
 from components.wear.archard import JendelMap
 from components.wear.grid import TreadGrid
@@ -21,6 +22,8 @@ from components.wear.profile import profile_update, smoothing_half_width
 from components.wear.strip import strip_step
 
 PAPER, STRIP = 0, 1
+#: The FMU's parameter start values: the defaults of WearParameters.
+_START = start_values(VARIABLES)
 _SCALAR_INPUTS = ("s_roll", "V", "N", "yc", "a", "b", "p0", "v_slide")
 _STRIP_INPUTS = ("strip_y", "strip_work", "strip_p", "strip_vs")
 
@@ -29,27 +32,27 @@ _STRIP_INPUTS = ("strip_y", "strip_work", "strip_p", "strip_vs")
 class WearParameters:
     """Parameters of the wear FMU (names and defaults of its variable table)."""
 
-    method: int = PAPER
-    hardness: float = 2.55e9
-    k1: float = 5e-4
-    k2: float = 35e-4
-    k3: float = 5e-4
-    k4: float = 350e-4
-    vs_12: float = 0.2
-    vs_23: float = 0.7
-    p_ratio: float = 0.8
-    cell: float = 1e-3
-    R0: float = 0.25
-    tread_width: float = 0.060
-    amplification: int = 2
-    N_amp: int = 100
-    sigma: float = 1e-3
-    seed: int = 0
-    smoothing: float = 0.0
-    volume_conserving: bool = False
-    wear_from: float = 0.0
+    method: int = _START["method"]
+    hardness: float = _START["hardness"]
+    k1: float = _START["k1"]
+    k2: float = _START["k2"]
+    k3: float = _START["k3"]
+    k4: float = _START["k4"]
+    vs_12: float = _START["vs_12"]
+    vs_23: float = _START["vs_23"]
+    p_ratio: float = _START["p_ratio"]
+    cell: float = _START["cell"]
+    R0: float = _START["R0"]
+    tread_width: float = _START["tread_width"]
+    amplification: int = _START["amplification"]
+    N_amp: int = _START["N_amp"]
+    sigma: float = _START["sigma"]
+    seed: int = _START["seed"]
+    smoothing: float = _START["smoothing"]
+    volume_conserving: bool = _START["volume_conserving"]
+    wear_from: float = _START["wear_from"]
     wheel_dr: tuple[float, ...] = field(default=(0.0,) * TREAD_POINTS)
-    output_path: str = ""
+    output_path: str = _START["output_path"]
 
     def __post_init__(self) -> None:
         problems = []
