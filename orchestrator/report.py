@@ -15,9 +15,18 @@ import pandas as pd
 
 from .results import read_meta
 
+from components.wear.analysis import PAPER_STAGE_BOUNDS
+
 #: The paper's figures (Yu, Zhang and Fottner 2025, Tables 1 and 2).
 PAPER_TABLE1 = {"paper": (6.08e-4, 30.00), "strip": (5.89e-4, 30.55)}  # mm, mm
-PAPER_TABLE2 = [(0, 3e4, 0.73), (3e4, 7e4, 2.8), (7e4, math.inf, 0.56)]  # cycles, cycles, mm per 1e4 cycles
+#: Table 2: (first cycle, last cycle, wear rate in mm per 1e4 cycles) of each stage.
+PAPER_TABLE2 = list(zip(PAPER_STAGE_BOUNDS[:-1], PAPER_STAGE_BOUNDS[1:], (0.73, 2.8, 0.56)))
+#: Axis and colour-bar labels of the columns of iterations.parquet and profiles.parquet.
+LABELS = {
+    "real_cycles": "real work cycles",
+    "wear": "accumulated mean wear",
+    "wheel_dr": "radius loss of the profile",
+}
 
 
 def _plt():
@@ -131,6 +140,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                 "| wheel | variant | real cycles to the limit | from |", "|---|---|---|---|"]
     rates_lines = []
     for ax, wheel in zip(axes, ("front", "rear")):
+        shade_paper_stages(ax, float(it[it["wheel"] == wheel]["real_cycles"].max()), per_it)
         for variant, g in it[it["wheel"] == wheel].groupby("variant"):
             g = g.sort_values("iteration")
             n = g["real_cycles"].to_numpy(float) / per_it  # = iterations, unless max_update lowered N
@@ -183,7 +193,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     fig, axes = plt.subplots(1, 2, figsize=(11, 4))
     for ax, wheel in zip(axes, ("front", "rear")):
         g = prof[(prof["wheel"] == wheel) & (prof["variant"] == prof["variant"].iloc[0])]
-        plot_profile_evolution(ax, g, f"{wheel} wheel: worn profile ({g['variant'].iloc[0]})", legend_max=9)
+        plot_profile_evolution(ax, g, f"{wheel} wheel: worn profile ({g['variant'].iloc[0]})")
     fig.tight_layout()
     fig.savefig(folder / "profiles.png", dpi=110)
     plt.close(fig)
@@ -197,18 +207,37 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     return path
 
 
-def plot_profile_evolution(ax, g: pd.DataFrame, title: str, legend_max: int) -> None:
-    """The worn transverse profile after each iteration of one wheel (rows of profiles.parquet);
-    a legend when at most ``legend_max`` iterations are drawn."""
-    for n_it, gi in g.groupby("iteration"):
-        if n_it == 0:
-            continue
-        ax.plot(gi["y"] * 1e3, -gi["wear"] * 1e3, lw=0.9, label=f"{int(gi['real_cycles'].iloc[0]):,} cycles")
+def plot_profile_evolution(ax, g: pd.DataFrame, title: str, depth: str = "wear", colour: str = "real_cycles"):
+    """The worn transverse profile after each iteration of one wheel (rows of profiles.parquet):
+    minus column ``depth`` over y, each curve coloured by its value of column ``colour`` on a
+    colour bar labelled from the same column.  Returns the colour bar."""
+    from matplotlib import cm, colormaps, colors
+
+    rows = g[g["iteration"] > 0]
+    values = rows.groupby("iteration")[colour].first()
+    top = float(values.max()) if len(values) else 1.0
+    norm = colors.Normalize(vmin=0.0, vmax=top if top > 0 else 1.0)
+    cmap = colormaps["viridis"]
+    for n_it, gi in rows.groupby("iteration"):
+        ax.plot(gi["y"] * 1e3, -gi[depth] * 1e3, lw=0.9, color=cmap(norm(float(gi[colour].iloc[0]))))
     ax.set_title(title)
     ax.set_xlabel("lateral position on the tread / mm")
-    ax.set_ylabel("radius change / mm")
-    if g["iteration"].nunique() <= legend_max:
-        ax.legend(fontsize=7)
+    ax.set_ylabel(f"radius change = -({LABELS[depth]}) / mm")
+    bar = ax.figure.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax)
+    bar.set_label(LABELS[colour])
+    return bar
+
+
+def shade_paper_stages(ax, last_cycle: float, per_unit: float) -> None:
+    """Shade the paper's wear stages (Table 2: 0 - 3e4, 3e4 - 7e4, above 7e4 real cycles) on an
+    axis of real cycles divided by ``per_unit``, up to ``last_cycle``."""
+    for k, (lo, hi, _) in enumerate(PAPER_TABLE2):
+        if not lo < last_cycle:
+            break
+        end = min(hi, last_cycle)
+        span = f"{lo:,.0f} - {hi:,.0f}" if math.isfinite(hi) else f"above {lo:,.0f}"
+        ax.axvspan(lo / per_unit, end / per_unit, color=f"C{k + 2}", alpha=0.12, lw=0,
+                   label=f"paper stage {('I', 'II', 'III')[k]}: {span} cycles")
 
 
 def _tread_map(folder: Path, plt, config: dict) -> list[str]:

@@ -202,7 +202,7 @@ def _profile_plot(plt, prof: pd.DataFrame, case: int, path: Path) -> None:
         ax = axes[0, col]
         g = prof[(prof["case"] == case) & (prof["wheel"] == wheel)]
         g = g[g["variant"] == _variant(g)]
-        plot_profile_evolution(ax, g, f"{wheel} wheel, case {case}: worn profile evolution", legend_max=10)
+        plot_profile_evolution(ax, g, f"{wheel} wheel, case {case}: worn profile evolution")
         ax = axes[1, col]
         for k, (c, gc) in enumerate(prof[prof["wheel"] == wheel].groupby("case")):
             gc = gc[gc["variant"] == _variant(gc)]
