@@ -1,15 +1,15 @@
 """One communication step of the contact FMU: normal contact (Hertz per contact point, or Kik and
 Piotrowski's non-Hertzian patches on the real gap), the strip-exact tangential solution on every
-patch and the inverse creep problem (docs/DESIGN.md, contact chapter).  ``ContactModel.step``
-(and ``evaluate``, which does not advance the warm start) is the oracle of
-``components/native/contact.c``'s cw_step (and cw_outputs).
+patch and the inverse creep problem (DESIGN 6).  ``ContactModel.step`` (and ``evaluate``, which
+does not advance the warm start) is the oracle of ``components/native/contact.c``'s cw_step (and
+cw_outputs).
 
 Choices (documented here once):
 - Creepages are normalised by |V|; xi = (V - omega r) / |V| at the primary (most loaded) patch,
   so Fx_c = -f11 xi in the linear limit for both travel directions.  eta is the crane's lateral
   creepage and already holds the yaw angle; ``yaw`` is not used otherwise (a rimless wheel on a
   straight rail: the yaw's shift of the contact point is negligible).  Spin from each patch's
-  contact angle: phi_i = sign(V) sin(gamma_i) / r_i (Omega_z / |V|).
+  contact angle: phi_i = sign(V) sin(gamma_i) / r_i (DESIGN 6.5; Omega_z / |V|).
 - Several patches (a two-point contact on a grooved tread, or separate interpenetration regions):
   each has its own strips, equivalent ellipse, Kalker coefficients and tangential solution, with
   the creepage of its own rolling radius (xi_i = sign(V) (1 - r_i/r_1) + xi r_i/r_1, the wheel
@@ -30,14 +30,16 @@ from typing import Mapping
 
 import numpy as np
 
-from components.contact import NORMAL_MODELS, TRACTION_BOUNDS
+from components.contact import NORMAL_MODELS, TRACTION_BOUNDS, VARIABLES
 from components.contact.creep import WarmStart, solve_longitudinal_creepage
 from components.contact.fastsim import flexibilities
 from components.contact.geometry import ContactTable, CurvatureWindow
 from components.contact.patches import StripPatch, hertz_strip_patch
 from components.contact.strip_tangential import strip_tangential
-from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS
+from components.variables import MAX_PATCHES, STRIPS_PER_PATCH, TREAD_POINTS, start_values
 
+#: The FMU's parameter start values: the defaults of ContactParameters.
+_START = start_values(VARIABLES)
 #: Load share below which a further Hertz contact point is ignored.
 MIN_SHARE = 1.0e-9
 
@@ -46,17 +48,17 @@ MIN_SHARE = 1.0e-9
 class ContactParameters:
     """Parameters of the contact FMU (names and defaults of ``components.contact.VARIABLES``)."""
 
-    R0: float = 0.25
-    tread_width: float = 0.060
-    rail_offset: float = 0.030
-    E: float = 2.1e11
-    nu: float = 0.3
-    mu: float = 0.2
-    v_slip_drive: float = 0.1
-    N_ref: float = 68000.0
-    normal: int = 1
-    bound: int = 1
-    n_strips: int = 12
+    R0: float = _START["R0"]
+    tread_width: float = _START["tread_width"]
+    rail_offset: float = _START["rail_offset"]
+    E: float = _START["E"]
+    nu: float = _START["nu"]
+    mu: float = _START["mu"]
+    v_slip_drive: float = _START["v_slip_drive"]
+    N_ref: float = _START["N_ref"]
+    normal: int = _START["normal"]
+    bound: int = _START["bound"]
+    n_strips: int = _START["n_strips"]
     wheel_dr: tuple[float, ...] = (0.0,) * TREAD_POINTS
 
     @classmethod
@@ -108,8 +110,6 @@ class ContactParameters:
 
 def output_names() -> list[str]:
     """Names of the FMU outputs in table order."""
-    from components.contact import VARIABLES
-
     return [v.name for v in VARIABLES if v.causality == "output"]
 
 
@@ -187,8 +187,8 @@ class ContactModel:
                              P_fric / tangential if tangential > 0.0 else 0.0, tuple(results))
 
     def evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
-        """FMU outputs (name -> value, Booleans as bool) for one set of inputs, the inverse
-        problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
+        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3.4), the
+        inverse problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
         return self._evaluate(N, V, dy, yaw, Fx, eta, advance=False)
 
     def step(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:

@@ -1,5 +1,5 @@
 /* cranewear FMU "wear": Archard wear of one wheel on its tread grid, amplification and the
- * worn-profile update (DESIGN 4.4; Yu, Zhang and Fottner 2025, eq. (1)-(7)).
+ * worn-profile update (DESIGN 7; Yu, Zhang and Fottner 2025, eq. (1)-(7)).
  *
  * The oracle is components/wear (model.py and the modules it uses); every formula here is the
  * one documented there.  Every contact patch (patch_*[i], N > 0) and every used strip slot
@@ -34,7 +34,7 @@
 #define AMP_LINEAR 1
 #define AMP_NORMAL 2
 #define AMP_GAUSSIAN 3
-#define UPDATE_LIMIT 1e-4            /* m, Braghin et al. 2006 */
+#define UPDATE_LIMIT CW_CONST_UPDATE_LIMIT /* m, Braghin et al. 2006: components.wear.profile */
 #define GAUSSIAN_HALF_WIDTH_SIGMAS 8.0
 #define MAX_CELLS 50000000L
 #define JENDEL_REGIONS 4

@@ -1,4 +1,4 @@
-"""Local Archard integration over the contact FMU's strips (DESIGN 4.4, method "strip").
+"""Local Archard integration over the contact FMU's strips (DESIGN 7.4, method "strip").
 
 The baseline playing Simpack's built-in wear model.  Every used strip slot j of every patch
 (MAX_STRIPS slots, patch i in slots i STRIPS_PER_PATCH .. (i + 1) STRIPS_PER_PATCH - 1, unused
