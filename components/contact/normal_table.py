@@ -12,7 +12,7 @@ interpolate continuously when a patch appears, grows, splits or vanishes between
 A step interpolates the fields bilinearly in dy and ln N (Hertz-like scaling xl, p ~ N^(1/3)
 beyond the outermost load nodes), takes each run of cells with xl > 0 as one patch (at most
 MAX_PATCHES, the largest loads; their loads scaled to sum to N exactly), and cuts the patch into
-n_strips strips of equal width on the tread whose half-length and load are the averages of the
+n_strips strips of Chebyshev widths on the tread (components.contact.patches) whose half-length and load are the averages of the
 samples' (load kept strip by strip).  The patch's reference point is its cell of largest pressure; the
 contact angle and rolling radius are the geometry's there.
 """
@@ -25,7 +25,7 @@ import numpy as np
 from components.contact import normal as kp
 from components.contact import rail
 from components.contact.geometry import WheelProfile
-from components.contact.patches import StripPatch, make_patch
+from components.contact.patches import StripPatch, chebyshev_edges, make_patch
 from components.variables import MAX_PATCHES
 
 #: Intervals of the tread sampling of the stored fields: samples at y_t = k tread_width / INTERVALS,
@@ -125,7 +125,7 @@ class NormalTable:
         yc = ref * h
         cos_gamma = math.cos(gamma)
         n = self.n_strips
-        edges = (lo - 0.5) * h + (hi - lo) * h * np.arange(n + 1) / n
+        edges = chebyshev_edges((lo - 0.5) * h, (hi - 0.5) * h, n)
         xl_strip, load_strip = _cell_averages(edges, h, xl, 0.5 * math.pi * p * xl)
         shape = np.divide(load_strip, 0.5 * math.pi * xl_strip, out=np.zeros(n), where=xl_strip > 0.0)
         y = (0.5 * (edges[1:] + edges[:-1]) - yc) / cos_gamma

@@ -111,17 +111,27 @@ def make_patch(normal_force: float, yc: float, gamma: float, r_roll: float, nu: 
                       y, w, xl, p_peak, q_peak, hertz_fallback)
 
 
+def chebyshev_edges(lo: float, hi: float, n_strips: int) -> np.ndarray:
+    """Edges of n_strips strips over [lo, hi], narrower towards the ends: lo + (hi - lo)
+    (1 - cos(pi k / n)) / 2.  On an ellipse the strip quantities vary like sqrt(1 - y^2/b^2); these
+    widths halve the lateral quadrature error of equal ones (measured on FASTSIM's friction power:
+    0.71 % against 1.78 % with 12 strips, tests/unit/contact/test_strip_tangential.py)."""
+    return lo + (hi - lo) * 0.5 * (1.0 - np.cos(math.pi * np.arange(n_strips + 1) / n_strips))
+
+
 def hertz_strip_patch(point: ContactPoint, normal_force: float, E: float, nu: float, n_strips: int) -> StripPatch:
-    """The Hertz ellipse of one contact point (DESIGN contact chapter) cut into n_strips strips of
-    equal width: xl_j = a sqrt(1 - y_j^2/b^2), normal pressure peaks p0 sqrt(1 - y_j^2/b^2),
-    Kalker's parabola for the bound; a conformal point without a Hertz solution is flagged."""
+    """The Hertz ellipse of one contact point (DESIGN 6.4) cut into n_strips strips of Chebyshev
+    widths (``chebyshev_edges``): xl_j = a sqrt(1 - y_j^2/b^2), normal pressure peaks
+    p0 sqrt(1 - y_j^2/b^2), Kalker's parabola for the bound; a conformal point without a Hertz
+    solution is flagged."""
     patch = hertz_contact(normal_force, point.A, point.B, E, nu)
     a, b = patch.a, patch.b
-    y = b * (-1.0 + (2.0 * np.arange(n_strips) + 1.0) / n_strips)
-    w = np.full(n_strips, 2.0 * b / n_strips)
+    edges = chebyshev_edges(-b, b, n_strips)
+    y = 0.5 * (edges[1:] + edges[:-1])
+    w = np.diff(edges)
     lateral = np.sqrt(np.maximum(1.0 - (y / b) ** 2, 0.0))
     return make_patch(normal_force, point.yc, point.gamma, point.r_roll, nu, y, w, a * lateral, lateral, b,
                       hertz_fallback=patch.clipped, ellipse=(a, b), p_max=patch.p0)
 
 
-__all__ = ["StripPatch", "strip_pressures", "equivalent_ellipse", "make_patch", "hertz_strip_patch"]
+__all__ = ["StripPatch", "strip_pressures", "equivalent_ellipse", "make_patch", "chebyshev_edges", "hertz_strip_patch"]

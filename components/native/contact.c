@@ -210,7 +210,8 @@ static void finish_patch(patch *q, const double *shape, double half_width, doubl
     q->c23 = c[2];
 }
 
-/* The Hertz ellipse of one contact point cut into n equal strips (patches.hertz_strip_patch). */
+/* The Hertz ellipse of one contact point cut into n strips of Chebyshev widths
+ * (patches.hertz_strip_patch, patches.chebyshev_edges). */
 static void hertz_strip_patch(const cg_spot *spot, double normal_force, double E, double nu, int n, patch *q) {
     double shape[STRIPS_PER_PATCH], p0;
     int j;
@@ -222,11 +223,13 @@ static void hertz_strip_patch(const cg_spot *spot, double normal_force, double E
     q->n = n;
     q->fallback = cg_hertz(normal_force, spot->A, spot->B, E, nu, &q->a, &q->b, &p0) == CG_CLIPPED;
     for (j = 0; j < n; j++) {
-        const double y = q->b * (-1.0 + (2.0 * j + 1.0) / n);
+        const double lo = -q->b + 2.0 * q->b * 0.5 * (1.0 - cos(M_PI * j / n));
+        const double hi = -q->b + 2.0 * q->b * 0.5 * (1.0 - cos(M_PI * (j + 1) / n));
+        const double y = 0.5 * (hi + lo);
         const double lateral = 1.0 - (y / q->b) * (y / q->b);
         shape[j] = sqrt(lateral > 0.0 ? lateral : 0.0);
         q->y[j] = y;
-        q->w[j] = 2.0 * q->b / n;
+        q->w[j] = hi - lo;
         q->xl[j] = q->a * shape[j];
     }
     finish_patch(q, shape, q->b, nu, p0);

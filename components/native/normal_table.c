@@ -238,8 +238,9 @@ int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches,
         q->half_width = 0.5 * (hi[run] - lo[run]) * h / cos_gamma;
         q->n = n;
         for (j = 0; j < n; j++) {
-            const double a = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * j / n;
-            const double b = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * (j + 1) / n;
+            /* Chebyshev widths (patches.chebyshev_edges) */
+            const double a = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * 0.5 * (1.0 - cos(M_PI * j / n));
+            const double b = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * 0.5 * (1.0 - cos(M_PI * (j + 1) / n));
             double xl_mean, load_mean;
             cell_average(xl, p, h, a, b, &xl_mean, &load_mean);
             q->xl[j] = xl_mean;

@@ -128,15 +128,19 @@ def test_strips_cover_the_patch_on_the_tread(new_wheel):
     out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 8000.0, 0.0)
     n = new_wheel.params.n_strips
     y = np.array([out[f"strip_y[{j}]"] for j in range(n)])
-    assert np.all(np.diff(y) > 0) and y.mean() == pytest.approx(out["yc"], abs=1e-12)
-    assert y[-1] - y[0] == pytest.approx(2 * out["b"] * (1 - 1 / n), rel=1e-6)
-    p = np.array([out[f"strip_p[{j}]"] for j in range(n)])
-    assert p.max() < out["p0"] and p.max() > 0.99 * out["p0"]
-    assert all(out[f"strip_{s}[{j}]"] == 0.0 for s in ("y", "w", "work", "p", "vs") for j in range(n, MAX_STRIPS))
     w = np.array([out[f"strip_w[{j}]"] for j in range(n)])
-    assert np.sum(w) == pytest.approx(2 * out["b"], rel=1e-6)
+    assert np.all(np.diff(y) > 0) and y.mean() == pytest.approx(out["yc"], abs=1e-12)
+    # the strips tile the patch: edges from yc - b to yc + b, each strip centred between its edges
+    edges = out["yc"] - out["b"] + np.concatenate([[0.0], np.cumsum(w)])
+    assert edges[-1] == pytest.approx(out["yc"] + out["b"], rel=1e-9)
+    np.testing.assert_allclose(0.5 * (edges[1:] + edges[:-1]), y, rtol=0, atol=1e-12)
+    p = np.array([out[f"strip_p[{j}]"] for j in range(n)])
+    # the strips' peaks follow Hertz's p0 sqrt(1 - y^2/b^2) (scaled by under 1 % so that they carry N)
+    np.testing.assert_allclose(p, out["p0"] * np.sqrt(1.0 - ((y - out["yc"]) / out["b"]) ** 2), rtol=1e-2)
+    assert all(out[f"strip_{s}[{j}]"] == 0.0 for s in ("y", "w", "work", "p", "vs") for j in range(n, MAX_STRIPS))
     work = np.array([out[f"strip_work[{j}]"] for j in range(n)])
-    assert np.sum(work) * 2 * out["b"] / n * 0.2 * 3.0 == pytest.approx(out["P_fric"], rel=1e-9)
+    # friction power = mu |V| sum_j W_j w_j (the strips' work under the traction bound)
+    assert np.sum(work * w) * 0.2 * 3.0 == pytest.approx(out["P_fric"], rel=1e-9)
 
 
 def test_groove_gives_two_points_or_a_wider_conformal_patch(new_wheel, grooved_wheel):
