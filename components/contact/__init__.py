@@ -17,6 +17,9 @@ from components.contact.geometry import N_REF
 from components.crane_params import FRICTION, POISSON_RATIO, R0, RAIL_OFFSET, TREAD_WIDTH, YOUNGS_MODULUS
 from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS, Variable, array, table
 
+#: Constants the C kernel reads from cw_vars.h (``CW_CONST_<name>``; fmus.registry): the
+#: reference load whose multiples the normal table solves at when N_ref = 0.
+C_CONSTANTS = {"N_REF": N_REF}
 #: Normal contact models (FMU parameter ``normal``).
 NORMAL_MODELS = ("hertz", "kik_piotrowski")
 #: Traction bounds of the tangential solution (FMU parameter ``bound``).

@@ -24,7 +24,7 @@ import numpy as np
 
 from components.contact import normal as kp
 from components.contact import rail
-from components.contact.geometry import WheelProfile
+from components.contact.geometry import N_REF, WheelProfile
 from components.contact.patches import StripPatch, chebyshev_edges, make_patch
 from components.variables import MAX_PATCHES
 
@@ -36,8 +36,6 @@ INTERVALS = 600
 SAMPLES = INTERVALS + 1
 #: Normal forces of the table, as multiples of the reference load N_ref.
 LOAD_FACTORS = (0.1, 0.3, 0.6, 1.0, 1.5, 2.2)
-#: Reference load used when N_ref = 0 (the table needs loads to solve at), N.
-DEFAULT_N_REF = 68.0e3
 
 
 class NormalTable:
@@ -57,7 +55,7 @@ class NormalTable:
         self.n = int(n)
         self.dy_min = float(dy_min)
         self.dy_max = float(dy_max)
-        n_ref = params.N_ref if params.N_ref > 0.0 else DEFAULT_N_REF
+        n_ref = params.N_ref if params.N_ref > 0.0 else N_REF  # N_ref = 0: the default's loads
         self.loads = n_ref * np.array(LOAD_FACTORS)
         self._nodes: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 

@@ -446,7 +446,8 @@ int cw_setup(cw_instance *inst) {
     m->n_strips = inst->i[CW_I_n_strips];
     m->bound = inst->i[CW_I_bound];
     if (inst->i[CW_I_normal] == 1) {
-        if (nt_table_build(&m->normal, &m->table, inst->r[CW_R_N_ref], inst->r[CW_R_E], inst->r[CW_R_nu],
+        const double load_ref = inst->r[CW_R_N_ref] > 0.0 ? inst->r[CW_R_N_ref] : CW_CONST_N_REF;
+        if (nt_table_build(&m->normal, &m->table, load_ref, inst->r[CW_R_E], inst->r[CW_R_nu],
                            m->n_strips, err, sizeof err) != 0) {
             cw_log(inst, CW_ERROR, "normal contact table: %s", err[0] ? err : "could not be built");
             return CW_ERROR;

@@ -9,7 +9,6 @@
 #include "normal_contact.h"
 
 static const double LOAD_FACTORS[NT_LOADS] = {0.1, 0.3, 0.6, 1.0, 1.5, 2.2};
-#define DEFAULT_N_REF 68.0e3
 #define LOAD_TIE 1.0e-9
 
 void nt_table_free(nt_table *t)
@@ -78,7 +77,7 @@ static int solve_node(nt_table *t, int k, int m, char *err, size_t nerr)
 int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
                    char *err, size_t nerr)
 {
-    const double n_ref = N_ref > 0.0 ? N_ref : DEFAULT_N_REF;
+    const double n_ref = N_ref;
     size_t size;
     int m;
     memset(t, 0, sizeof *t);

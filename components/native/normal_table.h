@@ -38,7 +38,8 @@ typedef struct nt_patch {
     double y[NT_MAX_STRIPS], w[NT_MAX_STRIPS], xl[NT_MAX_STRIPS], shape[NT_MAX_STRIPS];
 } nt_patch;
 
-/* Set up the table for the profile and offsets of g (kept by pointer; N_ref > 0, else 68 kN) and
+/* Set up the table for the profile and offsets of g (kept by pointer; loads are multiples of
+ * N_ref > 0, the caller's reference load: contact.c passes the default's when N_ref = 0) and
  * solve the node of dy = 0 at N_ref; 0, or -1 with a message in err.  Further nodes are solved
  * when a step first needs them (each node on its own: the values do not depend on the order). */
 int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
