@@ -4,7 +4,7 @@ unit of the patch table the contact FMU would build at setup (401 offsets x abou
 Compiles normal_contact.c with contact_geometry.c into a temporary shared library, samples the
 gap with cg_gap_sample at 0.1 mm (and 0.2 mm) and times nc_solve at 68 kN on the new wheel, a
 worn tread with a shoulder and a two-point groove.  Prints ``normal contact <case>: X us`` and
-the time of a 401 x 6 table.
+the time of a 401 x 6 table (process CPU time: the machine may be shared).
 """
 
 from __future__ import annotations
@@ -50,10 +50,10 @@ def main() -> None:
                 arrays = [np.ascontiguousarray(a, dtype=float) for a in (g.gap, g.r_roll, g.gamma)]
                 pointers = [a.ctypes.data_as(pd) for a in arrays]
                 repeats = 200
-                start = time.perf_counter()
+                start = time.process_time()
                 for _ in range(repeats):
                     rc = lib.nc_solve(g.y0, g.spacing, *pointers, arrays[0].size, 68e3, 2.1e11, 0.3, 16, work, out, err, 256)
-                seconds = (time.perf_counter() - start) / repeats
+                seconds = (time.process_time() - start) / repeats
                 assert rc == 0, err.value
                 print(f"normal contact {name} ({spacing * 1e3:.1f} mm gap): {seconds * 1e6:.0f} us "
                       f"(401 x 6 table: {seconds * 401 * 6:.2f} s)")

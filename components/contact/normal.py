@@ -27,7 +27,16 @@ grow by 1/cos gamma_i, normal gaps shrink by cos gamma_i):
 - pressure p(x, y) = p_i sqrt(v(y) / (eps_i delta_i)) sqrt(1 - x^2 / xl(y)^2);
 - p_i from KP's condition: the elastic normal displacement at the reference point equals the
   true penetration there, u = (1 / (pi E*)) integral p / rho dA (Boussinesq, both bodies,
-  E* = E / (2 (1 - nu^2))), the patch's own pressure only (KP: the patches are independent).
+  E* = E / (2 (1 - nu^2))).
+
+KP treat the patches as independent.  Here the displacement that the other patches' pressure
+makes at a patch's reference point (the same Boussinesq integral over their strips, lateral
+distances in the tread frame, displacements taken along each patch's own normal) is taken off
+that patch's penetration, so the patches share the load through one common approach and their
+mutual elastic deflection; a patch whose penetration this consumes carries no load (it appears
+continuously).  The coupling is 5-20 % of the penetration of a two-point contact 10-20 mm apart;
+it is solved by CROSS_PASSES fixed-point passes.  Measured against the half-space oracle on a
+worn shoulder it halves the error of the two patches' loads (-8.8 / +17 % to -3.9 / +7.8 %).
 
 Each sample is a lateral strip of constant half-length; the displacement kernel of a strip of
 semi-elliptic pressure is integrated exactly in x, ``strip_kernel_density`` (elliptic integrals),
@@ -93,8 +102,11 @@ _GL4 = np.polynomial.legendre.leggauss(4)
 _GL6 = np.polynomial.legendre.leggauss(6)
 #: Panels (fractions of T) of the reference strip's smooth part, graded towards tau = 0.
 _REFERENCE_PANELS = ((0.0, 1.0 / 256.0), (1.0 / 256.0, 1.0 / 64.0), (1.0 / 64.0, 1.0 / 16.0), (1.0 / 16.0, 0.25), (0.25, 1.0))
+#: Fixed-point passes of the patches' mutual displacement (the first without it): it is 5-20 %
+#: of the penetration and contracts by that ratio per pass, so that 4 passes leave < 1e-4.
+CROSS_PASSES = 4
 #: Strips whose far edge is more than this ratio of the near edge's distance from the reference
-#: point are integrated with 4 Gauss points in ln|t|, the others with 2.
+#: point are integrated with 4 Gauss points in ln|t|, the others with 2 in t.
 _NEAR_RATIO = 1.25
 #: First trial approach (m, about that of a wheel at 60 kN), the half-width factor of the bracket
 #: around the first guess, its growth factor and the most growth steps.
@@ -222,7 +234,8 @@ def reference_strip_integral(T: float) -> float:
 def _strip_kernels(distance: np.ndarray, width: float, xl: np.ndarray) -> np.ndarray:
     """integral over a strip of width ``width`` centred ``distance`` (m) from the reference point
     of integral_{-xl}^{xl} sqrt(1 - x^2/xl^2) / rho dx (m): xl Phi(width/(2 xl)) twice for the
-    reference strip (distance 0), else Gauss-Legendre in ln|t| (4 points near, 2 far)."""
+    reference strip (distance 0), else Gauss-Legendre: 4 points in ln|t| near the reference
+    point, 2 in t farther out (a strip beyond 4.5 widths: relative error < 1e-6)."""
     out = np.zeros(distance.size)
     for j in np.flatnonzero(xl > 0.0):
         d = abs(float(distance[j]))
@@ -230,9 +243,13 @@ def _strip_kernels(distance: np.ndarray, width: float, xl: np.ndarray) -> np.nda
             out[j] = 2.0 * xl[j] * reference_strip_integral(0.5 * width / xl[j])
             continue
         near, far = d - 0.5 * width, d + 0.5 * width
-        u, w = _gauss(math.log(near), math.log(far), _GL4 if far > _NEAR_RATIO * near else _GL2)
-        t = np.exp(u)
-        out[j] = float(np.sum(w * t * strip_kernel_density(t / xl[j])))
+        if far > _NEAR_RATIO * near:
+            u, w = _gauss(math.log(near), math.log(far), _GL4)
+            t = np.exp(u)
+            out[j] = float(np.sum(w * t * strip_kernel_density(t / xl[j])))
+        else:
+            t, w = _gauss(near, far, _GL2)
+            out[j] = float(np.sum(w * strip_kernel_density(t / xl[j])))
     return out
 
 
@@ -271,11 +288,11 @@ class _Region:
     load: float
 
 
-def _regions(g: SampledGap, f: np.ndarray, delta: float, e_star: float) -> list[_Region]:
-    """The patches at approach delta (m, from the smallest gap) with their loads."""
+def _runs(f: np.ndarray, delta: float) -> list[tuple[int, int, int, float]]:
+    """(lo, hi, reference sample, f_min) of each run of samples with f - f0 < delta."""
     f0 = float(np.min(f))
     inside = f - f0 < delta
-    h, n = g.spacing, f.size
+    n = f.size
     out = []
     j = 0
     while j < n:
@@ -294,34 +311,69 @@ def _regions(g: SampledGap, f: np.ndarray, delta: float, e_star: float) -> list[
             if curv > 0.0:
                 slope = 0.5 * (f[ref + 1] - f[ref - 1])
                 f_min = float(f[ref] - slope * slope / (2.0 * curv))
-        penetration = delta - (f_min - f0)
-        cos_gamma = math.cos(float(g.gamma[ref]))
-        level = f0 + delta
-        # Edges of the true region: where f crosses the level between samples (linear); half a
-        # spacing out at the tread's ends and next to a region left out (f = inf).
-        if lo == 0 or not math.isfinite(f[lo - 1]):
-            y_left = (lo - 0.5) * h
-        else:
-            y_left = (lo - 1 + (f[lo - 1] - level) / (f[lo - 1] - f[lo])) * h
-        if hi == n - 1 or not math.isfinite(f[hi + 1]):
-            y_right = (hi + 0.5) * h
-        else:
-            y_right = (hi + (level - f[hi]) / (f[hi + 1] - f[hi])) * h
-        half_width = 0.5 * (y_right - y_left) / cos_gamma
-        A = 0.5 * cos_gamma / float(g.r_roll[ref])
-        B = penetration * cos_gamma / (half_width * half_width) if half_width > 0.0 else 0.0
-        factor, hertz_factor = penetration_factor(A, B)
-        virtual = factor * penetration
-        v_raw = virtual - (f[lo : hi + 1] - f_min)
-        v = np.maximum(v_raw, 0.0)
-        xl = np.sqrt(2.0 * g.r_roll[lo : hi + 1] * v)  # 2 (r / cos) (v cos)
-        shape = np.sqrt(v / virtual)
-        width = h / cos_gamma
-        distance = (np.arange(lo, hi + 1) - ref) * width
-        influence = float(np.sum(shape * _strip_kernels(distance, width, xl))) / (math.pi * e_star)
-        peak = (penetration - (float(f[ref]) - f_min)) * cos_gamma / influence if influence > 0.0 else 0.0
-        load = peak * float(np.sum(shape * xl)) * 0.5 * math.pi * width
-        out.append(_Region(lo, hi, ref, f_min, penetration, factor, hertz_factor, cos_gamma, v_raw, v, xl, shape, peak, load))
+        out.append((lo, hi, ref, f_min))
+    return out
+
+
+def _region(g: SampledGap, f: np.ndarray, run: tuple[int, int, int, float], penetration: float, e_star: float) -> _Region:
+    """One patch of true penetration ``penetration`` (m, vertical) at its reference point."""
+    lo, hi, ref, f_min = run
+    h, n = g.spacing, f.size
+    cos_gamma = math.cos(float(g.gamma[ref]))
+    level = f_min + penetration
+    # Half-width of the true region {f < level} around the reference point: where f crosses the
+    # level between samples (linear); half a spacing out at the run's ends.
+    a, b = ref, ref
+    while a > lo and f[a - 1] < level:
+        a -= 1
+    while b < hi and f[b + 1] < level:
+        b += 1
+    if a == 0 or not (f[a - 1] >= level and math.isfinite(f[a - 1])):
+        y_left = (a - 0.5) * h
+    else:
+        y_left = (a - 1 + (f[a - 1] - level) / (f[a - 1] - f[a])) * h
+    if b == n - 1 or not (f[b + 1] >= level and math.isfinite(f[b + 1])):
+        y_right = (b + 0.5) * h
+    else:
+        y_right = (b + (level - f[b]) / (f[b + 1] - f[b])) * h
+    half_width = 0.5 * (y_right - y_left) / cos_gamma
+    A = 0.5 * cos_gamma / float(g.r_roll[ref])
+    B = penetration * cos_gamma / (half_width * half_width) if penetration > 0.0 else 0.0
+    factor, hertz_factor = penetration_factor(A, B)
+    virtual = factor * penetration
+    v_raw = virtual - (f[lo : hi + 1] - f_min)
+    v = np.maximum(v_raw, 0.0)
+    xl = np.sqrt(2.0 * g.r_roll[lo : hi + 1] * v)  # 2 (r / cos) (v cos)
+    shape = np.sqrt(v / virtual) if virtual > 0.0 else np.zeros(v.size)
+    width = h / cos_gamma
+    distance = (np.arange(lo, hi + 1) - ref) * width
+    influence = float(np.sum(shape * _strip_kernels(distance, width, xl))) / (math.pi * e_star)
+    peak = (penetration - (float(f[ref]) - f_min)) * cos_gamma / influence if influence > 0.0 else 0.0
+    load = peak * float(np.sum(shape * xl)) * 0.5 * math.pi * width
+    return _Region(lo, hi, ref, f_min, penetration, factor, hertz_factor, cos_gamma, v_raw, v, xl, shape, peak, load)
+
+
+def _regions(g: SampledGap, f: np.ndarray, delta: float, e_star: float) -> list[_Region]:
+    """The patches at approach delta (m, from the smallest gap) with their loads; the normal
+    displacement that the other patches' pressure makes at each reference point is taken off
+    its penetration, by CROSS_PASSES fixed-point passes (module docstring)."""
+    f0 = float(np.min(f))
+    runs = _runs(f, delta)
+    cross = np.zeros(len(runs))
+    passes = CROSS_PASSES if len(runs) > 1 else 1
+    for step in range(passes):
+        out = [_region(g, f, run, delta - (run[3] - f0) - cross[i] / math.cos(float(g.gamma[run[2]])), e_star)
+               for i, run in enumerate(runs)]
+        if step == passes - 1:
+            break
+        for i, target in enumerate(out):
+            u = 0.0
+            for k, source in enumerate(out):
+                if k != i and source.peak > 0.0:
+                    distance = (np.arange(source.lo, source.hi + 1) - target.ref) * g.spacing
+                    kernels = _strip_kernels(distance, g.spacing / source.cos_gamma, source.xl)
+                    u += source.peak * float(np.sum(source.shape * kernels)) / (math.pi * e_star)
+            cross[i] = u
     return out
 
 
@@ -433,7 +485,7 @@ def solve_normal_contact(g: SampledGap, normal_force: float, E: float, nu: float
     e_star = effective_modulus(E, nu)
     f = np.array(g.gap, dtype=float)
     delta = _solve_approach(g, f, normal_force, e_star)
-    regions = _regions(g, f, delta, e_star)
+    regions = [r for r in _regions(g, f, delta, e_star) if r.load > 0.0]
     if len(regions) > MAX_PATCHES:
         for r in sorted(regions, key=lambda r: r.load)[: len(regions) - MAX_PATCHES]:
             lo, hi = r.lo, r.hi
@@ -443,7 +495,9 @@ def solve_normal_contact(g: SampledGap, normal_force: float, E: float, nu: float
                 hi += 1
             f[lo : hi + 1] = np.inf
         delta = _solve_approach(g, f, normal_force, e_star)
-        regions = _regions(g, f, delta, e_star)
+        regions = [r for r in _regions(g, f, delta, e_star) if r.load > 0.0]
+    largest = {id(r) for r in sorted(regions, key=lambda r: r.load, reverse=True)[:MAX_PATCHES]}
+    regions = [r for r in regions if id(r) in largest]  # still more: the scale below restores N
     total = sum(r.load for r in regions)
     scale = normal_force / total
     patches = tuple(sorted((_patch(g, f, r, scale, n_strips) for r in regions), key=lambda p: p.y_ref))

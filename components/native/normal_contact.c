@@ -18,6 +18,7 @@
 
 #define FALLBACK_PENETRATION_FACTOR 0.55
 #define NEAR_RATIO 1.25
+#define CROSS_PASSES 4
 #define DELTA_START 5.0e-5
 #define BRACKET 1.1
 #define BRACKET_GROWTH 2.0
@@ -79,13 +80,18 @@ static double strip_kernel(double distance, double width, double xl)
     double d = fabs(distance);
     if (d == 0.0)
         return 2.0 * xl * nc_reference_strip_integral(0.5 * width / xl);
-    double near = d - 0.5 * width, far = d + 0.5 * width;
-    double lo = log(near), hi = log(far), sum = 0.0;
-    int four = far > NEAR_RATIO * near;
-    const double *x = four ? GL4_X : GL2_X, *w = four ? GL4_W : GL2_W;
-    for (int q = 0; q < (four ? 4 : 2); q++) {
-        double t = exp(0.5 * (lo + hi) + 0.5 * (hi - lo) * x[q]);
-        sum += 0.5 * (hi - lo) * w[q] * t * nc_strip_kernel_density(t / xl);
+    double near = d - 0.5 * width, far = d + 0.5 * width, sum = 0.0;
+    if (far > NEAR_RATIO * near) {
+        double lo = log(near), hi = log(far);
+        for (int q = 0; q < 4; q++) {
+            double t = exp(0.5 * (lo + hi) + 0.5 * (hi - lo) * GL4_X[q]);
+            sum += 0.5 * (hi - lo) * GL4_W[q] * t * nc_strip_kernel_density(t / xl);
+        }
+    } else {
+        for (int q = 0; q < 2; q++) {
+            double t = 0.5 * (near + far) + 0.5 * (far - near) * GL2_X[q];
+            sum += 0.5 * (far - near) * GL2_W[q] * nc_strip_kernel_density(t / xl);
+        }
     }
     return sum;
 }
@@ -122,7 +128,52 @@ static double min_finite(const double *f, int n)
     return m;
 }
 
-/* normal._regions: the patches at approach delta with their loads; returns the total load. */
+/* normal._region: region r (lo, hi, ref, f_min set) at true penetration `penetration` (m). */
+static void region(const nc_gap *g, nc_work *w, nc_region *r, double penetration)
+{
+    const double *f = w->f;
+    double h = g->spacing, f_min = r->f_min;
+    int n = g->n, lo = r->lo, hi = r->hi, ref = r->ref;
+    double cos_gamma = cos(g->gamma[ref]), level = f_min + penetration, y_left, y_right;
+    int a = ref, b = ref;
+    while (a > lo && f[a - 1] < level)
+        a--;
+    while (b < hi && f[b + 1] < level)
+        b++;
+    if (a == 0 || !(f[a - 1] >= level && isfinite(f[a - 1])))
+        y_left = (a - 0.5) * h;
+    else
+        y_left = (a - 1 + (f[a - 1] - level) / (f[a - 1] - f[a])) * h;
+    if (b == n - 1 || !(f[b + 1] >= level && isfinite(f[b + 1])))
+        y_right = (b + 0.5) * h;
+    else
+        y_right = (b + (level - f[b]) / (f[b + 1] - f[b])) * h;
+    double half_width = 0.5 * (y_right - y_left) / cos_gamma;
+    double A = 0.5 * cos_gamma / g->r_roll[ref];
+    double B = penetration > 0.0 ? penetration * cos_gamma / (half_width * half_width) : 0.0;
+    double factor = nc_penetration_factor(A, B, &r->hertz_factor);
+    double virtual_pen = factor * penetration, width = h / cos_gamma;
+    double influence = 0.0, shape_xl = 0.0;
+    for (int k = lo; k <= hi; k++) {
+        w->v_raw[k] = virtual_pen - (f[k] - f_min);
+        w->v[k] = w->v_raw[k] > 0.0 ? w->v_raw[k] : 0.0;
+        w->xl[k] = sqrt(2.0 * g->r_roll[k] * w->v[k]);
+        w->shape[k] = virtual_pen > 0.0 ? sqrt(w->v[k] / virtual_pen) : 0.0;
+        influence += w->shape[k] * strip_kernel((k - ref) * width, width, w->xl[k]);
+        shape_xl += w->shape[k] * w->xl[k];
+    }
+    influence /= M_PI * g->e_star;
+    double peak = influence > 0.0 ? (penetration - (f[ref] - f_min)) * cos_gamma / influence : 0.0;
+    r->penetration = penetration;
+    r->factor = factor;
+    r->cos_gamma = cos_gamma;
+    r->peak = peak;
+    r->load = peak * shape_xl * 0.5 * M_PI * width;
+}
+
+/* normal._regions: the patches at approach delta with their loads, the other patches' normal
+ * displacement at each reference point taken off its penetration by CROSS_PASSES passes;
+ * returns the total load (NAN beyond NC_MAX_REGIONS). */
 static double regions(const nc_gap *g, nc_work *w, double delta)
 {
     const double *f = w->f;
@@ -154,43 +205,36 @@ static double regions(const nc_gap *g, nc_work *w, double delta)
                 f_min = f[ref] - slope * slope / (2.0 * curv);
             }
         }
-        double penetration = delta - (f_min - f0);
-        double cos_gamma = cos(g->gamma[ref]), level = f0 + delta, y_left, y_right;
-        if (lo == 0 || !isfinite(f[lo - 1]))
-            y_left = (lo - 0.5) * h;
-        else
-            y_left = (lo - 1 + (f[lo - 1] - level) / (f[lo - 1] - f[lo])) * h;
-        if (hi == n - 1 || !isfinite(f[hi + 1]))
-            y_right = (hi + 0.5) * h;
-        else
-            y_right = (hi + (level - f[hi]) / (f[hi + 1] - f[hi])) * h;
-        double half_width = 0.5 * (y_right - y_left) / cos_gamma;
-        double A = 0.5 * cos_gamma / g->r_roll[ref];
-        double B = half_width > 0.0 ? penetration * cos_gamma / (half_width * half_width) : 0.0;
-        double factor = nc_penetration_factor(A, B, &r->hertz_factor);
-        double virtual_pen = factor * penetration, width = h / cos_gamma;
-        double influence = 0.0, shape_xl = 0.0;
-        for (int k = lo; k <= hi; k++) {
-            w->v_raw[k] = virtual_pen - (f[k] - f_min);
-            w->v[k] = w->v_raw[k] > 0.0 ? w->v_raw[k] : 0.0;
-            w->xl[k] = sqrt(2.0 * g->r_roll[k] * w->v[k]);
-            w->shape[k] = sqrt(w->v[k] / virtual_pen);
-            influence += w->shape[k] * strip_kernel((k - ref) * width, width, w->xl[k]);
-            shape_xl += w->shape[k] * w->xl[k];
-        }
-        influence /= M_PI * g->e_star;
-        double peak = influence > 0.0 ? (penetration - (f[ref] - f_min)) * cos_gamma / influence : 0.0;
         r->lo = lo;
         r->hi = hi;
         r->ref = ref;
         r->f_min = f_min;
-        r->penetration = penetration;
-        r->factor = factor;
-        r->cos_gamma = cos_gamma;
-        r->peak = peak;
-        r->load = peak * shape_xl * 0.5 * M_PI * width;
-        total += r->load;
+        w->cross[w->n_regions - 1] = 0.0;
     }
+    int passes = w->n_regions > 1 ? CROSS_PASSES : 1;
+    for (int step = 0; step < passes; step++) {
+        for (int i = 0; i < w->n_regions; i++) {
+            nc_region *r = &w->region[i];
+            region(g, w, r, delta - (r->f_min - f0) - w->cross[i] / cos(g->gamma[r->ref]));
+        }
+        if (step == passes - 1)
+            break;
+        for (int i = 0; i < w->n_regions; i++) {
+            double u = 0.0;
+            for (int k = 0; k < w->n_regions; k++) {
+                const nc_region *source = &w->region[k];
+                if (k == i || !(source->peak > 0.0))
+                    continue;
+                double sum = 0.0, width = h / source->cos_gamma;
+                for (int q = source->lo; q <= source->hi; q++)
+                    sum += w->shape[q] * strip_kernel((q - w->region[i].ref) * h, width, w->xl[q]);
+                u += source->peak * sum / (M_PI * g->e_star);
+            }
+            w->cross[i] = u;
+        }
+    }
+    for (int i = 0; i < w->n_regions; i++)
+        total += w->region[i].load;
     return total;
 }
 
@@ -381,6 +425,14 @@ static void fold_patch(const nc_gap *g, double y0, const nc_work *w, const nc_re
     p->n_strips = n_strips;
 }
 
+static int loaded_regions(const nc_work *w)
+{
+    int count = 0;
+    for (int i = 0; i < w->n_regions; i++)
+        count += w->region[i].load > 0.0;
+    return count;
+}
+
 static int bad(char *err, int nerr, const char *msg, double value)
 {
     if (err && nerr > 0)
@@ -420,13 +472,14 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
     memcpy(work->f, gap, sizeof(double) * (size_t)n);
     double delta;
     int rc = solve_approach(&g, work, N, &delta);
-    if (rc == NC_OK && isfinite(regions(&g, work, delta)) && work->n_regions > NC_MAX_PATCHES) {
-        /* keep the NC_MAX_PATCHES largest loads: leave the others' samples out, solve again */
-        int drop = work->n_regions - NC_MAX_PATCHES, dropped[NC_MAX_REGIONS] = {0};
+    if (rc == NC_OK && isfinite(regions(&g, work, delta)) && loaded_regions(work) > NC_MAX_PATCHES) {
+        /* keep the NC_MAX_PATCHES largest loads: leave the others' basins out, solve again */
+        int drop = loaded_regions(work) - NC_MAX_PATCHES, dropped[NC_MAX_REGIONS] = {0};
         for (int d = 0; d < drop; d++) {
             int smallest = -1;
             for (int i = 0; i < work->n_regions; i++)
-                if (!dropped[i] && (smallest < 0 || work->region[i].load < work->region[smallest].load))
+                if (!dropped[i] && work->region[i].load > 0.0 &&
+                    (smallest < 0 || work->region[i].load < work->region[smallest].load))
                     smallest = i;
             dropped[smallest] = 1;
         }
@@ -450,15 +503,27 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
                                                          : "normal contact: more than 128 separate regions (N %g)", N);
         return rc;
     }
+    /* the loaded regions, at most NC_MAX_PATCHES of the largest loads (the scale restores N) */
+    int kept[NC_MAX_PATCHES], n_kept = 0, taken[NC_MAX_REGIONS] = {0};
+    while (n_kept < NC_MAX_PATCHES) {
+        int largest = -1;
+        for (int i = 0; i < work->n_regions; i++)
+            if (!taken[i] && work->region[i].load > 0.0 && (largest < 0 || work->region[i].load > work->region[largest].load))
+                largest = i;
+        if (largest < 0)
+            break;
+        taken[largest] = 1;
+        kept[n_kept++] = largest;
+    }
     double total = 0.0;
     for (int i = 0; i < work->n_regions; i++)
-        total += work->region[i].load;
+        if (taken[i])
+            total += work->region[i].load;
     double scale = N / total;
     out->approach = delta;
     out->load_scale = total / N;
-    out->n_patches = work->n_regions;
-    for (int i = 0; i < work->n_regions; i++)
-        fold_patch(&g, y0, work, &work->region[i], scale, n_strips, &out->patch[i]);
+    for (int i = 0; i < n_kept; i++)
+        fold_patch(&g, y0, work, &work->region[kept[i]], scale, n_strips, &out->patch[out->n_patches++]);
     /* sort by y_ref (insertion sort of at most NC_MAX_PATCHES) */
     for (int i = 1; i < out->n_patches; i++)
         for (int k = i; k > 0 && out->patch[k].y_ref < out->patch[k - 1].y_ref; k--) {

@@ -49,6 +49,7 @@ typedef struct nc_work {
     double f[NC_MAX_SAMPLES];
     double v_raw[NC_MAX_SAMPLES], v[NC_MAX_SAMPLES], xl[NC_MAX_SAMPLES], shape[NC_MAX_SAMPLES];
     nc_region region[NC_MAX_REGIONS];
+    double cross[NC_MAX_REGIONS]; /* normal displacement from the other patches at each reference (m) */
     int n_regions;
 } nc_work;
 

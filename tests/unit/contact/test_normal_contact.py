@@ -223,9 +223,11 @@ CASES = {
     "worn shoulder": (WORN, 0.0, N68),
     "circular groove, two-point": (groove(0.200, 3e-4), 0.0, N68),
 }
-#: Cases where Kik-Piotrowski misses the 10 % (measured, see the report): the sharp groove
-#: edge (a kink in the gap) concentrates the elastic pressure beyond KP's sqrt shape.
-KNOWN_MISSES = {"circular groove, two-point", "worn shoulder"}
+#: (case, quantity) where Kik-Piotrowski misses the 10 % (measured, see the test below): the sharp
+#: groove edge (a kink in the gap) concentrates the elastic pressure beyond KP's sqrt shape, and
+#: on the worn tread the oracle splits the second patch in two where KP keeps one.
+KNOWN_MISSES = {("circular groove, two-point", "area"), ("circular groove, two-point", "peak"), ("worn shoulder", "peak")}
+QUANTITIES = ("load", "area", "peak")
 
 
 @functools.lru_cache(maxsize=None)
@@ -250,19 +252,20 @@ def test_load_is_carried_and_pressure_stays_below_one_and_a_half_oracle_peaks(na
     assert max(p.p_max for p in result.patches) <= 1.5 * oracle_peak
 
 
+@pytest.mark.parametrize("quantity", QUANTITIES)
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_patches_agree_with_the_half_space_oracle(name, request):
+def test_patches_agree_with_the_half_space_oracle(name, quantity, request):
     """Per patch: load, area and peak pressure within 10 % of the oracle's."""
-    if name in KNOWN_MISSES:
-        request.applymarker(pytest.mark.xfail(strict=True, reason="KP's sqrt pressure misses the peak at a sharp groove edge"))
-    assert np.all(np.abs(_relative_errors(name)) < 0.10)
+    if (name, quantity) in KNOWN_MISSES:
+        request.applymarker(pytest.mark.xfail(strict=True, reason="Kik-Piotrowski's pressure shape at a sharp groove edge"))
+    assert np.all(np.abs(_relative_errors(name)[:, QUANTITIES.index(quantity)]) < 0.10)
 
 
-@pytest.mark.parametrize("name", sorted(KNOWN_MISSES))
-def test_known_misses_stay_within_their_measured_errors(name):
+@pytest.mark.parametrize("name, quantity", sorted(KNOWN_MISSES))
+def test_known_misses_stay_within_their_measured_errors(name, quantity):
     """The misses as measured (circular groove: area -14 %, peak -22 %; worn shoulder: second
-    patch load +17 %, peak -17 %): no worse than 25 %."""
-    assert np.all(np.abs(_relative_errors(name)) < 0.25)
+    patch peak -18 %, the oracle's highest of the two blobs it makes there): no worse than 25 %."""
+    assert np.all(np.abs(_relative_errors(name)[:, QUANTITIES.index(quantity)]) < 0.25)
 
 
 def test_second_patch_appears_continuously_with_the_offset():
