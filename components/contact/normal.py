@@ -61,6 +61,13 @@ the gap over the contact area rather than a local second derivative on a worn tr
 equivalent ellipse).  Where Hertz has no solution (B <= 0: not reachable from a finite region,
 kept for degenerate input) KP's 0.55 is used and the patch says so (``hertz_factor`` False).
 
+Known limits of KP's method, measured here: (1) on a sharp groove edge (a kink in the gap) the
+elastic pressure concentrates beyond KP's sqrt shape: on a 0.2 m groove 0.3 mm deep at 68 kN
+the half-space solution has 14 % more area and a 22 % higher peak; (2) the reference point jumps
+when two dips of one interpenetration region become equally deep (as the offset changes), and
+the patch's area and peak jump with it (up to 7 and 8 % on a worn tread between offsets
+0.01 mm apart); (3) the merging of two regions, below.
+
 More than MAX_PATCHES regions: the MAX_PATCHES with the largest loads are kept and the load is
 solved again on them alone (the others' basins, up to the humps around them, are left out).  Known limit of KP's method:
 when two regions merge as delta passes the hump between them, the merged patch's virtual

@@ -11,7 +11,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 
 from components.contact.model import ContactModel, output_names
-from components.variables import TREAD_POINTS
+from components.variables import MAX_STRIPS, TREAD_POINTS
 from fmus.build import build_fmu
 from support import logged_slave
 
@@ -170,7 +170,7 @@ def test_nan_input_makes_do_step_fail_with_a_message(contact_fmu):
     ({"wheel_dr[5]": math.nan}, {}, "wheel_dr[5]"),
     ({"N_ref": -1.0}, {}, "N_ref"),
     ({"N_ref": math.inf}, {}, "N_ref"),
-    ({}, {"n_strips": 21}, "n_strips"),
+    ({}, {"n_strips": MAX_STRIPS + 1}, "n_strips"),
     ({}, {"n_elem": 1}, "n_elem"),
 ])
 def test_bad_parameters_are_refused_naming_the_field(contact_fmu, reals, integers, field):

@@ -158,7 +158,7 @@ def test_nan_input_is_refused_naming_it(new_wheel):
 
 def test_bad_parameters_are_all_reported_at_once():
     with pytest.raises(ValueError) as err:
-        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": 40, "n_elem": 1, "wheel_dr[3]": math.inf})
+        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": MAX_STRIPS + 1, "n_elem": 1, "wheel_dr[3]": math.inf})
     for field in ("mu", "nu", "n_strips", "n_elem", "wheel_dr[3]"):
         assert field in str(err.value)
     with pytest.raises(ValueError, match="mass"):

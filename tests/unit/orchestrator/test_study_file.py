@@ -12,7 +12,7 @@ import pytest
 
 from components.crane_params import PAPER_CRANE
 from components.motion import MotionParameters
-from components.variables import TREAD_POINTS
+from components.variables import MAX_STRIPS, TREAD_POINTS
 from orchestrator.errors import ConfigError
 from orchestrator.runner import WheelState, chunk_specs
 from orchestrator.study import load_study, parse_study
@@ -65,7 +65,7 @@ BAD = {
     "bad profile_update": ('[study]\nprofile_update = "maybe"\n', "[study] profile_update", ("'both'", "'maybe'")),
     "rail_offset beyond the tread": ("[wheel]\nrail_offset = 0.070\n", "[wheel] rail_offset", ("beyond the tread",)),
     "more chunks than cycles": ("[study]\ncycles_per_iteration = 2\nchunks = 4\n", "[study] chunks", ("4 chunks", "2 cycles")),
-    "too many strips": ("[contact]\nn_strips = 40\n", "[contact] n_strips", ("at most 20",)),
+    "too many strips": (f"[contact]\nn_strips = {MAX_STRIPS + 1}\n", "[contact] n_strips", (f"at most {MAX_STRIPS}",)),
     "stage bounds not increasing": ("[study]\nstage_bounds = [0.0, 7e4, 3e4]\n", "[study] stage_bounds", ("increasing",)),
     "runner-owned motion field": ("[motion]\nn_cycles = 5\n", "[motion] n_cycles", ("set by the study runner",)),
     "wheel field under [crane]": ("[crane]\nR0 = 0.3\n", "[crane] R0", ("[wheel]",)),
