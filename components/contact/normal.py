@@ -109,8 +109,9 @@ _GL4 = np.polynomial.legendre.leggauss(4)
 _GL6 = np.polynomial.legendre.leggauss(6)
 #: Panels (fractions of T) of the reference strip's smooth part, graded towards tau = 0.
 _REFERENCE_PANELS = ((0.0, 1.0 / 256.0), (1.0 / 256.0, 1.0 / 64.0), (1.0 / 64.0, 1.0 / 16.0), (1.0 / 16.0, 0.25), (0.25, 1.0))
-#: Fixed-point passes of the patches' mutual displacement (the first without it): it is 5-20 %
-#: of the penetration and contracts by that ratio per pass, so that 4 passes leave < 1e-4.
+#: Fixed-point passes of the patches' mutual displacement (the first without it).  The error
+#: contracts by about 4 per pass: on the worn shoulder 4 passes leave 0.07 % in the patch loads
+#: and 0.05 % in the areas against 12 (2 passes: 2.4 %), far inside the method's own error.
 CROSS_PASSES = 4
 #: Strips whose far edge is more than this ratio of the near edge's distance from the reference
 #: point are integrated with 4 Gauss points in ln|t|, the others with 2 in t.
