@@ -269,9 +269,10 @@ def test_known_misses_stay_within_their_measured_errors(name, quantity):
 
 
 def test_second_patch_appears_continuously_with_the_offset():
-    """Cosine groove: moving the wheel makes the far groove edge take load; its load starts from
-    zero and no patch load jumps by more than 2 % of N between offsets 0.02 mm apart."""
-    dys = np.arange(0.0, 0.004 + 1e-12, 2e-5)
+    """Cosine groove: as the wheel moves, the far groove edge lets go of its load (at dy ~ 2.3
+    mm); that load goes to zero continuously and no patch load changes by more than 1 % of N
+    between offsets 0.02 mm apart (measured: 0.56 %)."""
+    dys = np.arange(0.0016, 0.0030 + 1e-12, 2e-5)
     loads = []
     for dy in dys:
         patches = normal.solve_normal_contact(gap_of(COSINE, dy), N68, E, NU, n_strips=4).patches
@@ -282,9 +283,9 @@ def test_second_patch_appears_continuously_with_the_offset():
     loads = np.array(loads)
     counts = (loads > 0.0).sum(axis=1)
     assert counts[0] == 2 and counts[-1] == 1
-    assert np.all(np.abs(np.diff(loads, axis=0)) < 0.02 * N68)
+    assert np.all(np.abs(np.diff(loads, axis=0)) < 0.01 * N68)
     switch = int(np.argmax(counts == 1))
-    assert loads[switch - 1].min() < 0.02 * N68
+    assert loads[switch - 1].min() < 0.005 * N68
     assert loads.sum(axis=1) == pytest.approx(N68, rel=1e-12)
 
 
