@@ -5,7 +5,11 @@ so master overhead is excluded) at H = 5 ms over one FEM 9.851 double cycle of t
 crane with all six instances.  Medians: over all steps for motion and crane, over the steps in
 which the crane moves for contact and wear (inverse creep and wear stamping included; at
 standstill they do almost nothing).  Prints one line per FMU, ``doStep <fmu>: X us``, and
-``doStep wear fine: Y us`` for cells of 0.5 x 0.5 mm.
+``doStep wear fine: Y us`` for cells of 0.5 x 0.5 mm, and ``doStep contact worn: Z us`` with
+both wheels on the worn profile that the paper study (studies/paper.toml, N = 100 with profile
+update) hands to its second iteration, kept in ``benchmarks/data/worn_profile_iteration2.csv``
+(the median again over moving steps; the normal-contact table's nodes, solved when first needed,
+are in the mean, printed beside it).
 """
 
 from __future__ import annotations
@@ -24,11 +28,19 @@ from orchestrator.crane_system import crane_system  # noqa: E402
 from orchestrator.master import Master  # noqa: E402
 
 H = 0.005
+WORN_PROFILE = Path(__file__).resolve().parent / "data" / "worn_profile_iteration2.csv"
 
 
-def double_cycle(wear_params: dict, instances=None) -> tuple[dict, np.ndarray, float]:
+def worn_profile() -> dict:
+    """Contact parameters wheel_dr[k] of the paper study's second-iteration profile (m)."""
+    rows = [line.split(",") for line in WORN_PROFILE.read_text().splitlines() if line and line[0] not in "#y"]
+    return {f"wheel_dr[{k}]": float(r[1]) for k, r in enumerate(rows)}
+
+
+def double_cycle(wear_params: dict, instances=None, contact: dict | None = None) -> tuple[dict, np.ndarray, float]:
     stop = np.ceil(schedule(n_cycles=1).duration / H) * H
-    system = crane_system({"n_cycles": 1}, crane_parameters(), {"front": {}, "rear": {}},
+    contact = contact or {}
+    system = crane_system({"n_cycles": 1}, crane_parameters(), {"front": contact, "rear": contact},
                           {"front": wear_params, "rear": wear_params}, stop=stop, step=H,
                           record=["crane.V_front"], every=1)
     if instances is not None:
@@ -50,6 +62,7 @@ def main() -> None:
     times, moving, wall = double_cycle({"method": 1})
     fine, moving_f, _ = double_cycle({"method": 1, "cell": 5e-4})
     paper, moving_p, _ = double_cycle({"method": 0})
+    worn, moving_w, _ = double_cycle({"method": 1}, contact=worn_profile())
     _, _, wall_mc = double_cycle({"method": 1}, instances={"motion", "crane"})
     us = 1e6
 
@@ -57,6 +70,7 @@ def main() -> None:
         return float(np.median(t if mask is None else t[mask])) * us
 
     contact = np.concatenate([times["contact_front"][moving], times["contact_rear"][moving]])
+    contact_worn = np.concatenate([worn["contact_front"][moving_w], worn["contact_rear"][moving_w]])
     wear = np.concatenate([times["wear_front"][moving], times["wear_rear"][moving]])
     wear_fine = np.concatenate([fine["wear_front"][moving_f], fine["wear_rear"][moving_f]])
     wear_paper = np.concatenate([paper["wear_front"][moving_p], paper["wear_rear"][moving_p]])
@@ -68,6 +82,9 @@ def main() -> None:
     print(f"doStep motion: {med(times['motion']):.2f} us")
     print(f"doStep crane: {med(times['crane']):.2f} us")
     print(f"doStep contact: {float(np.median(contact)) * us:.2f} us")
+    print(f"doStep contact worn: {float(np.median(contact_worn)) * us:.2f} us")
+    print(f"mean doStep contact, table nodes included: {float(np.mean(contact)) * us:.2f} us new, "
+          f"{float(np.mean(contact_worn)) * us:.2f} us worn")
     print(f"doStep wear: {float(np.median(wear)) * us:.2f} us")
     print(f"doStep wear fine: {float(np.median(wear_fine)) * us:.2f} us")
 

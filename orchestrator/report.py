@@ -304,6 +304,25 @@ def _contact_table(it: pd.DataFrame) -> str:
     return "\n".join(rows)
 
 
+def _update_story(up: pd.DataFrame, config: dict) -> str:
+    """What the profile update did at the study's own N, iteration by iteration (front wheel):
+    depth per update, peak pressure, patch width and Jendel's severe regions."""
+    up = up.sort_values("iteration")
+    limit = config["wear"]["p_ratio"] * config["wear"]["hardness"] * 1e-6
+    steps = "; ".join(
+        f"{r.iteration}: {r.depth_increment_max * 1e3:.3g} mm, p0 max {r.p0_max_MPa:.0f} MPa, b {r.b_mean_mm:.1f} mm, "
+        f"{100 * (r.jendel_2_share + r.jendel_4_share):.0f} % severe"
+        for r in up.itertuples()) if "p0_max_MPa" in up.columns else ""
+    worst = up["depth_increment_max"].max()
+    text = (f"- With profile update at N = {int(up['amplification'].max())} in every iteration (no cap), the largest "
+            f"update is {worst * 1e3:.3g} mm and the run reaches {up['depth_max_mm'].max():.3g} mm after "
+            f"{int(up['real_cycles'].max()):,} real cycles.")
+    if steps:
+        text += (f" Per iteration (update depth, peak pressure against Jendel's {limit:.0f} MPa, mean patch "
+                 f"semi-width, share of the volume in Jendel's regions 2 and 4): {steps}.")
+    return text
+
+
 def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
     """Where and why our figures differ from the paper's, with the numbers of this study."""
     out = ["## Where and why our figures differ from the paper's", ""]
@@ -330,24 +349,25 @@ def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
                    "cycles, quasi-linear over the whole run, like the paper's dashed curve.")
     if len(up) and (up["amplification"] < config["wear"]["N_amp"]).any():
         out.append(f"- With profile update our N was lowered to {int(up['amplification'].min())}-"
-                   f"{int(up['amplification'].max())} by Braghin's 0.1 mm limit (`[study] max_update`), so the "
-                   f"{len(up)} iterations cover {int(up['real_cycles'].max()):,} real cycles, not "
-                   f"{len(up) * cpi * config['wear']['N_amp']:,}. With the paper's fixed N = 100 the first update is "
-                   "about 0.67 mm and the next iteration, on that groove, ran away in our runs (35.8 mm): the contact "
-                   "then sits on the groove's shoulder with a narrow Hertz patch whose pressure passes 0.8 H, Jendel's "
-                   "severe region (k x 70). The paper's regimes (slow, fast, slow) need many more updates to show here.")
+                   f"{int(up['amplification'].max())} by the {config['study']['max_update'] * 1e3:g} mm limit of "
+                   f"`[study] max_update`, so the {len(up)} iterations cover {int(up['real_cycles'].max()):,} real "
+                   f"cycles, not {len(up) * cpi * config['wear']['N_amp']:,}.")
+    elif len(up):
+        out.append(_update_story(up, config))
     rear = it[it["wheel"] == "rear"]["depth_max"].max() if len(it) else 0.0
+    front = it[it["wheel"] == "front"]["depth_max"].max() if len(it) else 0.0
+    share = f" ({100 * rear / front:.2g} % of the front wheel's)" if front > 0 else ""
     out += [
-        f"- The idle rear wheel wears {'nothing' if rear == 0 else f'{rear * 1e3:.2g} mm at most'}: it only rolls "
-        "against its rolling resistance (creepage about 2e-5), which FASTSIM on 12 x 12 elements carries without "
-        "slip. The paper does not say which wheel its figures show; ours are the driven front wheel's.",
+        f"- The idle rear wheel wears {rear * 1e3:.2g} mm at most{share}: it only rolls against its rolling "
+        "resistance (creepage about 2e-5), whose trailing-edge slip zone is small. The paper does not say which "
+        "wheel its figures show; ours are the driven front wheel's.",
         "- The crane is partly assumed (docs/DESIGN.md section 8.2: masses, mast stiffness and damping, wheelbase, drive limits, "
         "rack, handling times); the paper's crane (Yu & Fottner 2024) is not published in full. Wear scales with the "
         "driven wheel's creep force demand, so with the assumed masses and accelerations; the mast's damping ratio "
         "matters too (the study tests measured half the front wheel's wear at damping 0.3 instead of 0.02).",
         "- The paper's baseline is Simpack's built-in wear model; ours (method \"strip\") is a local Archard "
-        "integration over the FASTSIM strips of our own contact model, so the two baselines differ in the contact "
-        "solution, the creep law and the drive model.",
+        "integration over the strips of our own contact model (Kik-Piotrowski patches, strip-exact FASTSIM), so the "
+        "two baselines differ in the contact solution, the creep law and the drive model.",
         "- With the FEM 9.851 points every cycle drives the same route, so the wheel accelerates at the same angles "
         "each time: the circumferential maximum of the wear (out-of-roundness in the table) is several times its "
         "mean. The paper assumes wear spread evenly round the wheel, as the profile update does.",

@@ -82,13 +82,18 @@ def metadata(study, complete: bool, error: str) -> dict[str, str]:
     }
 
 
+#: What the contact did while the wheel wore, per iteration (runner.contact_statistics).
+CONTACT_COLUMNS = ("p0_max_MPa", "p0_mean_MPa", "a_mean_mm", "b_mean_mm", "multi_patch_share",
+                   *(f"jendel_{k}_share" for k in range(1, 5)))
+
+
 def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str) -> None:
     out = study.output
     out.mkdir(parents=True, exist_ok=True)
     meta = metadata(study, complete, error)
     cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "amplification", "depth_max", "depth_max_mm", "depth_max_y",
             "depth_increment_max", "wear_rate_mm_per_1e4", "volume", "volume_unamplified", "volume_archard", "volume_lost",
-            "out_of_roundness", "update_exceeds_0_1mm"]
+            "out_of_roundness", "update_exceeds_0_1mm", *CONTACT_COLUMNS]
     _write(pd.DataFrame(iterations, columns=cols), out / "iterations.parquet", meta)
     _write(pd.DataFrame(profiles, columns=["variant", "iteration", "wheel", "real_cycles", "y", "wheel_dr", "wear"]),
            out / "profiles.parquet", meta)

@@ -223,8 +223,8 @@ static void hertz_strip_patch(const cg_spot *spot, double normal_force, double E
     q->n = n;
     q->fallback = cg_hertz(normal_force, spot->A, spot->B, E, nu, &q->a, &q->b, &p0) == CG_CLIPPED;
     for (j = 0; j < n; j++) {
-        const double lo = -q->b + 2.0 * q->b * 0.5 * (1.0 - cos(M_PI * j / n));
-        const double hi = -q->b + 2.0 * q->b * 0.5 * (1.0 - cos(M_PI * (j + 1) / n));
+        const double lo = nt_chebyshev_edge(-q->b, 2.0 * q->b, j, n);
+        const double hi = nt_chebyshev_edge(-q->b, 2.0 * q->b, j + 1, n);
         const double y = 0.5 * (hi + lo);
         const double lateral = 1.0 - (y / q->b) * (y / q->b);
         shape[j] = sqrt(lateral > 0.0 ? lateral : 0.0);

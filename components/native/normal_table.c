@@ -11,6 +11,8 @@
 static const double LOAD_FACTORS[NT_LOADS] = {0.1, 0.3, 0.6, 1.0, 1.5, 2.2};
 #define LOAD_TIE 1.0e-9
 
+double nt_chebyshev_edge(double lo, double span, int k, int n) { return lo + span * 0.5 * (1.0 - cos(M_PI * k / n)); }
+
 void nt_table_free(nt_table *t)
 {
     free(t->xl);
@@ -90,7 +92,6 @@ static int solve_node(nt_table *t, int k, int m, char *err, size_t nerr)
 int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, double nu, int n_strips,
                    char *err, size_t nerr)
 {
-    const double n_ref = N_ref;
     size_t size;
     int m;
     memset(t, 0, sizeof *t);
@@ -104,7 +105,7 @@ int nt_table_build(nt_table *t, const cg_table *g, double N_ref, double E, doubl
     t->nu = nu;
     t->N_ref = N_ref;
     t->n_strips = n_strips;
-    for (m = 0; m < NT_LOADS; m++) t->loads[m] = n_ref * LOAD_FACTORS[m];
+    for (m = 0; m < NT_LOADS; m++) t->loads[m] = N_ref * LOAD_FACTORS[m];
     size = (size_t)t->n * NT_LOADS * NT_CELLS;
     t->xl = (float *)calloc(size, sizeof(float));
     t->p = (float *)calloc(size, sizeof(float));
@@ -250,9 +251,8 @@ int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches,
         q->half_width = 0.5 * (hi[run] - lo[run]) * h / cos_gamma;
         q->n = n;
         for (j = 0; j < n; j++) {
-            /* Chebyshev widths (patches.chebyshev_edges) */
-            const double a = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * 0.5 * (1.0 - cos(M_PI * j / n));
-            const double b = (lo[run] - 0.5) * h + (hi[run] - lo[run]) * h * 0.5 * (1.0 - cos(M_PI * (j + 1) / n));
+            const double a = nt_chebyshev_edge((lo[run] - 0.5) * h, (hi[run] - lo[run]) * h, j, n);
+            const double b = nt_chebyshev_edge((lo[run] - 0.5) * h, (hi[run] - lo[run]) * h, j + 1, n);
             double xl_mean, load_mean;
             cell_average(xl, p, h, a, b, &xl_mean, &load_mean);
             q->xl[j] = xl_mean;

@@ -50,4 +50,7 @@ void nt_table_free(nt_table *t);
  * -1 with a message in err when a node has no solution. */
 int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches, char *err, size_t nerr);
 
+/* Edge k of n strips of Chebyshev widths over [lo, lo + span] (patches.chebyshev_edges). */
+double nt_chebyshev_edge(double lo, double span, int k, int n);
+
 #endif
