@@ -23,10 +23,10 @@ test: build
 	$(BIN)/python -m pytest -q
 
 paper: build
-	$(BIN)/cranewear run studies/paper.toml
+	$(BIN)/cranewear run studies/paper.toml --overwrite
 
 quick: build
-	$(BIN)/cranewear run studies/quick.toml
+	$(BIN)/cranewear run studies/quick.toml --overwrite
 
 bench: build
 	$(BIN)/python benchmarks/master_overhead.py

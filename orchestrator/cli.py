@@ -1,20 +1,44 @@
-"""The ``cranewear`` command: build and validate the FMUs, run studies and sweeps."""
+"""The ``cranewear`` command: build and validate the FMUs, run studies and sweeps.
+
+Exit codes (README, docs/SWEEPS.md): 0 done, 2 a bad input (study file, option, output
+folder, FMU; nothing is run or written), 1 a run that failed, 130 an interrupt (SIGINT or
+SIGTERM; the finished part is kept, marked incomplete).
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
 import traceback
+import warnings
 
 from .errors import ConfigError, SimulationError
 from .runner import StudyError
+
+EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
+
+
+def _fmu_names(names: list[str]) -> list[str] | None:
+    """The FMUs named on the command line (None: all); an unknown name is a bad input."""
+    from fmus.registry import FMUS
+
+    unknown = [n for n in names if n not in FMUS]
+    if unknown:
+        raise ConfigError([f"unknown FMU {n!r} (known: {', '.join(FMUS)})" for n in unknown])
+    return names or None
+
+
+def _output_place(args) -> str:
+    return "--out" if args.out is not None else "[study] output"
 
 
 def _build(args) -> int:
     from fmus.build import build_all
     from . import native
 
-    for path in build_all(args.out, args.names or None, args.force):
+    for path in build_all(args.out, _fmu_names(args.names), args.force):
         print(f"built {path}")
     print(f"built {native.build()}")
     return 0
@@ -26,7 +50,7 @@ def _validate(args) -> int:
     from fmus.build import build_all
 
     bad = 0
-    for path in build_all(args.out, args.names or None):
+    for path in build_all(args.out, _fmu_names(args.names)):
         problems = validate_fmu(str(path))
         print(f"{path.name}: {'ok' if not problems else f'{len(problems)} problem(s)'}")
         for p in problems:
@@ -38,14 +62,22 @@ def _validate(args) -> int:
 def _run(args) -> int:
     from fmus.build import build_all
 
+    from .outdir import OutputLock, check_output_folder
     from .report import write_report
     from .runner import run_study
     from .study import load_study
 
     study = load_study(args.study, args.out)  # every problem of the file, before anything runs
-    build_all()
-    result = run_study(study, progress=not args.quiet, scheduler=args.scheduler)
-    report = write_report(study.output, result.wall_time, result.sim_time)
+    if "sweep" in study.raw:
+        raise ConfigError(["[sweep]: this is a sweep; run it with `cranewear sweep` (`run` would ignore the section)"],
+                          study.source)
+    check_output_folder(study.output, _output_place(args))
+    with OutputLock(study.output, "run") as lock:
+        if lock.note:
+            print(lock.note, file=sys.stderr)
+        build_all()
+        result = run_study(study, progress=not args.quiet, scheduler=args.scheduler, overwrite=args.overwrite)
+        report = write_report(study.output, result.wall_time, result.sim_time)
     _summary(result)
     print(f"results in {study.output} (report: {report})")
     print(f"study wall time: {result.wall_time:.1f} s; simulated time: {result.sim_time:.1f} s")
@@ -57,6 +89,10 @@ def _sweep(args) -> int:
     from .sweep_report import load_planning, spread, write_sweep_report
 
     sweep = load_sweep(args.study, args.out)  # the spec and every case's study, before anything runs
+    if not args.list:
+        from .outdir import check_output_folder
+
+        check_output_folder(sweep.out, _output_place(args))
     print(f"{sweep.name}: {len(sweep.cases)} cases ({sweep.spec.mode} over {', '.join(a.name for a in sweep.spec.axes)}) -> {sweep.out}")
     if args.list:
         from .dataset import finished_cases
@@ -67,8 +103,14 @@ def _sweep(args) -> int:
             state = "done" if case.case in done else "to run"
             print(f"case {case.case:>4} {state:<7} {case.parameters} seeds {seeds_of(study)}")
         return 0
-    result = run_sweep(sweep, progress=not args.quiet, scheduler=args.scheduler, workers=args.workers)
-    report = write_sweep_report(sweep.out)
+    from .outdir import OutputLock
+
+    with OutputLock(sweep.out, "sweep") as lock:
+        if lock.note:
+            print(lock.note, file=sys.stderr)
+        result = run_sweep(sweep, progress=not args.quiet, scheduler=args.scheduler, workers=args.workers,
+                           overwrite=args.overwrite)
+        report = write_sweep_report(sweep.out)
     cases = result.manifest["cases"]
     done = sum(e["status"] == "done" for e in cases.values())
     print(f"{'cases':<26} {len(cases):>6}\n{'run now':<26} {len(result.ran):>6}\n{'skipped (already done)':<26} "
@@ -84,7 +126,7 @@ def _sweep(args) -> int:
     if result.failed:
         print(f"error: {len(result.failed)} of {len(cases)} cases failed (errors in {sweep.out / 'manifest.json'}); "
               "run the sweep again to retry them", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
     return 0
 
 
@@ -100,12 +142,17 @@ def _report(args) -> int:
 
     from .report import write_report
 
-    if (Path(args.results) / "manifest.json").exists():  # a sweep's folder
+    folder = Path(args.results)
+    if not folder.is_dir():
+        raise ConfigError([f"{folder}: no such results folder"])
+    if (folder / "manifest.json").exists():  # a sweep's folder
         from .sweep_report import write_sweep_report
 
-        print(write_sweep_report(args.results))
+        print(write_sweep_report(folder))
         return 0
-    print(write_report(args.results))
+    if not (folder / "iterations.parquet").exists():
+        raise ConfigError([f"{folder}: holds no study results (no iterations.parquet) and no sweep (no manifest.json)"])
+    print(write_report(folder))
     return 0
 
 
@@ -141,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", default=None, help="output folder (default: [study] output of the file)")
     r.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (tcp://HOST:PORT)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    r.add_argument("--overwrite", action="store_true", help="replace an earlier run's results in the output folder")
     r.set_defaults(func=_run)
 
     sw = sub.add_parser("sweep", help="run the [sweep] of a study file on dask (resumes: finished cases are skipped)")
@@ -151,6 +199,8 @@ def main(argv: list[str] | None = None) -> int:
     sw.add_argument("--workers", type=int, default=None, help="local worker processes (default [sweep] workers, else one per core; 0: serial)")
     sw.add_argument("--quiet", action="store_true", help="no progress bar")
     sw.add_argument("--list", action="store_true", help="only list the cases, their seeds and which are done")
+    sw.add_argument("--overwrite", action="store_true", help="replace an earlier study's or another sweep's results "
+                    "in the output folder (a sweep's own dataset is resumed without it)")
     sw.set_defaults(func=_sweep)
 
     rep = sub.add_parser("report", help="redo the plots and report.md of a study's or a sweep's results folder")
@@ -162,18 +212,70 @@ def main(argv: list[str] | None = None) -> int:
     sh.set_defaults(func=_show)
 
     args = ap.parse_args(argv)
+    with _signals(), _warnings_as_lines():
+        return _dispatch(args)
+
+
+def _dispatch(args) -> int:
+    from .runner import StudyInterrupted
+
     try:
         return args.func(args)
-    except (ConfigError, SimulationError, StudyError) as e:
+    except ConfigError as e:
         if args.debug:
             traceback.print_exc()
         print(f"error: {e}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    except (SimulationError, StudyError) as e:
+        if args.debug:
+            traceback.print_exc()
+        print(f"error: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except StudyInterrupted as e:
+        print(f"interrupted: {e}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except Exception as e:  # one readable message; the traceback on request
         if args.debug:
             raise
         print(f"error: {type(e).__name__}: {e} (run with --debug for the traceback)", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as SIGINT: the run ends quietly with its finished part kept."""
+
+
+@contextlib.contextmanager
+def _signals():
+    """SIGTERM raises KeyboardInterrupt as SIGINT does, while the command runs."""
+    def on_term(signum, frame):
+        raise _Terminated()
+
+    previous = signal.signal(signal.SIGTERM, on_term)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@contextlib.contextmanager
+def _warnings_as_lines():
+    """Warnings as one ``warning: ...`` line each, printed above a progress bar (tqdm.write)
+    rather than into it, without the source line they were raised from."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        from tqdm import tqdm
+
+        tqdm.write(f"warning: {message}", file=sys.stderr)
+
+    previous = warnings.showwarning
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
 
 
 if __name__ == "__main__":

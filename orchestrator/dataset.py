@@ -28,6 +28,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .errors import ConfigError
 from .recorder import read_metadata as read_meta
 
 TABLES = ("profiles", "iterations")  # write order: the iterations partition marks a finished case
@@ -79,7 +80,11 @@ def finished_cases(root: str | Path) -> dict[int, dict[str, str]]:
         if case is None or not (entry / PART).exists():
             continue
         if all((root / t / entry.name / PART).exists() for t in TABLES):
-            out[case] = read_meta(entry / PART)
+            try:
+                out[case] = read_meta(entry / PART)
+            except (OSError, ValueError) as e:  # pyarrow's ArrowInvalid is a ValueError
+                raise ConfigError([f"{entry / PART}: not a readable Parquet file ({e}); remove the folder "
+                                   f"{entry.name} of both tables to run the case again"]) from None
     return out
 
 

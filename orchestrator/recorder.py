@@ -3,12 +3,14 @@
 Memory stays bounded for long runs: rows arrive in blocks from the master and are written as
 they come.  The resolved configuration goes into the file's key-value metadata when the file
 is opened; whether the run completed (and its error) is added when it is closed, so the rows of
-a failed run are kept and marked incomplete.
+a failed run are kept and marked incomplete.  The file is written under a temporary name and
+renamed into place when closed: a reader never sees half a file (``abort`` drops it).
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +21,11 @@ import pyarrow.parquet as pq
 class ParquetRecorder:
     """``open(columns)``, ``write(rows)`` any number of times, ``close(complete, error)``."""
 
-    def __init__(self, path: str | Path, metadata: dict | None = None, batch_rows: int = 65536):
+    def __init__(self, path: str | Path, metadata: dict | None = None, batch_rows: int = 65536,
+                 key_values: dict[str, str] | None = None):
         self.path = Path(path)
         self.metadata = dict(metadata or {})
+        self.key_values = dict(key_values or {})  # further ``cranewear.*`` entries (the run id)
         self.batch_rows = batch_rows
         self._writer: pq.ParquetWriter | None = None
         self._pending: list[np.ndarray] = []
@@ -30,10 +34,14 @@ class ParquetRecorder:
 
     def open(self, columns: list[str]) -> None:
         self.columns = list(columns)
+        from .outdir import temporary
+
         meta = {b"cranewear.config": json.dumps(self.metadata, default=str).encode()}
+        meta.update({k.encode(): v.encode() for k, v in self.key_values.items()})
         self.schema = pa.schema([pa.field(c, pa.float64()) for c in columns], metadata=meta)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = pq.ParquetWriter(str(self.path), self.schema, compression="zstd")
+        self._tmp = temporary(self.path)
+        self._writer = pq.ParquetWriter(str(self._tmp), self.schema, compression="zstd")
 
     def write(self, rows: np.ndarray) -> None:
         rows = np.asarray(rows, dtype=float)
@@ -63,6 +71,17 @@ class ParquetRecorder:
         self._writer.add_key_value_metadata(status)
         self._writer.close()
         self._writer = None
+        os.replace(self._tmp, self.path)
+
+    def abort(self) -> None:
+        """Drop the file being written (an interrupted run)."""
+        if self._writer is None:
+            return
+        try:
+            self._writer.close()
+        finally:
+            self._writer = None
+            self._tmp.unlink(missing_ok=True)
 
 
 def read_metadata(path: str | Path) -> dict[str, str]:

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .results import read_meta
+from .outdir import legend, save_figure, write_text
+from .results import read_meta, run_id_of
 
 #: The paper's figures (Yu, Zhang and Fottner 2025, Tables 1 and 2).
 PAPER_TABLE1 = {"paper": (6.08e-4, 30.00), "strip": (5.89e-4, 30.55)}  # mm, mm
@@ -27,6 +28,15 @@ def _plt():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _same_run(path: Path) -> bool:
+    """Whether a file of a study folder belongs to the run of its iterations.parquet (the run id
+    in both; files written before run ids existed are taken as they are)."""
+    if not path.exists():
+        return False
+    run = run_id_of(path.parent / "iterations.parquet")
+    return not run or run_id_of(path) == run
 
 
 def _fmt_cycles(x: float | None) -> str:
@@ -73,7 +83,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
 
     # ---- Table 1 and Fig. 6: the first iteration, unamplified, both methods ----------------
     first_path = folder / "first_iteration.parquet"
-    if first_path.exists():
+    if _same_run(first_path):
         first = pd.read_parquet(first_path)
         main = config["wear"]["method"]
         lines += [f"## Table 1: first iteration ({study['cycles_per_iteration']} cycles), unamplified", "",
@@ -95,9 +105,9 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
             ax.set_title(f"{wheel} wheel, first iteration (unamplified)")
             ax.set_xlabel("lateral position on the tread / mm")
             ax.set_ylabel("wear depth / mm")
-            ax.legend()
+            legend(ax)
         fig.tight_layout()
-        fig.savefig(folder / "fig6_methods.png", dpi=110)
+        save_figure(fig, folder / "fig6_methods.png")
         plt.close(fig)
         lines += ["", "![Fig. 6](fig6_methods.png)", ""]
 
@@ -116,9 +126,9 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
             ax.set_title(f"{wheel} wheel")
             ax.set_xlabel("lateral position on the tread / mm")
             ax.set_ylabel("wear depth / mm")
-            ax.legend()
+            legend(ax)
         fig.tight_layout()
-        fig.savefig(folder / "fig7_amplification.png", dpi=110)
+        save_figure(fig, folder / "fig7_amplification.png")
         plt.close(fig)
         lines += ["", "![Fig. 7](fig7_amplification.png)", ""]
 
@@ -167,9 +177,9 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
         ax.set_ylabel("accumulated maximum wear depth / mm")
         if it[it["wheel"] == wheel]["depth_max"].max() > 0.3 * limit:  # else the limit would flatten the curve
             ax.axhline(limit * 1e3, color="red", lw=0.8, ls="-.", label="wear limit")
-        ax.legend()
+        legend(ax)
     fig.tight_layout()
-    fig.savefig(folder / "fig8_iterations.png", dpi=110)
+    save_figure(fig, folder / "fig8_iterations.png")
     plt.close(fig)
     lines += ["![Fig. 8](fig8_iterations.png)", "", "Fourth-degree fits (grey dotted):", "", *fits, ""]
     lines += ["## Table 2: wear rate by stage", "",
@@ -185,7 +195,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
         g = prof[(prof["wheel"] == wheel) & (prof["variant"] == prof["variant"].iloc[0])]
         plot_profile_evolution(ax, g, f"{wheel} wheel: worn profile ({g['variant'].iloc[0]})", legend_max=9)
     fig.tight_layout()
-    fig.savefig(folder / "profiles.png", dpi=110)
+    save_figure(fig, folder / "profiles.png")
     plt.close(fig)
     lines += ["## Worn profile evolution", "", "![profiles](profiles.png)", ""]
     lines += _tread_map(folder, plt, config)
@@ -193,7 +203,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     lines += ["## Iterations", "", _iteration_table(it), ""]
     lines += [_differences(it, config, folder), ""]
     path = folder / "report.md"
-    path.write_text("\n".join(lines))
+    write_text(path, "\n".join(lines))
     return path
 
 
@@ -208,13 +218,13 @@ def plot_profile_evolution(ax, g: pd.DataFrame, title: str, legend_max: int) -> 
     ax.set_xlabel("lateral position on the tread / mm")
     ax.set_ylabel("radius change / mm")
     if g["iteration"].nunique() <= legend_max:
-        ax.legend(fontsize=7)
+        legend(ax, fontsize=7)
 
 
 def _tread_map(folder: Path, plt, config: dict) -> list[str]:
     """The first iteration's wear on the unrolled tread (circumference x width, 1 x 1 mm cells)."""
     path = folder / "first_iteration_grids.npz"
-    if not path.exists():
+    if not _same_run(path):
         return []
     grids = np.load(path)
     cell = config["wear"]["cell"] * 1e3
@@ -230,7 +240,7 @@ def _tread_map(folder: Path, plt, config: dict) -> list[str]:
         fig.colorbar(im, ax=ax, label="wear depth / mm")
     axes[0].set_ylabel("lateral position on the tread / mm")
     fig.tight_layout()
-    fig.savefig(folder / "tread_map.png", dpi=110)
+    save_figure(fig, folder / "tread_map.png")
     plt.close(fig)
     g = grids["wear_front"]
     mean = g.mean(axis=0)
@@ -257,7 +267,7 @@ def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
     out = ["## Where and why our figures differ from the paper's", ""]
     cpi = config["study"]["cycles_per_iteration"]
     first_path = folder / "first_iteration.parquet"
-    if first_path.exists():
+    if _same_run(first_path):
         first = pd.read_parquet(first_path)
         peaks = {name: g["depth"].max() * 1e3 for name, g in first.groupby("instance")}
         ours = peaks.get("wear_front", 0.0)

@@ -5,13 +5,15 @@ maximum depth and its lateral position, volume, wear rate, out-of-roundness).
 ``profiles.parquet``: variant, iteration, wheel, y, wheel_dr (the profile the next iteration
 starts from) and wear (accumulated mean wear).  ``first_iteration.parquet``: the unamplified
 transverse wear of the first iteration per wear instance (Table 1, Fig. 6) and its amplified
-and linear forms (Fig. 7).  Each table's metadata says whether the study completed.
+and linear forms (Fig. 7).  Each table's metadata says whether the study completed and the
+run it belongs to (``cranewear.run_id``; the grids file holds it as ``run_id``): a report
+uses only files of the run of ``iterations.parquet``.  Every file is written under a
+temporary name and renamed into place.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import platform
 from pathlib import Path
 
@@ -20,7 +22,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .recorder import read_metadata as read_meta  # noqa: F401  (re-exported for the readers of study folders)
+from .outdir import atomic
+from .recorder import read_metadata as read_meta  # (also for the readers of study folders)
 
 
 def versions() -> dict[str, str]:
@@ -56,12 +59,11 @@ def _write(frame: pd.DataFrame, path: Path, meta: dict[str, str]) -> None:
     merged = dict(table.schema.metadata or {})
     merged.update({k.encode(): v.encode() for k, v in meta.items()})
     table = table.replace_schema_metadata(merged)
-    tmp = path.with_suffix(".parquet.tmp")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)  # readers never see a half-written table
+    with atomic(path) as tmp:  # readers never see a half-written table
+        pq.write_table(table, tmp)
 
 
-def metadata(study, complete: bool, error: str) -> dict[str, str]:
+def metadata(study, complete: bool, error: str, run_id: str = "") -> dict[str, str]:
     from .runner import json_default
 
     return {
@@ -70,13 +72,14 @@ def metadata(study, complete: bool, error: str) -> dict[str, str]:
         "cranewear.fmus": json.dumps(fmu_guids()),
         "cranewear.complete": "true" if complete else "false",
         "cranewear.error": error,
+        "cranewear.run_id": run_id,
     }
 
 
-def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str) -> None:
+def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str, run_id: str = "") -> None:
     out = study.output
     out.mkdir(parents=True, exist_ok=True)
-    meta = metadata(study, complete, error)
+    meta = metadata(study, complete, error, run_id)
     cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "amplification", "depth_max", "depth_max_mm", "depth_max_y",
             "depth_increment_max", "wear_rate_mm_per_1e4", "volume", "volume_unamplified", "volume_archard", "volume_lost",
             "out_of_roundness", "update_exceeds_0_1mm"]
@@ -85,7 +88,7 @@ def write_tables(study, iterations: list[dict], profiles: list[dict], complete: 
            out / "profiles.parquet", meta)
 
 
-def write_first_iteration(study, first: dict) -> None:
+def write_first_iteration(study, first: dict, run_id: str = "") -> None:
     from .runner import tread_positions
 
     y = tread_positions(study)
@@ -96,5 +99,18 @@ def write_first_iteration(study, first: dict) -> None:
             rows.append({"instance": name, "y": float(yk), "depth": float(comb["depth_profile"][k]),
                          "amplified": float(comb["increment"][k]), "linear": float(n * comb["depth_profile"][k]),
                          "volume": comb["volume"], "volume_archard": comb["volume_archard"]})
-    _write(pd.DataFrame(rows), study.output / "first_iteration.parquet", metadata(study, True, ""))
-    np.savez_compressed(study.output / "first_iteration_grids.npz", **{k: v["grid"] for k, v in first.items()})
+    _write(pd.DataFrame(rows), study.output / "first_iteration.parquet", metadata(study, True, "", run_id))
+    with atomic(study.output / "first_iteration_grids.npz") as tmp:
+        np.savez_compressed(tmp, run_id=np.array(run_id), **{k: v["grid"] for k, v in first.items()})
+
+
+def run_id_of(path: str | Path) -> str | None:
+    """The run a results file belongs to (None: the file is missing, unreadable or older than run ids)."""
+    path = Path(path)
+    try:
+        if path.suffix == ".npz":
+            with np.load(path) as f:
+                return str(f["run_id"]) if "run_id" in f.files else None
+        return read_meta(path).get("cranewear.run_id")
+    except (OSError, ValueError, KeyError):
+        return None

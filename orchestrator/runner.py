@@ -12,10 +12,11 @@ accumulated.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import shutil
-import tempfile
 import time
+import uuid
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,7 +27,7 @@ import numpy as np
 from components.variables import TREAD_POINTS
 
 from .crane_system import WHEELS, crane_system
-from .errors import SimulationError
+from .errors import ConfigError, SimulationError
 from .study import AMPLIFICATIONS, Study
 
 #: Braghin et al. (2006): one profile update should not exceed 0.1 mm of wear.
@@ -41,6 +42,14 @@ class StudyError(RuntimeError):
     """A study stopped by a failing chunk; ``partial`` says what was kept."""
 
 
+class StudyInterrupted(KeyboardInterrupt):
+    """A study ended by SIGINT (or SIGTERM, which the CLI turns into one); the finished
+    iterations are kept, marked ``complete=false, error="interrupted at iteration k"``."""
+
+#: Seconds to wait for an existing dask scheduler before refusing its address.
+CONNECT_TIMEOUT = 5.0
+
+
 @dataclass(frozen=True)
 class ChunkSpec:
     """Everything one chunk needs, as plain data (sent to a dask worker)."""
@@ -53,6 +62,7 @@ class ChunkSpec:
     wear_instances: tuple[str, ...]
     grid_dir: str
     series_path: str = ""
+    run_id: str = ""
 
 
 @dataclass
@@ -79,7 +89,8 @@ def run_chunk(spec: ChunkSpec) -> ChunkResult:
     try:
         try:  # an FMU failing anywhere (initialization, a step, reading, terminate) ends the chunk with its message
             master.initialize()
-            recorder = ParquetRecorder(spec.series_path, {"variant": spec.variant, "iteration": spec.iteration}) if spec.series_path else None
+            recorder = ParquetRecorder(spec.series_path, {"variant": spec.variant, "iteration": spec.iteration},
+                                       key_values={"cranewear.run_id": spec.run_id}) if spec.series_path else None
             run = master.run(recorder)
             result.steps, result.sim_time = run.steps, run.time - spec.system.get("start", 0.0)
             for name in spec.wear_instances:
@@ -125,9 +136,10 @@ class StudyResult:
 
 
 class _Executor:
-    """Runs chunk specs serially (workers = 0) or on a dask cluster."""
+    """Runs chunk specs serially (workers = 0) or on a dask cluster (an existing scheduler:
+    connected within CONNECT_TIMEOUT, else a ConfigError)."""
 
-    def __init__(self, workers: int, scheduler: str | None = None):
+    def __init__(self, workers: int, scheduler: str | None = None, source: str = ""):
         self.client = None
         self.cluster = None
         if workers > 0 or scheduler:
@@ -136,10 +148,11 @@ class _Executor:
             from dask.distributed import Client, LocalCluster
 
             if scheduler:
-                self.client = Client(scheduler)
+                self.client = connect_scheduler(scheduler, source)
             else:
-                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=":0", silence_logs=logging.ERROR)
+                with sigint_ignored():
+                    self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                dashboard_address=":0", silence_logs=logging.ERROR)
                 self.client = Client(self.cluster)
 
     def map(self, specs: list[ChunkSpec]) -> list[ChunkResult]:
@@ -149,10 +162,52 @@ class _Executor:
         return self.client.gather(futures)
 
     def close(self):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        """Shut the cluster down without a word (dask logs its closing comms as errors)."""
+        from .master import remove_extracted
+        from .outdir import remove_stale_scratch
+
+        with quiet_dask():
+            if self.client is not None and self.cluster is None:  # an existing cluster's workers live on
+                try:
+                    self.client.run(remove_extracted)
+                except Exception:
+                    pass
+            if self.client is not None:
+                self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        remove_extracted()
+        remove_stale_scratch()  # the worker processes' extracted FMUs
+
+
+def connect_scheduler(address: str, source: str = ""):
+    """A dask client of the scheduler at ``address``; a ConfigError when none answers within
+    CONNECT_TIMEOUT (before anything is written)."""
+    from dask.distributed import Client
+
+    with quiet_dask():
+        try:
+            return Client(address, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError, TypeError) as e:
+            why = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise ConfigError([f"--scheduler {address}: no dask scheduler answered within {CONNECT_TIMEOUT:g} s ({why})"],
+                              source) from None
+
+
+@contextlib.contextmanager
+def quiet_dask():
+    """No log lines of dask, tornado or asyncio while a client connects or a cluster closes."""
+    import logging
+
+    loggers = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
 
 
 def _chunks(n_cycles: int, n_chunks: int) -> list[tuple[int, int]]:
@@ -167,7 +222,7 @@ def _chunks(n_cycles: int, n_chunks: int) -> list[tuple[int, int]]:
 
 
 def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, WheelState], grid_root: Path,
-                compare: bool, series_path: str = "") -> list[ChunkSpec]:
+                compare: bool, series_path: str = "", run_id: str = "") -> list[ChunkSpec]:
     from components.motion import schedule
 
     from fmus.build import DEFAULT_OUT
@@ -207,7 +262,7 @@ def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, Wh
             record=SERIES if (series_path and c == 0) else None, every=20, fmu_dir=str(DEFAULT_OUT),
         )
         specs.append(ChunkSpec(variant, iteration, c, system, stop, (*(f"wear_{w}" for w in WHEELS), *extra), str(grid_dir),
-                               series_path if c == 0 else ""))
+                               series_path if c == 0 else "", run_id))
     return specs
 
 
@@ -275,12 +330,39 @@ def tread_positions(study: Study) -> np.ndarray:
     return np.linspace(0.0, study.wheel.tread_width, TREAD_POINTS)
 
 
-def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True) -> StudyResult:
-    """Run every iteration of every variant; write the results after each iteration."""
+def preflight(study: Study) -> None:
+    """The check before the first step: the first chunk's system (every instance, parameter and
+    connection, each FMU's binary) as the master will load it; problems name the study file."""
+    from .outdir import scratch
+    from .system import load_system
+
+    root = scratch("check")
+    try:
+        states = {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS}
+        spec = chunk_specs(study, variants_of(study)[0], 0, states, root, compare=study.study.compare_methods)[0]
+        load_system(spec.system, where="system ")
+    except ConfigError as e:
+        raise ConfigError(e.problems, study.source) from None
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True,
+              overwrite: bool = False) -> StudyResult:
+    """Run every iteration of every variant; write the results after each iteration.
+
+    Before the first step: the system check (``preflight``), the dask scheduler, and with
+    ``write`` the output folder's lock (orchestrator.outdir) and its earlier results (refused,
+    or removed with ``overwrite``).  Every table carries this run's id.  SIGINT ends the study
+    with the finished iterations written and marked interrupted (``StudyInterrupted``).
+    """
     from . import results as results_io
+    from .outdir import OutputLock, prepare_folder, remove_stale_scratch, scratch
 
     t_wall = time.perf_counter()
     s = study.study
+    remove_stale_scratch()  # what a killed run left in TMPDIR
+    preflight(study)
     variants = variants_of(study)
     states = {v: {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS} for v in variants}
     y = tread_positions(study)
@@ -294,13 +376,29 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     ]
     first: dict[str, Any] = {}
     out = study.output
+    run_id = uuid.uuid4().hex
+    executor = _Executor(s.workers, scheduler, study.source)
+    lock = None
     if write:
-        out.mkdir(parents=True, exist_ok=True)
-    grid_root = Path(tempfile.mkdtemp(prefix="cranewear-grids-"))
-    executor = _Executor(s.workers, scheduler)
+        try:
+            lock = OutputLock(out, "run").acquire()
+            if lock.note:
+                warnings.warn(lock.note, stacklevel=2)
+            prepare_folder(out, overwrite)
+            # a run killed before its first iteration ends leaves these, marked as not finished
+            results_io.write_tables(study, [], profiles, complete=False, error="not finished (killed, or still running)",
+                                    run_id=run_id)
+        except BaseException:
+            executor.close()
+            if lock is not None:
+                lock.release()
+            raise
+    grid_root = scratch("grids")
     sim_time = 0.0
     error = ""
+    interrupted = False
     bar = None
+    it = 0
     if progress:
         from tqdm import tqdm
 
@@ -313,7 +411,8 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                 if shared and v == "no_update":
                     continue
                 series = str(out / "timeseries.parquet") if (write and it == 0 and v == variants[0]) else ""
-                specs += chunk_specs(study, v, it, states[v], grid_root, compare=(it == 0 and s.compare_methods), series_path=series)
+                specs += chunk_specs(study, v, it, states[v], grid_root, compare=(it == 0 and s.compare_methods),
+                                     series_path=series, run_id=run_id)
             results = executor.map(specs)
             failed = [r for r in results if r.error]
             if failed:
@@ -370,25 +469,53 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                         if s.compare_methods:
                             first[f"wear_{w}_{other}"] = _combine(study, mine, f"wear_{w}_{other}", np.zeros(TREAD_POINTS))
             if write:
-                results_io.write_tables(study, iterations, profiles, complete=False, error="")
+                results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id)
             if bar is not None:
                 bar.update(1)
+    except KeyboardInterrupt:
+        interrupted = True
+        error = f"interrupted at iteration {it + 1}"
+    try:
+        with sigint_ignored():
+            if bar is not None:
+                bar.close()
+            executor.close()
+            shutil.rmtree(grid_root, ignore_errors=True)
+            wall = time.perf_counter() - t_wall
+            result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error)
+            if write:
+                results_io.write_tables(study, iterations, profiles, complete=not error, error=error, run_id=run_id)
+                if first:
+                    results_io.write_first_iteration(study, first, run_id)
     finally:
-        executor.close()
-        if bar is not None:
-            bar.close()
-        shutil.rmtree(grid_root, ignore_errors=True)
-    wall = time.perf_counter() - t_wall
-    result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error)
-    if write:
-        results_io.write_tables(study, iterations, profiles, complete=not error, error=error)
-        if first:
-            results_io.write_first_iteration(study, first)
+        if lock is not None:
+            lock.release()
     if error:
         done = len(iterations) // len(WHEELS) // len(variants)
         kept = f"kept in {out}, marked incomplete" if write else "not written"
-        raise StudyError(f"the study stopped: {error}\n({done} iteration{'' if done == 1 else 's'} finished before, {kept})")
+        finished = f"{done} iteration{'' if done == 1 else 's'} finished before, {kept}"
+        if interrupted:
+            raise StudyInterrupted(f"{error} ({finished})")
+        raise StudyError(f"the study stopped: {error}\n({finished})")
     return result
+
+
+@contextlib.contextmanager
+def sigint_ignored():
+    """SIGINT ignored meanwhile (main thread only): while a study writes its last tables and
+    shuts its workers down, and while worker processes start (they inherit it, so a Ctrl-C sent
+    to the whole process group reaches only this process, which shuts the cluster down)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def json_default(o):

@@ -38,15 +38,27 @@ AMPLIFICATIONS = {"none": 0, "linear": 1, "normal": 2, "gaussian": 3}
 WHEELS = ("front", "rear")
 
 
+#: The FMUs' Integer variables are 32-bit (FMI 2.0, fmi2Integer is an int).
+INT32_MAX = 2**31 - 1
+#: Largest number of simulated work cycles of one study (iterations x cycles_per_iteration x
+#: variants): about 2.4 days of wall time on one core at 0.2 s per double cycle.
+MAX_SIMULATED_CYCLES = 1_000_000
+#: Largest tread grid of the wear FMU (components/native/wear.c, MAX_CELLS).
+MAX_CELLS = 50_000_000
+#: The contact FMU's largest number of elements per strip (components/native/contact.c).
+MAX_ELEMENTS = 1000
+
+
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # strict: a TOML boolean is no integer and "yes" no boolean; no inf or nan where physical
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
 class StudySection(_Section):
     name: str = "study"
-    output: str = "results/study"
+    output: str = Field("results/study", min_length=1, description="output folder (--out overrides it)")
     iterations: int = Field(1, ge=1, le=1000)
-    cycles_per_iteration: int = Field(100, ge=1)
+    cycles_per_iteration: int = Field(100, ge=1, le=MAX_SIMULATED_CYCLES)
     chunks: int = Field(1, ge=1, le=256, description="chunks of an iteration that run in parallel")
     workers: int = Field(2, ge=0, le=256, description="dask worker processes (0: run in this process)")
     step: float = Field(0.005, gt=0.0, le=0.05, description="communication step H, s")
@@ -71,7 +83,7 @@ class ContactSection(_Section):
     E: float = Field(2.1e11, gt=0.0)
     nu: float = Field(0.3, ge=0.0, le=0.5)
     n_strips: int = Field(12, ge=1)
-    n_elem: int = Field(12, ge=2)
+    n_elem: int = Field(12, ge=2, le=MAX_ELEMENTS)
     v_slip_drive: float = Field(0.1, gt=0.0)
     N_ref: float = Field(68000.0, ge=0.0, description="reference wheel load of the contact table's equivalent curvature, N (0: local curvature)")
 
@@ -79,9 +91,9 @@ class ContactSection(_Section):
 class WearSection(_Section):
     method: Literal["paper", "strip"] = "paper"
     amplification: Literal["none", "linear", "normal", "gaussian"] = "normal"
-    N_amp: int = Field(100, ge=1)
+    N_amp: int = Field(100, ge=1, le=INT32_MAX)
     sigma: float = Field(1.0e-3, ge=0.0, description="m")
-    seed: int = 1
+    seed: int = Field(1, ge=-INT32_MAX - 1, le=INT32_MAX - 1000, description="the seed of iteration k is seed + k (32-bit)")
     smoothing: float = Field(0.0, ge=0.0, description="volume-kept smoothing window, m (0: off)")
     volume_conserving: bool = False
     hardness: float = Field(2.55e9, gt=0.0, description="Pa")
@@ -256,6 +268,32 @@ def _crane(raw: dict, problems: list[str]) -> tuple[str, dict[str, float]]:
     return str(name), overrides
 
 
+def _grid_problems(wheel: WheelSection | None, wear: WearSection | None, problems: list[str]) -> None:
+    """The tread grid of the wear FMU (components.wear.grid, components/native/wear.c) against
+    the wheel: a cell within the tread width and the circumference, at most MAX_CELLS cells, a
+    smoothing window within the tread."""
+    if wheel is None or wear is None:
+        return
+    circumference = 2.0 * math.pi * wheel.R0
+    if wear.cell > wheel.tread_width:
+        problems.append(f"[wear] cell: {wear.cell:g} m is wider than the tread ([wheel] tread_width = {wheel.tread_width:g} m)")
+        return
+    if wear.cell > circumference:
+        problems.append(f"[wheel] R0: a wheel of radius {wheel.R0:g} m has a circumference of {circumference:.3g} m, "
+                        f"less than one grid cell ([wear] cell = {wear.cell:g} m)")
+        return
+    def lround(x: float) -> int:  # C's lround (half away from zero), as wear.c counts
+        return int(math.floor(x + 0.5))
+
+    n_x, n_y = max(1, lround(circumference / wear.cell)), max(1, lround(wheel.tread_width / wear.cell))
+    if n_x * n_y > MAX_CELLS:
+        problems.append(f"[wear] cell: {wear.cell:g} m gives {n_x:,} x {n_y:,} cells on the tread, more than the wear "
+                        f"FMU's {MAX_CELLS:,}")
+    elif lround(wear.smoothing / (2.0 * wheel.tread_width / n_y)) > n_y - 1:
+        problems.append(f"[wear] smoothing: the window {wear.smoothing:g} m is wider than the tread "
+                        f"([wheel] tread_width = {wheel.tread_width:g} m)")
+
+
 def parse_study(raw: dict, source: str = "<study>") -> Study:
     """Check a parsed study document; raise one ConfigError with every problem."""
     problems: list[str] = []
@@ -300,20 +338,57 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     c = checkable("contact", "n_strips")
     if c is not None and c.n_strips > MAX_STRIPS:
         problems.append(f"[contact] n_strips: at most {MAX_STRIPS}, got {c.n_strips}")
+    _grid_problems(checkable("wheel", "R0", "tread_width"), checkable("wear", "cell", "smoothing"), problems)
+    wr = checkable("wear", "vs_12", "vs_23")
+    if wr is not None and not wr.vs_12 < wr.vs_23:
+        problems.append(f"[wear] vs_12: {wr.vs_12} m/s must be below vs_23 = {wr.vs_23} m/s (Jendel's map)")
+    s = checkable("study", "iterations", "cycles_per_iteration", "profile_update")
+    if s is not None:
+        n_variants = 2 if s.profile_update == "both" else 1
+        total = s.iterations * s.cycles_per_iteration * n_variants
+        if total > MAX_SIMULATED_CYCLES:
+            problems.append(f"[study] cycles_per_iteration: {s.iterations} iterations x {s.cycles_per_iteration:,} cycles"
+                            f"{' x 2 variants' if n_variants == 2 else ''} = {total:,} simulated work cycles, more than "
+                            f"{MAX_SIMULATED_CYCLES:,} (about {total * 0.2 / 3600:,.0f} h at 0.2 s per cycle); "
+                            "raise [wear] N_amp instead")
     if problems:
         raise ConfigError(problems, source)
     return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw)
 
 
 def read_toml(path: str | Path) -> dict:
-    """A study file's TOML document; a missing or malformed file is a ConfigError."""
+    """A study file's TOML document; a missing, unreadable, non-UTF-8 or malformed file is a
+    ConfigError naming the file."""
     path = Path(path)
+
+    def bad(reason: str):
+        return ConfigError([reason], str(path))
+
+    if str(path) == "":
+        raise bad("the study path is empty")
     try:
-        return tomllib.loads(path.read_text())
+        data = path.read_bytes()
     except FileNotFoundError:
-        raise ConfigError([f"no study file at {path}"], str(path)) from None
+        raise bad(f"no study file at {path}") from None
+    except IsADirectoryError:
+        raise bad(f"{path} is a folder, not a study file") from None
+    except OSError as e:
+        raise bad(f"cannot read the study file: {e.strerror or e}") from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+        raise bad("the file is UTF-16 text; save it as UTF-8 (TOML files are UTF-8)")
+    if data.startswith(b"\xef\xbb\xbf"):
+        raise bad("the file starts with a byte-order mark (BOM); save it as UTF-8 without BOM")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[: e.start].count(b"\n") + 1
+        raise bad(f"not UTF-8 text (byte 0x{data[e.start]:02x} at line {line}); TOML files are UTF-8") from None
+    if "\x00" in text:
+        raise bad("not a text file (it holds NUL bytes)")
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError([f"not valid TOML: {e}"], str(path)) from None
+        raise bad(f"not valid TOML: {e}") from None
 
 
 def load_study(path: str | Path, output: str | Path | None = None) -> Study:

@@ -387,11 +387,16 @@ def _client(workers: int, scheduler: str | None):
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
-        return Client(scheduler), None
+        from .runner import connect_scheduler
+
+        return connect_scheduler(scheduler), None
     if dask.config.get("scheduler-address", None):  # e.g. DASK_SCHEDULER_ADDRESS
         return Client(), None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
+    from .runner import sigint_ignored
+
+    with sigint_ignored():  # the workers inherit it: a Ctrl-C reaches only this process
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
@@ -434,25 +439,63 @@ def dataset_root(out: str | Path) -> Path:
 
 
 def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None, workers: int | None = None,
-              client=None) -> SweepResult:
+              client=None, overwrite: bool = False) -> SweepResult:
     """Run every case not yet in the dataset (resume); record failures and go on.
 
     ``workers``: local dask worker processes (default ``[sweep] workers``, else one per core;
     0 runs the cases in this process).  ``scheduler`` (or dask's ``scheduler-address``
     setting) runs them on an existing cluster instead, and ``client`` on a dask client the
-    caller owns (left open).
+    caller owns (left open).  The output folder is locked meanwhile; a study's results there
+    (or another sweep's dataset) are refused, or removed first with ``overwrite`` (which also
+    starts this sweep afresh).
     """
+    from .outdir import OutputLock
+
+    with OutputLock(sweep.out, "sweep"):
+        return _run_sweep(sweep, progress, scheduler, workers, client, overwrite)
+
+
+def _run_sweep(sweep: Sweep, progress: bool, scheduler: str | None, workers: int | None, client, overwrite: bool) -> SweepResult:
+    t0 = time.perf_counter()
+    out = sweep.out
+    root = dataset_root(out)
+    own = client is None
+    if own and scheduler:  # before anything is written: an address nobody answers is a bad input
+        from .runner import connect_scheduler
+
+        client = connect_scheduler(scheduler, sweep.source)
+    try:
+        return _run_cases(sweep, progress, scheduler, workers, client, own, overwrite, t0)
+    except BaseException:
+        if own and client is not None and scheduler:
+            from .runner import quiet_dask
+
+            with quiet_dask():
+                client.close()
+        raise
+
+
+def _run_cases(sweep: Sweep, progress: bool, scheduler: str | None, workers: int | None, client, own: bool,
+               overwrite: bool, t0: float) -> SweepResult:
     from fmus.build import build_all
 
-    t0 = time.perf_counter()
+    from .outdir import SWEEP_FILES, prepare_folder
+
     out = sweep.out
     root = dataset_root(out)
     finished = dataset.finished_cases(root)
     stale = [c for c, meta in finished.items() if c >= len(sweep.cases) or meta.get("cranewear.case_hash") != sweep.cases[c].case_hash]
-    if stale:
+    if stale and not overwrite:
         raise ConfigError([f"{out}: the dataset holds case{'s' if len(stale) > 1 else ''} {', '.join(map(str, stale[:10]))} "
-                           "of a different sweep (other parameters); choose another output folder or remove it"], sweep.source)
-    out.mkdir(parents=True, exist_ok=True)
+                           "of a different sweep (other parameters); use --overwrite to replace it or choose another --out"],
+                          sweep.source)
+    if overwrite and stale:
+        prepare_folder(out, overwrite=True)
+        finished = {}
+    else:  # its own dataset is resumed; a study's results are not mixed in
+        prepare_folder(out, overwrite, keep=SWEEP_FILES if (out / dataset.MANIFEST).exists() else ())
+        if overwrite:
+            finished = {}
     dataset.remove_temporaries(root)
     old = dataset.read_manifest(out).get("cases", {})
     entries: dict[str, dict] = {}
@@ -489,7 +532,6 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
 
         bar = tqdm(total=len(todo), desc=f"{sweep.name}: cases", unit="case")
     n_workers = workers if workers is not None else (sweep.spec.workers if sweep.spec.workers is not None else (os.cpu_count() or 1))
-    own = client is None
     cluster = None
     try:
         if todo:
@@ -503,7 +545,7 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
                 warnings.warn(f"{out}: finished cases {', '.join(map(str, other[:10]))} ran with other FMUs than the cases "
                               "run now (their GUIDs are in each file's metadata); remove them to rerun them", stacklevel=2)
         if todo and (not own or scheduler or n_workers > 0 or _configured_scheduler()):
-            if own:
+            if client is None:
                 client, cluster = _client(max(1, min(n_workers, len(todo))), scheduler)
             from dask.distributed import as_completed
 
@@ -525,12 +567,20 @@ def run_sweep(sweep: Sweep, progress: bool = True, scheduler: str | None = None,
                     bar.update(1)
                     bar.set_postfix(failed=len(failed))
     finally:
-        if bar is not None:
-            bar.close()
-        if own and client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        from .runner import quiet_dask, sigint_ignored
+
+        with sigint_ignored():
+            if bar is not None:
+                bar.close()
+            with quiet_dask():
+                if own and client is not None:
+                    client.close()
+                if cluster is not None:
+                    cluster.close()
+            if cluster is not None:
+                from .outdir import remove_stale_scratch
+
+                remove_stale_scratch()
     return SweepResult(sweep, sorted(ran), sorted(finished), failed, time.perf_counter() - t0, manifest)
 
 

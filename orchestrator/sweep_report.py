@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 
 from . import dataset
+from .outdir import legend, save_figure, write_text
 from .report import plot_profile_evolution
 
 WHEELS = ("front", "rear")
@@ -143,7 +144,7 @@ def _band_plot(plt, it: pd.DataFrame, plan: pd.DataFrame, limit_mm: float, path:
         ax.set_title(title)
         ax.set_xlabel("real work cycles")
         ax.set_ylabel("accumulated maximum depth / mm")
-        ax.legend(fontsize=8)
+        legend(ax, fontsize=8)
         ax = axes[1, col]
         g = plan[plan["wheel"] == wheel]
         values = g["cycles_to_limit"].dropna().to_numpy(float)
@@ -155,7 +156,7 @@ def _band_plot(plt, it: pd.DataFrame, plan: pd.DataFrame, limit_mm: float, path:
         ax.set_xlabel("real work cycles to the wear limit")
         ax.set_ylabel("cases")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
 
 
@@ -189,9 +190,9 @@ def _depth_plot(plt, it: pd.DataFrame, plan: pd.DataFrame, limit_mm: float, path
         ax.set_title(f"{wheel} wheel: maximum depth, fits (lines), extrapolation (dotted)", fontsize=9)
         ax.set_xlabel("real work cycles")
         ax.set_ylabel("accumulated maximum depth / mm")
-        ax.legend(fontsize=6, ncol=2)
+        legend(ax, fontsize=6, ncol=2)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return fits
 
@@ -212,7 +213,7 @@ def _profile_plot(plt, prof: pd.DataFrame, case: int, path: Path) -> None:
         ax.set_xlabel("lateral position on the tread / mm")
         ax.set_ylabel("radius change / mm")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
 
 
@@ -234,9 +235,9 @@ def _sensitivity_plot(plt, plan: pd.DataFrame, params: pd.DataFrame, axes_names:
         ax.set_yscale("log")
         ax.set_xlabel(name)
         ax.set_ylabel("real work cycles to the wear limit")
-        ax.legend(fontsize=7)
+        legend(ax, fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
 
 
@@ -277,7 +278,7 @@ def write_sweep_report(out: str | Path) -> Path:
     if it.empty:
         lines += ["No finished case yet.", ""]
         path = out / "report.md"
-        path.write_text("\n".join(lines))
+        write_text(path, "\n".join(lines))
         return path
     limits = {c: json.loads(m["cranewear.config"])["study"]["wear_limit"] for c, m in metas.items()}
     plan = planning(it, limits)
@@ -329,7 +330,7 @@ def write_sweep_report(out: str | Path) -> Path:
         lines += ["## Failed cases", ""] + [f"- case {e['case']}: {e['error']}" for e in failed] + [""]
     plan.to_csv(out / "maintenance.csv", index=False)
     path = out / "report.md"
-    path.write_text("\n".join(lines))
+    write_text(path, "\n".join(lines))
     return path
 
 

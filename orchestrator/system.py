@@ -110,6 +110,23 @@ def resolve_fmu_path(fmu: str, base_dir: Path | None = None) -> Path:
 _INFO_CACHE: dict[tuple[str, float], FmuInfo] = {}
 
 
+def _fmi_version(path: Path) -> str:
+    """The fmiVersion attribute of an FMU's modelDescription.xml, read before fmpy parses it."""
+    import zipfile
+    from xml.etree import ElementTree
+
+    try:
+        with zipfile.ZipFile(path) as zf:
+            root = ElementTree.fromstring(zf.read("modelDescription.xml"))
+    except zipfile.BadZipFile:
+        raise ValueError("not an FMU (not a ZIP archive)") from None
+    except KeyError:
+        raise ValueError("not an FMU (no modelDescription.xml)") from None
+    except ElementTree.ParseError as e:
+        raise ValueError(f"modelDescription.xml is not well-formed XML ({e})") from None
+    return root.get("fmiVersion", "(none)")
+
+
 def read_fmu_info(path: Path) -> FmuInfo:
     """Variables, causalities, units and direct feedthrough from modelDescription.xml."""
     from fmpy import read_model_description
@@ -117,6 +134,9 @@ def read_fmu_info(path: Path) -> FmuInfo:
     key = (str(path), path.stat().st_mtime)
     if key in _INFO_CACHE:
         return _INFO_CACHE[key]
+    version = _fmi_version(path)
+    if not version.startswith(("2.", "3.")):
+        raise ValueError(f"FMI {version} is not supported (2.0 or 3.0)")
     md = read_model_description(str(path), validate=False)
     if md.coSimulation is None:
         raise ValueError("not a co-simulation FMU")
@@ -235,8 +255,11 @@ def _algebraic_loops(spec: SystemSpec, fmus: dict[str, FmuInfo]) -> list[list[st
     return loops
 
 
-def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, where: str = "") -> System:
-    """Validate a system description; raise one ConfigError listing every problem."""
+def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, where: str = "",
+                check_binaries: bool = True) -> System:
+    """Validate a system description; raise one ConfigError listing every problem (with
+    ``check_binaries``, also each FMU's binary: present for this platform, loadable, exporting
+    the FMI functions)."""
     problems: list[str] = []
     base = Path(base_dir) if base_dir is not None else None
     if isinstance(raw, SystemSpec):
@@ -261,6 +284,13 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
         if not (info.fmi_version.startswith("2.") or info.fmi_version.startswith("3.")):
             problems.append(f"{place}.fmu: FMI {info.fmi_version} is not supported (2.0 or 3.0)")
             continue
+        if check_binaries:
+            from .master import binary_problem
+
+            why = binary_problem(info)
+            if why is not None:
+                problems.append(f"{place}.fmu: {why}")
+                continue
         fmus[name] = info
         for pname, value in inst.parameters.items():
             v = info.variables.get(pname)

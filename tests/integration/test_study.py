@@ -360,7 +360,7 @@ def test_cranewear_run_reports_an_fmu_failure_with_instance_and_time(monkeypatch
     out = tmp_path / "results"
     path = tmp_path / "small.toml"
     path.write_text(SMALL_STUDY.format(out=out).replace('profile_update = "both"', "profile_update = true"))
-    assert main(["run", str(path), "--quiet"]) == 2
+    assert main(["run", str(path), "--quiet"]) == 1  # a failed run (2 is for bad input)
     err = capsys.readouterr().err
     assert "Traceback" not in err
     assert re.search(r"iteration 2, variant update, chunk 0: instance 'probe': fmi2DoStep returned Error at t = 30\.000", err), err
