@@ -398,7 +398,6 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     error = ""
     interrupted = False
     bar = None
-    it = 0
     if progress:
         from tqdm import tqdm
 
@@ -473,8 +472,8 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             if bar is not None:
                 bar.update(1)
     except KeyboardInterrupt:
-        interrupted = True
-        error = f"interrupted at iteration {it + 1}"
+        interrupted = True  # at the iteration after the last one recorded
+        error = f"interrupted at iteration {len(iterations) // len(WHEELS) // len(variants) + 1}"
     try:
         with sigint_ignored():
             if bar is not None:

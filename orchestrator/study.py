@@ -395,6 +395,8 @@ def load_study(path: str | Path, output: str | Path | None = None) -> Study:
     """Read and check a TOML study file (``output`` overrides ``[study] output``)."""
     path = Path(path)
     raw = read_toml(path)
+    if output is not None and str(output).strip() == "":
+        raise ConfigError(["--out: the output folder is an empty path"], str(path))
     if output is not None:
         raw.setdefault("study", {})
         if isinstance(raw["study"], dict):

@@ -1,0 +1,311 @@
+"""Every kind of bad input of issue 12, tried through the command line (``orchestrator.cli.main``
+in this process; a second process holds the lock where one is needed): exit code 2, one
+``error:`` message naming the place or file, no traceback, and nothing written into the test's
+folder.  The four broken FMUs go through ``orchestrator.master.simulate`` (the master's check
+before the first step), whose ConfigError is the CLI's exit 2.
+
+``python tests/integration/test_bad_inputs.py`` prints the table and the count.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+import textwrap
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+BASE = """
+[study]
+name = "tiny"
+output = "{out}"
+iterations = 1
+cycles_per_iteration = 1
+chunks = 1
+workers = 0
+profile_update = true
+
+[motion]
+mode = "double"
+
+[wheel]
+R0 = 0.25
+
+[contact]
+E = 2.1e11
+
+[wear]
+amplification = "normal"
+N_amp = 10
+"""
+
+SWEEP = BASE + """
+[sweep]
+mode = "grid"
+workers = 0
+[sweep.axes]
+"motion.m_load" = [1000.0]
+"""
+
+
+@dataclass
+class Outcome:
+    code: int
+    out: str
+    err: str
+
+
+@dataclass
+class Case:
+    """One kind of bad input: ``make(tmp)`` prepares it and returns the CLI's arguments (or a
+    callable to run instead); ``expect`` must appear in the message."""
+
+    kind: str
+    make: Callable[[Path], list[str] | Callable[[], None]]
+    expect: str
+
+
+def _file(tmp: Path, text: str | bytes, name: str = "study.toml") -> str:
+    p = tmp / name
+    p.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return str(p)
+
+
+def _study(tmp: Path, replace: tuple[str, str] | None = None, extra: str = "", name: str = "study.toml") -> str:
+    text = BASE.format(out=tmp / "out")
+    if replace:
+        assert replace[0] in text
+        text = text.replace(*replace)
+    return _file(tmp, text + extra, name)
+
+
+def _holder(tmp: Path, what: str) -> list[str]:
+    """A second process holding the lock of tmp/out until the test ends (killed by PID)."""
+    code = textwrap.dedent(f"""
+        import sys, time
+        from orchestrator.outdir import OutputLock
+        lock = OutputLock({str(tmp / 'out')!r}, {what!r}).acquire()
+        print("locked", flush=True)
+        time.sleep(120)
+    """)
+    proc = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "locked"
+    _HOLDERS.append(proc)
+    return []
+
+
+_HOLDERS: list[subprocess.Popen] = []
+
+
+def _locked_run(tmp: Path) -> list[str]:
+    _holder(tmp, "run")
+    return ["run", _study(tmp), "--quiet"]
+
+
+def _locked_sweep(tmp: Path) -> list[str]:
+    _holder(tmp, "sweep")
+    return ["sweep", _file(tmp, SWEEP.format(out=tmp / "out")), "--quiet"]
+
+
+def _earlier(tmp: Path) -> list[str]:
+    out = tmp / "out"
+    out.mkdir()
+    (out / "iterations.parquet").write_bytes(b"an earlier study")
+    (out / "report.md").write_text("# an earlier study")
+    return ["run", _study(tmp), "--quiet"]
+
+
+def _read_only(tmp: Path) -> list[str]:
+    if os.geteuid() == 0:  # root writes through file modes: a folder of a read-only file system
+        return ["run", _study(tmp), "--out", "/sys/cranewear-out", "--quiet"]
+    ro = tmp / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    return ["run", _study(tmp), "--out", str(ro / "out"), "--quiet"]
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _broken_fmu(tmp: Path, how: str) -> Callable[[], None]:
+    """The built motion FMU, broken in one way, as the only instance of a system."""
+    from fmus.build import build_fmu
+
+    src = build_fmu("motion")
+    dst = tmp / f"broken_{how}.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename.startswith("binaries/"):
+                if how == "no_binary":
+                    continue
+                if how == "garbage":
+                    data = b"\x7fELF garbage, not a shared library"
+            if item.filename == "modelDescription.xml":
+                if how == "identifier":
+                    data = data.replace(b'modelIdentifier="motion"', b'modelIdentifier="motion_other"')
+                if how == "fmi1":
+                    data = data.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"')
+            zout.writestr(item, data)
+
+    def simulate():
+        from orchestrator.master import simulate as run
+
+        run({"instances": {"drive": {"fmu": str(dst)}}, "step": 0.01, "stop": 0.1})
+
+    return simulate
+
+
+def _corrupt_partition(tmp: Path) -> list[str]:
+    out = tmp / "out"
+    for table in ("profiles", "iterations"):
+        part = out / "dataset" / table / "case=0000"
+        part.mkdir(parents=True)
+        (part / "part-0.parquet").write_bytes(b"PAR1 truncated")
+    (out / "manifest.json").write_text("{}")
+    return ["sweep", _file(tmp, SWEEP.format(out=out)), "--quiet"]
+
+
+CASES = [
+    Case("1 second `run` into a folder a run writes", _locked_run, "in use by another cranewear run (PID"),
+    Case("1 second `sweep` into a folder a sweep writes", _locked_sweep, "in use by another cranewear sweep (PID"),
+    Case("2 `run` into a folder holding an earlier study", _earlier, "use --overwrite"),
+    Case("3 [wheel] R0 = inf", lambda t: ["run", _study(t, ("R0 = 0.25", "R0 = inf"))], "[wheel] R0"),
+    Case("3 [wear] hardness = inf", lambda t: ["run", _study(t, extra="hardness = inf\n")], "[wear] hardness"),
+    Case("3 [wear] sigma = inf", lambda t: ["run", _study(t, extra="sigma = inf\n")], "[wear] sigma"),
+    Case("3 [contact] E = inf", lambda t: ["run", _study(t, ("E = 2.1e11", "E = inf"))], "[contact] E"),
+    Case("3 [study] wear_limit = inf", lambda t: ["run", _study(t, ("iterations = 1", "iterations = 1\nwear_limit = inf"))],
+         "[study] wear_limit"),
+    Case("3 [wear] cell wider than the tread", lambda t: ["run", _study(t, extra="cell = 0.1\n")], "[wear] cell"),
+    Case("3 [wheel] R0 = 1e-6 (circumference below one cell)", lambda t: ["run", _study(t, ("R0 = 0.25", "R0 = 1e-6"))],
+         "[wheel] R0"),
+    Case("3 [wear] N_amp = 1e12 (beyond a 32-bit Integer)", lambda t: ["run", _study(t, ("N_amp = 10", "N_amp = 1000000000000"))],
+         "[wear] N_amp"),
+    Case("3 [study] cycles_per_iteration = 1e9", lambda t: ["run", _study(t, ("cycles_per_iteration = 1", "cycles_per_iteration = 1000000000"))],
+         "[study] cycles_per_iteration"),
+    Case("3 [study] iterations = true", lambda t: ["run", _study(t, ("iterations = 1", "iterations = true"))], "[study] iterations"),
+    Case('3 [study] profile_update = "yes"', lambda t: ["run", _study(t, ("profile_update = true", 'profile_update = "yes"'))],
+         "[study] profile_update"),
+    Case("5 study file not UTF-8", lambda t: ["run", _file(t, BASE.format(out=t / "out").encode() + b"# Gr\xfc\xdfe\n")], "study.toml"),
+    Case("5 study file binary", lambda t: ["run", _file(t, b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR\x00\x01")], "study.toml"),
+    Case("5 study file UTF-16", lambda t: ["run", _file(t, BASE.format(out=t / "out").encode("utf-16"))], "UTF-16"),
+    Case("5 study path is a folder", lambda t: ["run", str(t)], "is a folder"),
+    Case("5 study file starts with a BOM", lambda t: ["run", _file(t, b"\xef\xbb\xbf" + BASE.format(out=t / "out").encode())],
+         "byte-order mark"),
+    Case("6 --out an existing file", lambda t: ["run", _study(t), "--out", _file(t, "x", "a_file")], "is a file"),
+    Case("6 --out a path under a file", lambda t: ["run", _study(t), "--out", _file(t, "x", "a_file") + "/out"], "lies under the file"),
+    Case("6 --out a read-only folder", _read_only, "not writable"),
+    Case('6 --out ""', lambda t: ["run", _study(t), "--out", ""], "empty path"),
+    Case("6 --scheduler nobody answers", lambda t: ["run", _study(t), "--scheduler", f"tcp://127.0.0.1:{_free_port()}"],
+         "--scheduler tcp://127.0.0.1"),
+    Case("8 FMU without a binary", lambda t: _broken_fmu(t, "no_binary"), "instances.drive.fmu: broken_no_binary.fmu has no binary"),
+    Case("8 FMU with a garbage binary", lambda t: _broken_fmu(t, "garbage"), "instances.drive.fmu: the binary binaries/linux64/motion.so of broken_garbage.fmu does not load"),
+    Case("8 FMU with a wrong modelIdentifier", lambda t: _broken_fmu(t, "identifier"), "instances.drive.fmu: broken_identifier.fmu has no binary binaries/linux64/motion_other.so"),
+    Case("8 FMI 1.0 FMU", lambda t: _broken_fmu(t, "fmi1"), "FMI 1.0 is not supported"),
+    Case("10 corrupt sweep partition", _corrupt_partition, "case=0000/part-0.parquet: not a readable Parquet file"),
+    Case("10 `build` / `validate` an unknown FMU", lambda t: ["build", "nosuch"], "unknown FMU 'nosuch'"),
+    Case("10 `run` on a sweep file", lambda t: ["run", _file(t, SWEEP.format(out=t / "out"))], "cranewear sweep"),
+]
+
+
+def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
+    return {str(p.relative_to(folder)): (p.stat().st_size, p.stat().st_mtime_ns) if p.is_file() else (-1, 0)
+            for p in folder.rglob("*")}
+
+
+def attempt(case: Case, tmp: Path, capsys) -> tuple[Outcome, bool]:
+    """Run one case; return what the user saw and whether the folder stayed as prepared."""
+    from orchestrator.cli import main
+    from orchestrator.errors import ConfigError
+
+    made = case.make(tmp)
+    before = _snapshot(tmp)
+    capsys.readouterr()
+    if callable(made):
+        try:
+            made()
+            code = 0
+        except ConfigError as e:
+            print(f"error: {e}", file=sys.stderr)
+            code = 2
+    else:
+        code = main(made)
+    seen = capsys.readouterr()
+    for proc in _HOLDERS:
+        proc.kill()
+        proc.wait()
+    _HOLDERS.clear()
+    return Outcome(code, seen.out, seen.err), _snapshot(tmp) == before
+
+
+def verdict(case: Case, outcome: Outcome, untouched: bool) -> list[str]:
+    """What is wrong with how a bad input was handled (empty: exit 2, one clear message, nothing written)."""
+    wrong = []
+    if outcome.code != 2:
+        wrong.append(f"exit {outcome.code}")
+    if len(re.findall(r"^error:", outcome.err, re.M)) != 1:
+        wrong.append("not one error message")
+    if "Traceback" in outcome.err or "warning" in outcome.err.lower():
+        wrong.append("traceback or warning")
+    if case.expect not in outcome.err:
+        wrong.append(f"message lacks {case.expect!r}")
+    if not untouched:
+        wrong.append("something written")
+    return wrong
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.kind for c in CASES])
+def test_a_bad_input_exits_2_with_one_message_and_writes_nothing(case, tmp_path, capsys, monkeypatch, fmu_path):
+    monkeypatch.chdir(tmp_path)
+    outcome, untouched = attempt(case, tmp_path, capsys)
+    assert verdict(case, outcome, untouched) == [], outcome.err
+
+
+def test_validate_refuses_an_unknown_fmu_name_too(capsys):
+    from orchestrator.cli import main
+
+    assert main(["validate", "motion", "nosuch", "other"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown FMU 'nosuch'" in err and "unknown FMU 'other'" in err and "known: motion" in err
+
+
+if __name__ == "__main__":  # the table of issue 12's measure
+    import tempfile
+
+    class _Capture:
+        def readouterr(self):
+            import io
+
+            out, err = sys.stdout.getvalue(), sys.stderr.getvalue()
+            sys.stdout, sys.stderr = io.StringIO(), io.StringIO()
+            return Outcome(0, out, err)
+
+    import io
+
+    real = sys.stdout, sys.stderr
+    good = 0
+    rows = []
+    for case in CASES:
+        with tempfile.TemporaryDirectory() as d:
+            os.chdir(d)
+            sys.stdout, sys.stderr = io.StringIO(), io.StringIO()
+            outcome, untouched = attempt(case, Path(d), _Capture())
+            sys.stdout, sys.stderr = real
+            wrong = verdict(case, outcome, untouched)
+            good += not wrong
+            rows.append(f"| {case.kind} | {outcome.code} | {'ok' if not wrong else '; '.join(wrong)} |")
+    print("| bad input (issue 12 item) | exit | verdict |\n|---|---|---|\n" + "\n".join(rows))
+    print(f"\n{good} of {len(CASES)} kinds: exit 2, one clear message, nothing written")
