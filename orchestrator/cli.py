@@ -108,8 +108,17 @@ def _sweep(args) -> int:
     with OutputLock(sweep.out, "sweep") as lock:
         if lock.note:
             print(lock.note, file=sys.stderr)
-        result = run_sweep(sweep, progress=not args.quiet, scheduler=args.scheduler, workers=args.workers,
-                           overwrite=args.overwrite)
+        try:
+            result = run_sweep(sweep, progress=not args.quiet, scheduler=args.scheduler, workers=args.workers,
+                               overwrite=args.overwrite)
+        except KeyboardInterrupt:
+            from .dataset import finished_cases
+            from .sweep import dataset_root
+
+            done = len(finished_cases(dataset_root(sweep.out)))
+            print(f"interrupted: {done} of {len(sweep.cases)} cases done in {sweep.out}; run the sweep again to resume",
+                  file=sys.stderr)
+            return EXIT_INTERRUPTED
         report = write_sweep_report(sweep.out)
     cases = result.manifest["cases"]
     done = sum(e["status"] == "done" for e in cases.values())

@@ -35,7 +35,7 @@ STUDY_FILES = ("iterations.parquet", "profiles.parquet", "first_iteration.parque
                "timeseries.parquet", "report.md", "fig6_methods.png", "fig7_amplification.png", "fig8_iterations.png",
                "profiles.png", "tread_map.png")
 #: The files and folders a sweep writes (orchestrator.dataset, orchestrator.sweep_report).
-SWEEP_FILES = ("manifest.json", "dataset", "report.md", "maintenance_band.png", "depth_cycles.png", "profiles.png",
+SWEEP_FILES = ("manifest.json", "dataset", "report.md", "maintenance.csv", "maintenance_band.png", "depth_cycles.png", "profiles.png",
                "sensitivity.png")
 
 

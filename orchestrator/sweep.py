@@ -516,15 +516,19 @@ def _run_cases(sweep: Sweep, progress: bool, scheduler: str | None, workers: int
     failed: dict[int, str] = {}
 
     def record(case: CaseSpec, result: CaseResult) -> None:
+        """A case's partitions and its manifest entry, both or neither (an interrupt waits meanwhile)."""
+        from .runner import signals_deferred
+
         key = dataset.case_dir(case.case)
-        if result.error:
-            failed[case.case] = result.error
-            entries[key] = _entry(sweep, case, "failed", result.error, result.wall_time, result.sim_time, result.warnings)
-        else:
-            dataset.write_case(root, case.case, _frames(case, result), _case_meta(sweep, case, result))
-            entries[key] = _entry(sweep, case, "done", "", result.wall_time, result.sim_time, result.warnings)
-        ran.append(case.case)
-        dataset.write_manifest(out, manifest)
+        with signals_deferred():
+            if result.error:
+                failed[case.case] = result.error
+                entries[key] = _entry(sweep, case, "failed", result.error, result.wall_time, result.sim_time, result.warnings)
+            else:
+                dataset.write_case(root, case.case, _frames(case, result), _case_meta(sweep, case, result))
+                entries[key] = _entry(sweep, case, "done", "", result.wall_time, result.sim_time, result.warnings)
+            ran.append(case.case)
+            dataset.write_manifest(out, manifest)
 
     bar = None
     if progress and todo:

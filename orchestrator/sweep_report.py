@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from . import dataset
-from .outdir import legend, save_figure, write_text
+from .outdir import atomic, legend, save_figure, write_text
 from .report import plot_profile_evolution
 
 WHEELS = ("front", "rear")
@@ -328,7 +328,8 @@ def write_sweep_report(out: str | Path) -> Path:
     failed = [e for e in entries.values() if e["status"] == "failed"]
     if failed:
         lines += ["## Failed cases", ""] + [f"- case {e['case']}: {e['error']}" for e in failed] + [""]
-    plan.to_csv(out / "maintenance.csv", index=False)
+    with atomic(out / "maintenance.csv") as tmp:
+        plan.to_csv(tmp, index=False)
     path = out / "report.md"
     write_text(path, "\n".join(lines))
     return path

@@ -262,3 +262,20 @@ def test_the_braghin_warning_is_one_line_beside_the_progress_bar(tmp_path):
     lines = [ln for ln in re.split(r"[\r\n]", done.stderr) if "Braghin" in ln]
     assert lines and all(ln.startswith("warning: update, wheel ") for ln in lines), done.stderr
     assert ".py" not in done.stderr
+
+
+def test_ctrl_c_to_a_sweep_keeps_the_finished_cases_and_says_so_in_one_line(tmp_path):
+    path = _write(tmp_path, iterations=8)
+    path.write_text(path.read_text() + '\n[sweep]\nmode = "grid"\nworkers = 2\n[sweep.axes]\n"motion.m_load" = [1000.0, 1500.0, 2000.0, 2500.0]\n')
+    cases = tmp_path / "out" / "dataset" / "iterations"
+    proc = _start("sweep", str(path), "--quiet", cwd=tmp_path, new_session=True)
+    _wait_for(lambda: cases.is_dir() and any(p.name.startswith("case=") for p in cases.iterdir()), proc=proc)
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    m = re.fullmatch(r"interrupted: (\d) of 4 cases done in .*; run the sweep again to resume", stderr.strip())
+    assert m, stderr
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    done = [c for c in manifest["cases"].values() if c["status"] == "done"]
+    assert 1 <= len(done) == int(m.group(1)) < 4, manifest  # the manifest agrees with the dataset
+    assert _hidden(tmp_path / "out") == []
