@@ -241,9 +241,11 @@ def _dispatch(args) -> int:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_FAILED
     except StudyInterrupted as e:
+        _silence_dask_for_good()
         print(f"interrupted: {e}", file=sys.stderr)
         return EXIT_INTERRUPTED
     except KeyboardInterrupt:
+        _silence_dask_for_good()
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as e:  # one readable message; the traceback on request
@@ -251,6 +253,15 @@ def _dispatch(args) -> int:
             raise
         print(f"error: {type(e).__name__}: {e} (run with --debug for the traceback)", file=sys.stderr)
         return EXIT_FAILED
+
+
+def _silence_dask_for_good() -> None:
+    """After an interrupt, dask's cancelled futures are reported when garbage-collected, up to
+    the interpreter's exit ("Task exception was never retrieved"): nothing of it is news."""
+    import logging
+
+    for name in ("asyncio", "distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 class _Terminated(KeyboardInterrupt):

@@ -143,16 +143,12 @@ class _Executor:
         self.client = None
         self.cluster = None
         if workers > 0 or scheduler:
-            import logging
-
-            from dask.distributed import Client, LocalCluster
+            from dask.distributed import Client
 
             if scheduler:
                 self.client = connect_scheduler(scheduler, source)
             else:
-                with sigint_ignored():
-                    self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                dashboard_address=":0", silence_logs=logging.ERROR)
+                self.cluster = local_cluster(workers)
                 self.client = Client(self.cluster)
 
     def map(self, specs: list[ChunkSpec]) -> list[ChunkResult]:
@@ -164,20 +160,50 @@ class _Executor:
     def close(self):
         """Shut the cluster down without a word (dask logs its closing comms as errors)."""
         from .master import remove_extracted
-        from .outdir import remove_stale_scratch
 
-        with quiet_dask():
-            if self.client is not None and self.cluster is None:  # an existing cluster's workers live on
+        if self.client is not None and self.cluster is None:  # an existing cluster's workers live on
+            with quiet_dask():
                 try:
                     self.client.run(remove_extracted)
                 except Exception:
                     pass
-            if self.client is not None:
-                self.client.close()
-            if self.cluster is not None:
-                self.cluster.close()
+        shut_down(self.client, self.cluster)
         remove_extracted()
-        remove_stale_scratch()  # the worker processes' extracted FMUs
+
+
+def local_cluster(n_workers: int):
+    """A dask LocalCluster of single-threaded worker processes that ignore SIGINT, its scratch
+    space in this process's scratch folder (removed by ``shut_down``)."""
+    import logging
+
+    import dask
+    from dask.distributed import LocalCluster
+
+    from .outdir import scratch
+
+    space = scratch("dask")
+    with sigint_ignored(), dask.config.set({"temporary-directory": str(space)}):
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.ERROR, local_directory=str(space))
+    cluster.cranewear_space = space
+    return cluster
+
+
+def shut_down(client, cluster) -> None:
+    """Close a dask client and a local cluster quietly; remove the cluster's scratch space and
+    what its (now ended) worker processes extracted."""
+    from .outdir import remove_stale_scratch
+
+    with quiet_dask():
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    if cluster is not None:
+        space = getattr(cluster, "cranewear_space", None)
+        if space is not None:
+            shutil.rmtree(space, ignore_errors=True)
+        remove_stale_scratch()
 
 
 def connect_scheduler(address: str, source: str = ""):

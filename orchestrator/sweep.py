@@ -381,10 +381,8 @@ class SweepResult:
 
 def _client(workers: int, scheduler: str | None):
     """A dask client: the given scheduler, the one dask's configuration names, or a local cluster."""
-    import logging
-
     import dask
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     if scheduler:
         from .runner import connect_scheduler
@@ -392,11 +390,9 @@ def _client(workers: int, scheduler: str | None):
         return connect_scheduler(scheduler), None
     if dask.config.get("scheduler-address", None):  # e.g. DASK_SCHEDULER_ADDRESS
         return Client(), None
-    from .runner import sigint_ignored
+    from .runner import local_cluster
 
-    with sigint_ignored():  # the workers inherit it: a Ctrl-C reaches only this process
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                               silence_logs=logging.ERROR)
+    cluster = local_cluster(workers)
     return Client(cluster), cluster
 
 
@@ -571,20 +567,12 @@ def _run_cases(sweep: Sweep, progress: bool, scheduler: str | None, workers: int
                     bar.update(1)
                     bar.set_postfix(failed=len(failed))
     finally:
-        from .runner import quiet_dask, sigint_ignored
+        from .runner import shut_down, sigint_ignored
 
         with sigint_ignored():
             if bar is not None:
                 bar.close()
-            with quiet_dask():
-                if own and client is not None:
-                    client.close()
-                if cluster is not None:
-                    cluster.close()
-            if cluster is not None:
-                from .outdir import remove_stale_scratch
-
-                remove_stale_scratch()
+            shut_down(client if own else None, cluster)
     return SweepResult(sweep, sorted(ran), sorted(finished), failed, time.perf_counter() - t0, manifest)
 
 

@@ -165,7 +165,6 @@ def test_an_interrupt_by_pid_ends_the_run_quietly_with_the_finished_iterations_m
 
 def test_ctrl_c_to_a_run_on_dask_workers_leaves_no_process_semaphore_or_noise(tmp_path):
     out = tmp_path / "out"
-    sems = {p for p in os.listdir("/dev/shm") if p.startswith("sem.")} if os.path.isdir("/dev/shm") else set()
     proc = _start("run", str(_write(tmp_path, iterations=40, cycles=2, chunks=2, workers=2)), "--quiet", cwd=tmp_path,
                   new_session=True)
     _wait_for(lambda: _iterations_done(out) >= 1, proc=proc)
@@ -177,16 +176,23 @@ def test_ctrl_c_to_a_run_on_dask_workers_leaves_no_process_semaphore_or_noise(tm
     assert len(stderr.strip().splitlines()) == 1 and "interrupted at iteration" in stderr, stderr
     time.sleep(0.5)
     assert [p for p in family if os.path.exists(f"/proc/{p}") and Path(f"/proc/{p}/stat").read_text().split()[2] != "Z"] == []
-    if os.path.isdir("/dev/shm"):
-        assert {p for p in os.listdir("/dev/shm") if p.startswith("sem.")} <= sems
+    # a leaked semaphore would be reported by multiprocessing's resource tracker, which writes to
+    # the same stderr until it ends (communicate() reads to the end): there is the one line only
+    assert "leaked" not in stderr
     assert _hidden(out) == [] and _scratch_of([proc.pid, *family]) == []
     assert read_meta(out / "iterations.parquet")["cranewear.error"].startswith("interrupted at iteration")
 
 
-def test_a_run_on_local_workers_says_nothing_on_stderr(tmp_path):
-    done = subprocess.run([*_command(), "run", str(_write(tmp_path, cycles=2, chunks=2, workers=2)), "--quiet"], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=300)
+@pytest.mark.parametrize("workers", [0, 2])
+def test_a_run_says_nothing_on_stderr_and_leaves_its_tmpdir_empty(tmp_path, workers):
+    """Extracted FMUs, wear grids and dask's scratch space (of the driver and every worker) are
+    gone at the end of a run, and closing the cluster logs nothing."""
+    tmpdir = tmp_path / "tmpdir"
+    tmpdir.mkdir()
+    done = subprocess.run([*_command(), "run", str(_write(tmp_path, cycles=2, chunks=2, workers=workers)), "--quiet"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300, env={**os.environ, "TMPDIR": str(tmpdir)})
     assert done.returncode == 0 and done.stderr == "", done.stderr
+    assert list(tmpdir.iterdir()) == []
 
 
 def test_a_killed_run_leaves_readable_marked_tables_and_the_next_run_cleans_up(tmp_path):
