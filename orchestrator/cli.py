@@ -268,17 +268,14 @@ class _Terminated(KeyboardInterrupt):
     """SIGTERM, handled as SIGINT: the run ends quietly with its finished part kept."""
 
 
-@contextlib.contextmanager
 def _signals():
     """SIGTERM raises KeyboardInterrupt as SIGINT does, while the command runs."""
+    from .runner import signal_handled
+
     def on_term(signum, frame):
         raise _Terminated()
 
-    previous = signal.signal(signal.SIGTERM, on_term)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    return signal_handled(signal.SIGTERM, on_term)
 
 
 @contextlib.contextmanager

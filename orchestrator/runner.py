@@ -46,6 +46,7 @@ class StudyInterrupted(KeyboardInterrupt):
     """A study ended by SIGINT (or SIGTERM, which the CLI turns into one); the finished
     iterations are kept, marked ``complete=false, error="interrupted at iteration k"``."""
 
+
 #: Seconds to wait for an existing dask scheduler before refusing its address.
 CONNECT_TIMEOUT = 5.0
 
@@ -526,21 +527,29 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
 
 
 @contextlib.contextmanager
-def sigint_ignored():
-    """SIGINT ignored meanwhile (main thread only): while a study writes its last tables and
-    shuts its workers down, and while worker processes start (they inherit it, so a Ctrl-C sent
-    to the whole process group reaches only this process, which shuts the cluster down)."""
+def signal_handled(signum: int, handler):
+    """``handler`` for the signal meanwhile, the previous one again after (main thread only:
+    elsewhere Python cannot set handlers, and nothing changes)."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    previous = signal.signal(signum, handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.signal(signum, previous)
+
+
+def sigint_ignored():
+    """SIGINT ignored meanwhile: while a study writes its last tables and shuts its workers
+    down, and while worker processes start (they inherit it, so a Ctrl-C sent to the whole
+    process group reaches only this process, which shuts the cluster down)."""
+    import signal
+
+    return signal_handled(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextlib.contextmanager

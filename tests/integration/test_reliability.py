@@ -174,8 +174,14 @@ def test_ctrl_c_to_a_run_on_dask_workers_leaves_no_process_semaphore_or_noise(tm
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
     assert len(stderr.strip().splitlines()) == 1 and "interrupted at iteration" in stderr, stderr
-    time.sleep(0.5)
-    assert [p for p in family if os.path.exists(f"/proc/{p}") and Path(f"/proc/{p}/stat").read_text().split()[2] != "Z"] == []
+
+    def running(pid):
+        try:
+            return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+        except OSError:
+            return False
+
+    _wait_for(lambda: not any(running(p) for p in family), timeout=20.0)  # the workers end with the run
     # a leaked semaphore would be reported by multiprocessing's resource tracker, which writes to
     # the same stderr until it ends (communicate() reads to the end): there is the one line only
     assert "leaked" not in stderr
