@@ -3,12 +3,15 @@
 Memory stays bounded for long runs: rows arrive in blocks from the master and are written as
 they come.  The resolved configuration goes into the file's key-value metadata when the file
 is opened; whether the run completed (and its error, or why it ended early) is added when it is
-closed, so the rows of a failed run are kept and marked incomplete.
+closed, so the rows of a failed run are kept and marked incomplete.  The file is written under a
+temporary name and renamed into place when closed: a reader never sees half a file (``abort``
+drops it).
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +22,11 @@ import pyarrow.parquet as pq
 class ParquetRecorder:
     """``open(columns)``, ``write(rows)`` any number of times, ``close(complete, error)``."""
 
-    def __init__(self, path: str | Path, metadata: dict | None = None, batch_rows: int = 65536):
+    def __init__(self, path: str | Path, metadata: dict | None = None, batch_rows: int = 65536,
+                 key_values: dict[str, str] | None = None):
         self.path = Path(path)
         self.metadata = dict(metadata or {})
+        self.key_values = dict(key_values or {})  # further ``cranewear.*`` entries (the run id)
         self.batch_rows = batch_rows
         self._writer: pq.ParquetWriter | None = None
         self._pending: list[np.ndarray] = []
@@ -31,13 +36,17 @@ class ParquetRecorder:
     def open(self, columns: list[str], types: list[str] | None = None) -> None:
         """Columns and their types (float64 by default; int64, uint64, bool)."""
         self.columns = list(columns)
+        from .outdir import temporary
+
         self.types = list(types or ["float64"] * len(columns))
         meta = {b"cranewear.config": json.dumps(self.metadata, default=str).encode()}
+        meta.update({k.encode(): v.encode() for k, v in self.key_values.items()})
         arrow = {"float64": pa.float64(), "int64": pa.int64(), "uint64": pa.uint64(), "bool": pa.bool_()}
         self.schema = pa.schema([pa.field(c, arrow[t]) for c, t in zip(columns, self.types)], metadata=meta)
         self._typed = any(t != "float64" for t in self.types)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = pq.ParquetWriter(str(self.path), self.schema, compression="zstd")
+        self._tmp = temporary(self.path)
+        self._writer = pq.ParquetWriter(str(self._tmp), self.schema, compression="zstd")
 
     def write(self, rows) -> None:
         """Rows [time, values...]: a float array, or (with typed columns) lists of values."""
@@ -79,6 +88,17 @@ class ParquetRecorder:
         self._writer.add_key_value_metadata(status)
         self._writer.close()
         self._writer = None
+        os.replace(self._tmp, self.path)
+
+    def abort(self) -> None:
+        """Drop the file being written (an interrupted run)."""
+        if self._writer is None:
+            return
+        try:
+            self._writer.close()
+        finally:
+            self._writer = None
+            self._tmp.unlink(missing_ok=True)
 
 
 def read_metadata(path: str | Path) -> dict[str, str]:
