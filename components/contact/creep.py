@@ -21,7 +21,11 @@ from typing import Callable
 
 from components.contact.fastsim import FastsimResult
 
-#: Force tolerance of the inverse problem, relative to mu N.
+#: Force tolerance of the inverse problem: DEMAND_TOLERANCE of the demand, at least
+#: FORCE_TOLERANCE of mu N.  1e-4 of the force is 2e-4 of the friction power in partial slip
+#: (P ~ F^2), far below what the wear model resolves; each further digit costs a tangential
+#: solution per step (measured: 1e-6 mu N took the contact FMU's doStep from 6.7 to 10.2 us).
+DEMAND_TOLERANCE = 1.0e-4
 FORCE_TOLERANCE = 1.0e-6
 #: Largest number of FASTSIM evaluations per solve.
 MAX_EVALUATIONS = 60
@@ -63,7 +67,8 @@ def solve_longitudinal_creepage(demand_fx: float, longitudinal: Callable[[float]
                                 f11: float, mu: float, normal_force: float, speed: float,
                                 v_slip_drive: float, warm_start: WarmStart | None = None) -> CreepSolution:
     """xi with FASTSIM Fx(xi) = demand_fx (N, force of the rail on the wheel), by a warm-started
-    bracketed secant (Illinois); ``longitudinal(xi)`` evaluates FASTSIM at the step's other
+    bracketed secant (Illinois), to DEMAND_TOLERANCE of the demand (at least FORCE_TOLERANCE mu N);
+    ``longitudinal(xi)`` evaluates the tangential solution at the step's other
     creepages.  A warm start of the same direction gives the first point and a Newton step
     with its slope.  Requires N > 0, f11 > 0, V != 0."""
     if not (normal_force > 0.0 and f11 > 0.0 and speed != 0.0):
@@ -71,7 +76,7 @@ def solve_longitudinal_creepage(demand_fx: float, longitudinal: Callable[[float]
                          f"{normal_force}, {f11}, {speed}")
     direction = -1.0 if demand_fx > 0.0 else 1.0
     target = abs(demand_fx)
-    tolerance = FORCE_TOLERANCE * mu * normal_force
+    tolerance = max(DEMAND_TOLERANCE * abs(demand_fx), FORCE_TOLERANCE * mu * normal_force)
     t_cap = creepage_cap(mu, normal_force, f11, speed, v_slip_drive)
     evaluations = 0
 

@@ -26,6 +26,7 @@
 /* STRIPS_PER_PATCH (strip_tangential.h) strip slots per patch (components.variables) */
 typedef char strip_slots_per_patch_check[(MAX_STRIPS == MAX_PATCHES * STRIPS_PER_PATCH) ? 1 : -1];
 #define MIN_SHARE 1.0e-9
+#define DEMAND_TOLERANCE 1.0e-4 /* components.contact.creep */
 #define FORCE_TOLERANCE 1.0e-6
 #define MAX_EVALUATIONS 60
 
@@ -161,6 +162,7 @@ typedef struct {
     double shear_modulus;
     int n_strips, bound;
     double warm_xi, warm_slope;   /* previous step's solution of the inverse problem */
+    int fallback_logged;          /* the Hertz fallback was logged (once per instance) */
 } contact_model;
 
 /* Normal and parabolic strip peaks carrying exactly the patch load (patches.strip_pressures):
@@ -301,7 +303,7 @@ static int solve_creepage(creep_problem *cp, double demand, double f11, double n
                           double v_slip_drive, double *warm_xi, double *warm_slope, int update,
                           double *xi, tangential *out) {
     const double target = fabs(demand);
-    const double tolerance = FORCE_TOLERANCE * cp->mu * normal_force;
+    const double tolerance = fmax(DEMAND_TOLERANCE * fabs(demand), FORCE_TOLERANCE * cp->mu * normal_force);
     const double xi_sat = 32.0 * cp->mu * normal_force / (3.0 * M_PI * f11);
     const double t_cap = fmax(2.0 * xi_sat, v_slip_drive / fabs(cp->speed));
     double t, slope_start, t_lo = 0.0, f_lo = 0.0, t_hi = 0.0, f_hi = 0.0, best_t;
@@ -568,6 +570,12 @@ static int evaluate(cw_instance *inst, int advance) {
         r[CW_R_f22] = f22;
         inst->i[CW_I_n_patches] = n_patches;
         inst->b[CW_B_hertz_fallback] = fallback;
+        if (fallback && !m->fallback_logged) {
+            m->fallback_logged = 1;
+            cw_log(inst, CW_WARNING, "contact: a Hertz patch at dy = %g m has no Hertz solution (conformal point: smaller "
+                   "relative curvature <= 0); the widest admitted ellipse is used, hertz_fallback is set "
+                   "(logged once)", dy);
+        }
     }
     if (V == 0.0) {
         const double limit = mu * N;

@@ -393,3 +393,25 @@ def test_an_fmu_failure_on_a_dask_worker_stops_the_study_with_instance_and_time(
     with pytest.raises(StudyError, match=pattern):
         _run(study, write=True)
     _check_partial(study.output, pattern, finished=1)
+
+
+# ---- what the contact did -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", ["paper", "strip"])
+def test_the_iterations_say_what_the_contact_did(method):
+    """One double cycle on the new wheel: the contact statistics of the iteration table are those
+    of the Hertz patch of the wheel loads the cycle sees (the Kik-Piotrowski patch equals Hertz's
+    on the new wheel, DESIGN 6.4): the peak pressures lie between Hertz's p0 at half and at 1.5
+    times the static load (the mast's load transfer while the crane accelerates), a single patch, mean semi-axes within 15 % of the static Hertz
+    patch's, and the Jendel shares sum to one (all mild here: v_s < 0.2 m/s and p < 0.8 H)."""
+    from components.contact.hertz import nominal_patch
+
+    r = _run(_study(wear={"method": method, "amplification": "none"}))
+    row = next(x for x in r.iterations if x["wheel"] == "front")
+    a, b, p0 = nominal_patch(68000.0)
+    assert nominal_patch(0.5 * 68000.0)[2] * 1e-6 < row["p0_mean_MPa"] <= row["p0_max_MPa"] < nominal_patch(1.5 * 68000.0)[2] * 1e-6
+    assert row["a_mean_mm"] == pytest.approx(a * 1e3, rel=0.15) and row["b_mean_mm"] == pytest.approx(b * 1e3, rel=0.15)
+    assert row["multi_patch_share"] == 0.0
+    shares = [row[f"jendel_{k}_share"] for k in range(1, 5)]
+    assert sum(shares) == pytest.approx(1.0, rel=1e-12) and shares[0] == pytest.approx(1.0)

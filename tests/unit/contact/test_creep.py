@@ -28,8 +28,8 @@ def solve(demand, eta=0.0, phi=0.0, speed=3.0, warm_start=None, v_slip_drive=0.1
 
 @pytest.mark.parametrize("eta, phi, speed", [(0.0, 0.0, 3.0), (8e-4, 0.0, 3.0), (-5e-4, 0.6, -2.0), (1e-4, -0.3, 0.02)])
 def test_demand_round_trips_through_the_creepage(eta, phi, speed):
-    tolerance = 1e-6 * MU * N
     for demand in (1.0, 150.0, -2500.0, 7000.0, -11000.0, 13000.0, 13550.0):
+        tolerance = max(1e-4 * abs(demand), 1e-6 * MU * N)  # creep.DEMAND_TOLERANCE, FORCE_TOLERANCE
         solution = solve(demand, eta, phi, speed)
         assert not solution.gross_slip
         assert solution.result.Fx == pytest.approx(demand, abs=tolerance)
@@ -75,7 +75,7 @@ def test_warm_start_from_the_previous_step_saves_evaluations():
     warm, start = [], None
     for d in np.linspace(4000, 4100, 10):
         s = solve(d, warm_start=start)
-        assert s.result.Fx == pytest.approx(d, abs=1e-6 * MU * N)
+        assert s.result.Fx == pytest.approx(d, rel=1e-4)  # creep.DEMAND_TOLERANCE
         warm.append(s.evaluations)
         start = s.warm_start
     assert sum(warm[1:]) < 0.7 * sum(cold[1:])

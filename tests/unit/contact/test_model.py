@@ -75,7 +75,7 @@ def test_crane_start_values_match_the_models_creep_coefficients(new_wheel):
 def test_demanded_force_is_carried(new_wheel, V):
     for demand in (-9000.0, 50.0, 6000.0):
         out = new_wheel.evaluate(N, V, 0.001, 0.0, demand, 2e-4)
-        assert out["Fx_c"] == pytest.approx(demand, abs=1e-6 * 0.2 * N)
+        assert out["Fx_c"] == pytest.approx(demand, abs=max(1e-4 * abs(demand), 1e-6 * 0.2 * N))
         assert not out["gross_slip"]
         assert out["xi"] * demand < 0.0
         assert out["P_fric"] > 0.0 and out["v_slide"] == pytest.approx(out["P_fric"] / math.hypot(out["Fx_c"], out["Fy_c"]))
@@ -148,7 +148,7 @@ def test_groove_gives_two_points_or_a_wider_conformal_patch(new_wheel, grooved_w
     worn = grooved_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)
     point = grooved_wheel.table.lookup(0.0)
     assert point.two_point or worn["b"] > new["b"]
-    assert worn["Fx_c"] == pytest.approx(5000.0, abs=0.02)
+    assert worn["Fx_c"] == pytest.approx(5000.0, rel=1e-4)  # creep.DEMAND_TOLERANCE
     if point.two_point:
         assert worn["Fy_c"] == pytest.approx(0.0, abs=1e-6 * N)
 
@@ -167,8 +167,9 @@ def test_step_warm_starts_and_agrees_with_a_cold_start():
     for demand in np.linspace(2000.0, 2600.0, 7):
         warm = model.step(N, 3.0, 0.0005, 0.0, demand, 1e-4)
         cold = ContactModel(HERTZ).evaluate(N, 3.0, 0.0005, 0.0, demand, 1e-4)
-        assert warm["xi"] == pytest.approx(cold["xi"], rel=1e-5)
-        assert warm["Fx_c"] == pytest.approx(demand, abs=1e-6 * 0.2 * N)
+        # both within creep.DEMAND_TOLERANCE (1e-4) of the demand, so their creepages within 2e-4
+        assert warm["xi"] == pytest.approx(cold["xi"], rel=2e-4)
+        assert warm["Fx_c"] == pytest.approx(demand, abs=max(1e-4 * abs(demand), 1e-6 * 0.2 * N))
 
 
 def test_nan_input_is_refused_naming_it(new_wheel):
