@@ -15,6 +15,7 @@ from __future__ import annotations
 import contextlib
 import math
 import shutil
+import tempfile
 import time
 import uuid
 import warnings

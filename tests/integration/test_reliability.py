@@ -211,7 +211,8 @@ def test_a_killed_run_leaves_readable_marked_tables_and_the_next_run_cleans_up(t
     proc.wait()
     meta = read_meta(out / "iterations.parquet")  # never half a file: written by rename
     assert meta["cranewear.complete"] == "false"
-    for table in out.glob("*.parquet"):  # timeseries.parquet too, if it got that far
+    for table in out.glob("[!.]*.parquet"):  # timeseries.parquet too, if it got that far (a hidden
+        # temporary one a kill left behind is no table; the next run removes it, asserted below)
         read_meta(table)
     report = subprocess.run([*_command(), "report", str(out)], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert report.returncode == 0 and report.stderr == "", report.stderr  # no matplotlib legend warnings either
