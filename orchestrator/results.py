@@ -109,7 +109,7 @@ def write_first_iteration(study, first: dict, run_id: str = "") -> None:
     for name, comb in first.items():
         for k, yk in enumerate(y):
             rows.append({"instance": name, "y": float(yk), "depth": float(comb["depth_profile"][k]),
-                         "amplified": float(comb["increment"][k]), "linear": float(n * comb["depth_profile"][k]),
+                         "amplified": float(comb["amplified_n_amp"][k]), "linear": float(n * comb["depth_profile"][k]),
                          "volume": comb["volume"], "volume_archard": comb["volume_archard"]})
     _write(pd.DataFrame(rows), study.output / "first_iteration.parquet", metadata(study, True, "", run_id))
     with atomic(study.output / "first_iteration_grids.npz") as tmp:

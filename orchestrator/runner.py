@@ -359,6 +359,13 @@ def _amplified_grid(study: Study, grid: np.ndarray, seed: int, n_amp: int) -> np
     return amplified
 
 
+def amplified_profile(study: Study, grid: np.ndarray, seed: int, n_amp: int) -> np.ndarray:
+    """The circumferential mean of an iteration's grid amplified by n_amp (the study's
+    amplification, unsmoothed), at the profile points: Fig. 7's curve at the study's N whatever
+    N an iteration ran with."""
+    return _tread_grid(study).at_profile_points(_amplified_grid(study, grid, seed, n_amp).mean(axis=0))
+
+
 def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, seed: int) -> np.ndarray:
     """Profile increment of an iteration amplified by n_amp instead of N: the wear FMU's math
     (components.wear) on the chunks' summed grid."""
@@ -527,10 +534,11 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                         for j, yk in enumerate(y)
                     ]
                     if it == 0 and v == variants[0]:
-                        first[f"wear_{w}"] = comb
                         other = {"paper": "strip", "strip": "paper"}[study.wear.method]
-                        if s.compare_methods:
-                            first[f"wear_{w}_{other}"] = _combine(study, mine, f"wear_{w}_{other}", np.zeros(TREAD_POINTS))
+                        names = [f"wear_{w}"] + ([f"wear_{w}_{other}"] if s.compare_methods else [])
+                        for name in names:
+                            c = comb if name == f"wear_{w}" else _combine(study, mine, name, np.zeros(TREAD_POINTS))
+                            first[name] = {**c, "amplified_n_amp": amplified_profile(study, c["grid"], seed, n_amp)}
             if write:
                 results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id)
             if bar is not None:

@@ -415,3 +415,25 @@ def test_the_iterations_say_what_the_contact_did(method):
     assert row["multi_patch_share"] == 0.0
     shares = [row[f"jendel_{k}_share"] for k in range(1, 5)]
     assert sum(shares) == pytest.approx(1.0, rel=1e-12) and shares[0] == pytest.approx(1.0)
+
+
+def test_fig7_shows_the_studys_n_whatever_n_the_first_update_ran_with(tmp_path):
+    """Fig. 7's curves (first_iteration.parquet) are the first iteration amplified at the study's
+    N = N_amp, independent of a cap that lowered the update's N: a capped and an uncapped run give
+    the same curves; the normal amplification keeps the linear factor's volume (eq. 7 only moves
+    wear sideways; nothing reaches the tread's edges here) and lowers its peak."""
+    import pandas as pd
+
+    def fig7(folder, cap):
+        s = _study(folder, study={"profile_update": True, "max_update": cap},
+                   wear={"amplification": "normal", "N_amp": 100})
+        r = _run(s, write=True)
+        return r, pd.read_parquet(folder / "out" / "first_iteration.parquet")
+
+    capped, f_capped = fig7(tmp_path / "capped", 2e-6)
+    free, f_free = fig7(tmp_path / "free", 0.0)
+    assert capped.iterations[0]["amplification"] < 100 == free.iterations[0]["amplification"]
+    np.testing.assert_allclose(f_capped["amplified"], f_free["amplified"], rtol=1e-12, atol=0.0)
+    front = f_free[f_free["instance"] == "wear_front"]
+    assert front["amplified"].sum() == pytest.approx(front["linear"].sum(), rel=1e-3)
+    assert front["amplified"].max() < front["linear"].max()
