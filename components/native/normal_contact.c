@@ -504,7 +504,9 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
         return rc;
     }
     /* the loaded regions, at most NC_MAX_PATCHES of the largest loads (the scale restores N) */
-    int kept[NC_MAX_PATCHES], n_kept = 0, taken[NC_MAX_REGIONS] = {0};
+    int kept[NC_MAX_PATCHES], n_kept = 0;
+    int *taken = work->kept;
+    memset(taken, 0, sizeof work->kept);
     while (n_kept < NC_MAX_PATCHES) {
         int largest = -1;
         for (int i = 0; i < work->n_regions; i++)
@@ -520,6 +522,7 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
         if (taken[i])
             total += work->region[i].load;
     double scale = N / total;
+    work->scale = scale;
     out->approach = delta;
     out->load_scale = total / N;
     for (int i = 0; i < n_kept; i++)

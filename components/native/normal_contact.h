@@ -51,6 +51,11 @@ typedef struct nc_work {
     nc_region region[NC_MAX_REGIONS];
     double cross[NC_MAX_REGIONS]; /* normal displacement from the other patches at each reference (m) */
     int n_regions;
+    /* set by nc_solve: the regions it kept as patches (loaded, the NC_MAX_PATCHES largest) and the
+     * scale N / (their load sum) of their pressures; the solution on the samples themselves
+     * (normal_table.c) is xl[k], peak scale shape[k] over each kept region's samples */
+    int kept[NC_MAX_REGIONS];
+    double scale;
 } nc_work;
 
 /* Solve the normal contact of n gap samples (3 <= n <= NC_MAX_SAMPLES) under normal force N (N)

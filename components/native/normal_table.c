@@ -32,30 +32,15 @@ static int sample_fields(const double *gap, const double *r_roll, const double *
                          double E, double nu, nc_work *work, float *xl, float *p, char *err, size_t nerr)
 {
     nc_result res;
-    double total = 0.0, scale;
-    int taken[NC_MAX_REGIONS] = {0}, n_kept = 0, i, k;
+    int i, k;
     if (nc_solve(0.0, h, gap, r_roll, gamma, n, N, E, nu, 1, work, &res, err, (int)nerr) != NC_OK) return -1;
-    /* the regions nc_solve keeps: loaded, the NC_MAX_PATCHES largest (ties: the first) */
-    while (n_kept < NC_MAX_PATCHES) {
-        int largest = -1;
-        for (i = 0; i < work->n_regions; i++)
-            if (!taken[i] && work->region[i].load > 0.0 &&
-                (largest < 0 || work->region[i].load > work->region[largest].load))
-                largest = i;
-        if (largest < 0) break;
-        taken[largest] = 1;
-        n_kept++;
-    }
-    for (i = 0; i < work->n_regions; i++)
-        if (taken[i]) total += work->region[i].load;
-    scale = N / total;
     for (k = 0; k < n; k++) xl[k] = p[k] = 0.0f;
     for (i = 0; i < work->n_regions; i++) {
         const nc_region *r = &work->region[i];
-        if (!taken[i]) continue;
+        if (!work->kept[i]) continue;
         for (k = r->lo; k <= r->hi; k++) {
             xl[k] = (float)work->xl[k];
-            p[k] = (float)(r->peak * scale * work->shape[k]);
+            p[k] = (float)(r->peak * work->scale * work->shape[k]);
         }
     }
     return 0;
@@ -198,7 +183,7 @@ int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches,
                 if (t->hi[node] > c_hi) c_hi = t->hi[node];
             }
         }
-        for (c = 0; c < NT_CELLS; c++) xl[c] = p[c] = 0.0;
+        /* only c_first .. c_last - 1 is interpolated, and runs and strips read nothing else */
         c_first = c_lo;
         c_last = c_hi;
     }
