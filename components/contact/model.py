@@ -149,7 +149,7 @@ class ContactModel:
         if NORMAL_MODELS[params.normal] == "kik_piotrowski":
             from components.contact.normal_table import NormalTable
 
-            self.normal_table = NormalTable.build(self.table.profile, params, n=table_nodes)
+            self.normal_table = NormalTable(self.table.profile, params, n=table_nodes)
 
     def patches(self, N: float, dy: float) -> list[StripPatch]:
         """The contact patches at normal force N > 0 (N) and lateral offset dy (m), by decreasing

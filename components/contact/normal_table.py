@@ -59,10 +59,6 @@ class NormalTable:
         self.loads = n_ref * np.array(LOAD_FACTORS)
         self._nodes: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
 
-    @classmethod
-    def build(cls, profile: WheelProfile, params, n: int = 401) -> "NormalTable":
-        return cls(profile, params, n)
-
     def dy_node(self, k: int) -> float:
         return self.dy_min + (self.dy_max - self.dy_min) * k / (self.n - 1)
 
