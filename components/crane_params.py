@@ -42,6 +42,18 @@ PAPER_CRANE: dict[str, ParameterValue] = {
     "irr_wavelength_min": ParameterValue(3.0, "A: shortest irregularity wavelength (DESIGN 8.2)"),
     "irr_wavelength_max": ParameterValue(30.0, "A: longest irregularity wavelength (DESIGN 8.2)"),
     "irr_seed": ParameterValue(1.0, "A: seed of the irregularity phases"),
+    # travel drive of the front wheel (DESIGN 5.4): a frequency-converter-fed 4-pole motor
+    "J_wheel": ParameterValue(4.0, "A: solid steel wheel 500 mm x 80 mm with hub, 0.5 m R^2 of 125 kg"),
+    "J_motor": ParameterValue(0.3, "A: rotor, brake and coupling of a 30 kW 4-pole motor (catalogue range 0.2-0.4 kg m2)"),
+    "gear_ratio": ParameterValue(10.0, "A: motor at 1530 rpm for the 4 m/s travel speed on the 500 mm wheel"),
+    "gear_efficiency": ParameterValue(0.95, "A: two-stage helical-bevel gearbox"),
+    "T_motor_max": ParameterValue(350.0, "A: converter torque limit, 180 % of the 195 N m rated torque of a 30 kW 4-pole motor"),
+    "speed_gain": ParameterValue(95.0, "A: speed controller gain at the motor, crossover 10 rad/s on the reflected crane inertia"),
+    "speed_reset_time": ParameterValue(0.4, "A: speed controller reset time, 4 / crossover"),
+    "position_gain": ParameterValue(1.0, "A: position loop gain (laser positioning), a tenth of the speed loop's crossover"),
+    "traction_control": ParameterValue(0.0, "A: traction control off (share of mu N R the torque is limited to; 0 = off)"),
+    "mu_bearing": ParameterValue(0.0018, "A: spherical roller bearings, friction coefficient 0.0018 of the SKF general catalogue (2018)"),
+    "d_bearing": ParameterValue(0.12, "A: bearing bore of a 500 mm crane wheel block"),
 }
 
 #: Wheel material for the nominal creep coefficients (start values of f11, f22).

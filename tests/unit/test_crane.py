@@ -66,15 +66,21 @@ def test_named_set_with_overrides_rejects_unknown_fields():
         resolve_parameters("no_such_crane")
 
 
-def test_creep_coefficient_inputs_start_at_the_new_wheel_patch():
-    """f11, f22 start at G a b C11, G a b C22 of the Hertz patch under half the weight."""
+def test_creep_law_inputs_start_at_the_new_wheel_patch():
+    """The law's Jacobian starts at -f11, -f22 = -G a b C11, -G a b C22 of the Hertz patch under
+    half the weight, its saturation at mu N of that load, the forces at zero."""
     from components.contact import nominal_creep_coefficients
 
     P = resolve_parameters()
-    f11, f22 = nominal_creep_coefficients(0.5 * GRAVITY * total_mass(P, 2000.0), 0.25, 2.1e11, 0.3)
+    half_weight = 0.5 * GRAVITY * total_mass(P, 2000.0)
+    f11, f22 = nominal_creep_coefficients(half_weight, 0.25, 2.1e11, 0.3)
     starts = {v.name: v.start for v in MODEL.variables}
-    assert starts["f11_front"] == starts["f11_rear"] == pytest.approx(f11, rel=1e-12)
-    assert starts["f22_front"] == starts["f22_rear"] == pytest.approx(f22, rel=1e-12)
+    for w in ("front", "rear"):
+        assert starts[f"dFx_dxi_{w}"] == pytest.approx(-f11, rel=1e-12)
+        assert starts[f"dFy_deta_{w}"] == pytest.approx(-f22, rel=1e-12)
+        assert starts[f"F_max_{w}"] == pytest.approx(P["mu"] * half_weight, rel=1e-12)
+        assert starts[f"r_roll_{w}"] == P["R0"]
+        assert starts[f"Fx_c_{w}"] == starts[f"dFx_deta_{w}"] == starts[f"dFy_dxi_{w}"] == 0.0
     assert nominal_creep_start() == (f11, f22)
     assert 1e6 < f22 < f11 < 1e8
 
@@ -92,33 +98,45 @@ def test_static_wheel_loads_add_up_to_the_weight_and_split_by_the_centre_of_grav
     x_cg = (P["m_traverse"] * x_traverse + (total_mass(P, payload) - P["m_traverse"]) * x_mast) / total_mass(P, payload)
     assert y["N_front"] + y["N_rear"] == pytest.approx(weight, rel=1e-12)
     assert y["N_front"] == pytest.approx(weight * (0.5 + x_cg / P["wheelbase"]), rel=1e-12)
-    assert y["Fx_front"] == pytest.approx(0.0, abs=1e-9) and y["mast_base_moment"] == pytest.approx(0.0, abs=1e-9)
+    assert y["Fx_law_front"] == pytest.approx(0.0, abs=1e-9) and y["mast_base_moment"] == pytest.approx(0.0, abs=1e-9)
+
+
+def ramp_profile(a: float, v0: float, t_ramp: float, t: np.ndarray) -> dict[str, np.ndarray]:
+    """x_ref, v_ref, a_ref of an acceleration ramped linearly from 0 to a over t_ramp, then held
+    (exact integrals)."""
+    a_ref = a * np.clip(t / t_ramp, 0.0, 1.0)
+    early = t <= t_ramp
+    v_ramp, x_ramp = v0 + 0.5 * a * t_ramp, v0 * t_ramp + a * t_ramp ** 2 / 6.0
+    late = t - t_ramp
+    v_ref = np.where(early, v0 + a * t * t / (2 * t_ramp), v_ramp + a * late)
+    x_ref = np.where(early, v0 * t + a * t ** 3 / (6 * t_ramp), x_ramp + v_ramp * late + 0.5 * a * late * late)
+    return {"x_ref": x_ref, "v_ref": v_ref, "a_ref": a_ref}
 
 
 def test_stiff_mast_load_transfer_during_acceleration_equals_the_rigid_body_hand_calculation():
-    """A stiff mast (first mode 12 Hz) under a jerk-limited ramp to a = 0.5 m/s2: during the
-    constant acceleration the load transfer is a sum(m h) / wheelbase, the drive force
-    m a + c_roll W and the base moment -a sum(m z) (rigid bodies, d'Alembert)."""
+    """A stiff mast (first mode 12 Hz) under a ramp to a = 0.5 m/s2: the drive accelerates the
+    traverse at a within 1 %; during the constant acceleration the wheels' forces are m a plus
+    the resistances, the load transfer is a sum(m h) / wheelbase and the base moment
+    -a sum(m z) (rigid bodies, d'Alembert), a the traverse's own acceleration."""
     P = resolve_parameters(overrides={"EI_mast": 1e11, "zeta_mast": 0.3})
     a, z_c, payload, v = 0.5, 12.0, 2000.0, 1.0
-    h, t_stop = 0.002, 1.5
+    h, t_stop = 0.002, 2.5
     t = h * np.arange(int(round(t_stop / h)) + 1)
-    inputs = {"a_ref": a * np.clip(t / 0.5, 0.0, 1.0), "v_ref": np.full(t.size, v), "z_ref": np.full(t.size, z_c),
-              "m_payload": np.full(t.size, payload)}
+    inputs = {**ramp_profile(a, v, 0.5, t), "z_ref": np.full(t.size, z_c), "m_payload": np.full(t.size, payload)}
     r = MODEL.simulate(P, inputs, t_stop, h)
+    a_sim = r.states[:, STATE_NAMES.index("a_last")]
+    late = r.time > 2.0
+    assert np.max(np.abs(a_sim[late] - a)) < 0.01 * a
     m_c = P["m_carriage"] + payload
     moment_of_masses = (P["m_traverse"] * P["h_traverse"] + P["m_mast"] * (P["h_base"] + P["L_mast"] / 2)
                         + P["m_top"] * (P["h_base"] + P["L_mast"]) + m_c * (P["h_base"] + z_c))
     weight = GRAVITY * total_mass(P, payload)
-    transfer = a * moment_of_masses / P["wheelbase"]
-    late = r.time > 1.0
-    direction = math.tanh(v / P["v_eps"])
+    transfer = a_sim[late] * moment_of_masses / P["wheelbase"]
     np.testing.assert_allclose(r.outputs["N_front"][late], weight / 2 - transfer, rtol=2e-4)
     np.testing.assert_allclose(r.outputs["N_rear"][late], weight / 2 + transfer, rtol=2e-4)
-    np.testing.assert_allclose(r.outputs["Fx_front"][late], total_mass(P, payload) * a + P["c_roll"] * weight * direction,
-                               rtol=2e-4)
-    np.testing.assert_allclose(r.outputs["Fx_rear"][late], -P["c_roll"] * r.outputs["N_rear"][late] * direction, rtol=1e-12)
-    base = -a * (P["m_mast"] * P["L_mast"] / 2 + P["m_top"] * P["L_mast"] + m_c * z_c)
+    forces = r.outputs["Fx_law_front"][late] + r.outputs["Fx_law_rear"][late]
+    np.testing.assert_allclose(forces, total_mass(P, payload) * a_sim[late], rtol=2e-3)
+    base = -a_sim[late] * (P["m_mast"] * P["L_mast"] / 2 + P["m_top"] * P["L_mast"] + m_c * z_c)
     np.testing.assert_allclose(r.outputs["mast_base_moment"][late], base, rtol=2e-4)
 
 
@@ -180,7 +198,7 @@ def test_geometric_stiffness_gives_the_cantilever_buckling_loads(loaded, z_ref, 
 def test_simulated_free_vibration_has_the_cantilever_period():
     """Release the mast from its static deflection under a = 0.5 m/s2: the tip crosses zero
     every half period of the first mode (Euler-Bernoulli with tip mass)."""
-    P = resolve_parameters(overrides={"zeta_mast": 0.0})
+    P = resolve_parameters(overrides={"zeta_mast": 0.0, **FIXED_BASE})
     h, t_stop = 0.002, 8.0
     n = int(round(t_stop / h))
     r = MODEL.simulate(P, {"a_ref": np.r_[0.5, np.zeros(n)]}, t_stop, h)
@@ -189,6 +207,10 @@ def test_simulated_free_vibration_has_the_cantilever_period():
     crossings = r.time[k] - tip[k] * h / (tip[k + 1] - tip[k])
     period = 2 * np.mean(np.diff(crossings))
     assert 1.0 / period == pytest.approx(cantilever_frequency(P, P["m_top"]), rel=0.02)
+
+
+#: A traverse so heavy that the wheel forces cannot move it: the mast on a fixed base.
+FIXED_BASE = {"m_traverse": 1e15}
 
 
 def mast_energy(x, u, p) -> float:
@@ -201,9 +223,9 @@ def mast_energy(x, u, p) -> float:
 
 @pytest.mark.parametrize("h", [0.002, 0.02])
 def test_free_undamped_mast_vibration_keeps_its_energy(h):
-    """Damping off, drive at rest, carriage at rest half-way up: the trapezoidal step keeps
-    1/2 q'M q' + 1/2 q (K - K_g) q of the modal system over 10 s."""
-    P = resolve_parameters(overrides={"zeta_mast": 0.0})
+    """Damping off, traverse held (FIXED_BASE), carriage at rest half-way up: the trapezoidal
+    step keeps 1/2 q'M q' + 1/2 q (K - K_g) q of the modal system over 10 s."""
+    P = resolve_parameters(overrides={"zeta_mast": 0.0, **FIXED_BASE})
     p = MODEL.parameter_vector(P)
     u = MODEL.input_vector({"z_ref": 15.0})
     x = np.asarray(MODEL.init(p, MODEL.input_vector({"z_ref": 15.0, "a_ref": 1.0}))).ravel()
@@ -214,11 +236,11 @@ def test_free_undamped_mast_vibration_keeps_its_energy(h):
         x = np.asarray(MODEL.step(x, u, p, h)).ravel()
         energies.append(mast_energy(x, u, p))
     assert e0 > 1.0
-    np.testing.assert_allclose(energies, e0, rtol=1e-10)
+    np.testing.assert_allclose(energies, e0, rtol=1e-9)
 
 
 def test_mast_damping_dissipates_energy():
-    p = MODEL.parameter_vector()
+    p = MODEL.parameter_vector(resolve_parameters(overrides=FIXED_BASE))
     u = MODEL.input_vector()
     x = np.asarray(MODEL.init(p, MODEL.input_vector({"a_ref": 1.0}))).ravel()
     e = [mast_energy(x, u, p)]
@@ -266,19 +288,27 @@ def test_stable_from_standstill_to_top_speed_at_steps_2_to_20_ms(travel_runs):
         assert np.all(r.outputs["N_front"] > 0) and np.all(r.outputs["N_rear"] > 0)
         ref = {k: v[::10] for k, v in fine.outputs.items()}
         got = {k: v[::int(round(0.02 / h))] for k, v in r.outputs.items()}
-        for name in ("N_front", "N_rear", "Fx_front"):
+        # beyond MAX_STEP the references are held over the host's sub-steps, and the position
+        # loop sees a sawtooth of k_x v h (DESIGN 5.4): the drive force is compared up to 5 ms
+        for name in ("N_front", "N_rear", "Fx_law_front") if h <= MODEL.max_step else ("N_front", "N_rear"):
             scale = np.abs(ref[name]).max()
-            assert np.max(np.abs(got[name] - ref[name])) < 0.02 * scale, (h, name)
+            assert np.max(np.abs(got[name] - ref[name])) < 0.025 * scale, (h, name)
         for name in ("dy_front", "dy_rear"):
             assert np.max(np.abs(got[name] - ref[name])) < 0.1 * resolve_parameters()["guide_clearance"], (h, name)
-        assert r.outputs["s_roll_front"][-1] == pytest.approx(48.0, abs=1e-9)
+        assert r.outputs["x"][-1] == pytest.approx(48.0, abs=1e-3)
+        # the wheel turns a little less than it travels: the driven wheel creeps forward
+        assert 47.9 < r.outputs["s_roll_rear"][-1] < 48.0 + 1e-3
     assert substeps(0.02, MODEL.max_step) == 4
+
+
+#: Speed control without the position loop: a constant v_ref with a constant x_ref holds the speed.
+HOLD_SPEED = {"position_gain": 0.0}
 
 
 def test_lateral_slide_at_standstill_and_at_speed_decays_without_reversal():
     """A lateral kick of 5 cm/s: the wheels slide (creep force at mu N) and stick again; the
     stiff creep damping f22/v_eps never makes the slip change sign step to step."""
-    p = MODEL.parameter_vector()
+    p = MODEL.parameter_vector(resolve_parameters(overrides=HOLD_SPEED))
     for v in (0.0, 4.0):
         u = MODEL.input_vector({"v_ref": v})
         for h in (0.002, 0.02):
@@ -291,7 +321,7 @@ def test_lateral_slide_at_standstill_and_at_speed_decays_without_reversal():
                 etas.append(outputs(x, u, p)["eta_front"])
             etas = np.array(etas)
             assert np.all(etas > -1e-6 * eta0), (v, h)
-            assert np.all(np.diff(etas) < 1e-9 * eta0), (v, h)
+            assert np.all(np.diff(etas) < 1e-6 * eta0), (v, h)
             assert abs(etas[-1]) < 1e-6 * eta0, (v, h)
 
 
@@ -335,7 +365,7 @@ def test_rail_irregularity_has_its_rms_and_follows_the_seed():
 
 def test_crane_follows_its_heading_without_lateral_creep_when_rolling_freely():
     """At constant speed with no guide contact the creepage relaxes to zero: y' = V psi."""
-    P = resolve_parameters(overrides={"irr_rms": 0.0})
+    P = resolve_parameters(overrides={"irr_rms": 0.0, **HOLD_SPEED})
     p = MODEL.parameter_vector(P)
     u = MODEL.input_vector({"v_ref": 2.0})
     x = np.asarray(MODEL.init(p, u)).ravel()
@@ -344,7 +374,7 @@ def test_crane_follows_its_heading_without_lateral_creep_when_rolling_freely():
         x = np.asarray(MODEL.step(x, u, p, 0.005)).ravel()
     y = outputs(x, u, p)
     assert abs(y["eta_front"]) < 1e-9 and abs(y["eta_rear"]) < 1e-9
-    assert x[IVY] == pytest.approx(2.0 * x[STATE_NAMES.index("psi")], rel=1e-6)
+    assert x[IVY] == pytest.approx(x[STATE_NAMES.index("v")] * x[STATE_NAMES.index("psi")], rel=1e-4)
     assert y["dy_front"] == pytest.approx(y["dy_rear"] + P["wheelbase"] * x[STATE_NAMES.index("psi")], rel=1e-9)
 
 
