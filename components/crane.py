@@ -53,10 +53,12 @@ travel motor; rear idle):
 Integration over one step h (inputs held, DESIGN 5.6): velocities by implicit Euler, the mast's
 displacements by the trapezoidal rule (which keeps the energy of a free undamped vibration), the
 travel position and the wheel angles by the trapezoidal rule of their speeds, the lateral
-displacements by implicit Euler.  The implicit equations are solved by SECANT_PASSES Newton
-passes in which each law's secant F_max tanh(|u|)/|u| is frozen at the previous pass (a Picard
-iteration on the saturation, exact Newton on everything else): L-stable for the stiff creep
-(time constant ~25 us against a 5 ms step) and it never reverses a sliding wheel's slip.
+displacements by implicit Euler.  The implicit equations are solved by SECANT_PASSES passes in
+which each law's secant F_max tanh(|u|)/|u| is frozen at the previous pass (a Picard iteration
+on the saturation, exact Newton on everything else, which never reverses a sliding wheel's
+slip), then NEWTON_PASSES exact Newton passes, each kept only if no wheel's u reverses (in gross
+slip the secant converges slowly, Newton at once): L-stable for the stiff creep (time constant
+~25 us against a 5 ms step).
 """
 
 from __future__ import annotations
@@ -86,8 +88,12 @@ GUIDE_ROUNDING = 0.05
 #: and keeps the paper mast's third mode (22 Hz) resolved (omega h = 0.7): the trapezoidal rule
 #: does not damp modes it cannot resolve.
 MAX_STEP = 0.005
-#: Newton passes of a step, each with the creep laws' secants at the previous pass's state.
-SECANT_PASSES = 3
+#: Passes of a step's implicit equations with the creep laws' secants frozen at the previous
+#: pass (robust: they never reverse a slip), then Newton passes with the exact tangent (fast in
+#: gross slip, where the secant converges slowly); a Newton pass that would reverse some
+#: wheel's slip direction is not taken.
+SECANT_PASSES = 2
+NEWTON_PASSES = 2
 #: Largest |F0| / F_max the local law is matched at: beyond it (deep in gross slip) the law is
 #: matched at this share, where its slope is still finite (tanh^-1 0.99 = 2.65).
 LAW_SATURATION = 0.99
@@ -373,9 +379,12 @@ def _series_or(z, small, series, exact):
     return ca.if_else(tiny, series(z), exact(z_safe))
 
 
-def tanh_ratio(z):
-    """tanh(z) / z, continued by its series 1 - z^2/3 at z -> 0."""
-    return _series_or(z, 1e-4, lambda t: 1.0 - t * t / 3.0, lambda t: ca.tanh(t) / t)
+def tanh_ratio_squared(z2):
+    """tanh(z) / z as a function of z^2 >= 0, continued by its series 1 - z^2/3 at z -> 0
+    (smooth, with finite derivatives at z = 0)."""
+    tiny = z2 < 1e-8
+    safe = ca.if_else(tiny, 1.0, z2)
+    return ca.if_else(tiny, 1.0 - z2 / 3.0, ca.tanh(ca.sqrt(safe)) / ca.sqrt(safe))
 
 
 def local_creep_law(F0, J, F_max, s0):
@@ -413,7 +422,7 @@ def law_force(law, s, secant_at=None):
     u0, A, fm = law
     u = u0 + ca.mtimes(A, s)
     at = u if secant_at is None else u0 + ca.mtimes(A, secant_at)
-    return fm * tanh_ratio(ca.sqrt(at[0] ** 2 + at[1] ** 2)) * u
+    return fm * tanh_ratio_squared(at[0] ** 2 + at[1] ** 2) * u, u
 
 
 class _Crane:
@@ -554,7 +563,8 @@ class _Crane:
         return dict(lever=lever, dy=dy, slope=slope, s=ca.vertcat(xi, eta), slip_speed=speed)
 
     def creep_force(self, w, s, secant_at=None):
-        """The local law's (Fx, Fy) of wheel w at creepage s (secant frozen at ``secant_at``)."""
+        """The local law's (Fx, Fy) of wheel w at creepage s (secant frozen at ``secant_at``)
+        and its argument u."""
         return law_force(self.law[w], s - self.s0[w], None if secant_at is None else secant_at - self.s0[w])
 
     def guide_force(self, dy):
@@ -586,11 +596,11 @@ def _step_residual(crane: _Crane, x0, w1, frozen, h):
     speed_f = ca.sqrt(fz["v"] ** 2 + P["v_eps"] ** 2)
 
     force_x = force_y = moment = 0
-    wheel_eq = {}
+    wheel_eq, u = {}, {}
     for w in WHEELS:
         kin = crane.wheel_kinematics(w, x1, new["v"], new[f"omega_{w}"], lat1, speed_f)
         kin_f = crane.wheel_kinematics(w, x_f, fz["v"], fz[f"omega_{w}"], lat_f, speed_f)
-        F = crane.creep_force(w, kin["s"], secant_at=kin_f["s"])
+        F, u[w] = crane.creep_force(w, kin["s"], secant_at=kin_f["s"])
         guide = crane.guide_force(kin["dy"])
         force_x += F[0]
         force_y += F[1] + guide
@@ -618,7 +628,7 @@ def _step_residual(crane: _Crane, x0, w1, frozen, h):
                  omega_front=new["omega_front"], omega_rear=new["omega_rear"], e_speed=new["e_speed"],
                  theta_front=s0["theta_front"] + 0.5 * h * (s0["omega_front"] + new["omega_front"]),
                  theta_rear=s0["theta_rear"] + 0.5 * h * (s0["omega_rear"] + new["omega_rear"]))
-    return residual, ca.vertcat(*[state[n] for n in STATE_NAMES])
+    return residual, ca.vertcat(*[state[n] for n in STATE_NAMES]), u
 
 
 def _symbols():
@@ -638,7 +648,7 @@ def _outputs(crane: _Crane, x) -> dict:
                   omega_motor=P["gear_ratio"] * s["omega_front"], torque_limited=drive["limited"])
     for w in WHEELS:
         kin = crane.wheel_kinematics(w, s["x"], s["v"], s[f"omega_{w}"], lat)
-        F = crane.creep_force(w, kin["s"])
+        F, _ = crane.creep_force(w, kin["s"])
         values.update({f"V_{w}": s["v"], f"omega_{w}": s[f"omega_{w}"], f"s_roll_{w}": P["R0"] * s[f"theta_{w}"],
                        f"dy_{w}": kin["dy"], f"yaw_{w}": s["psi"] - kin["slope"], f"xi_{w}": kin["s"][0],
                        f"eta_{w}": kin["s"][1], f"Fx_law_{w}": F[0], f"Fy_law_{w}": F[1]})
@@ -672,16 +682,27 @@ def build_casadi_model() -> CasadiModel:
     x0 = ca.vertcat(*[start[n] for n in STATE_NAMES])
     init = ca.Function("init", [p, u], [ca.cse(x0)], ["p", "u"], ["x0"])
 
-    # step: Newton passes on the implicit equations with the secants frozen at the last pass
+    # step: passes on the implicit equations, first with the secants frozen at the last pass,
+    # then exact Newton passes that are kept only where no wheel's slip reverses
     probe, frozen = ca.SX.sym("w_probe", len(_IMPLICIT)), ca.SX.sym("w_frozen", len(_IMPLICIT))
-    residual, _ = _step_residual(crane, x, probe, frozen, h)
+    residual, _, _ = _step_residual(crane, x, probe, frozen, h)
     jac = ca.jacobian(residual, probe)
+    exact, _, law_args = _step_residual(crane, x, probe, probe, h)
+    exact_jac = ca.jacobian(exact, probe)
     w = ca.vertcat(*[x[_I[n]] for n in _IMPLICIT])
     for _ in range(SECANT_PASSES):
         r_k = ca.substitute(residual, ca.vertcat(probe, frozen), ca.vertcat(w, w))
         j_k = ca.substitute(jac, ca.vertcat(probe, frozen), ca.vertcat(w, w))
         w = w - ca.solve(j_k, r_k)
-    _, x1 = _step_residual(crane, x, w, w, h)
+    for _ in range(NEWTON_PASSES):
+        candidate = w - ca.solve(ca.substitute(exact_jac, probe, w), ca.substitute(exact, probe, w))
+        keeps = 1
+        for wheel in WHEELS:
+            before = ca.substitute(law_args[wheel], probe, w)
+            after = ca.substitute(law_args[wheel], probe, candidate)
+            keeps = ca.logic_and(keeps, ca.dot(before, after) >= 0)
+        w = ca.if_else(keeps, candidate, w)
+    _, x1, _ = _step_residual(crane, x, w, w, h)
     step = ca.Function("step", [x, u, p, h], [ca.cse(x1)], ["x", "u", "p", "h"], ["x_next"])
 
     values = _outputs(crane, x)
@@ -731,7 +752,7 @@ def creep_law_function() -> ca.Function:
     function (for tests and the DESIGN's figures)."""
     F0, s0, s = ca.SX.sym("F0", 2), ca.SX.sym("s0", 2), ca.SX.sym("s", 2)
     J, F_max = ca.SX.sym("J", 2, 2), ca.SX.sym("F_max")
-    force = law_force(local_creep_law(F0, J, F_max, s0), s - s0)
+    force, _ = law_force(local_creep_law(F0, J, F_max, s0), s - s0)
     return ca.Function("law", [F0, J, F_max, s0, s], [force], ["F0", "J", "F_max", "s0", "s"], ["F"])
 
 

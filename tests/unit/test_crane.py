@@ -417,3 +417,238 @@ def test_a_carriage_above_the_mast_is_rejected_before_the_run():
         MODEL.simulate(None, {"z_ref": [0.0, 29.0, 10.0]}, 0.01, 0.005)
     with pytest.raises(InputError, match="m_payload"):
         MODEL.simulate(None, lambda t: {"m_payload": -5.0}, 0.01, 0.005)
+
+
+# --- the local creep-force law (DESIGN 5.5) ----------------------------------------------------
+
+def law(F0, J, F_max, s0, s) -> np.ndarray:
+    from components.crane import creep_law_function
+
+    return np.asarray(creep_law_function()(np.asarray(F0, float), np.asarray(J, float), float(F_max),
+                                            np.asarray(s0, float), np.asarray(s, float))).ravel()
+
+
+def law_jacobian(F0, J, F_max, s0, s, step=1e-9) -> np.ndarray:
+    """Central differences of the law (an oracle that does not use CasADi's derivatives)."""
+    out = np.empty((2, 2))
+    for k in range(2):
+        d = np.zeros(2)
+        d[k] = step
+        out[:, k] = (law(F0, J, F_max, s0, np.asarray(s) + d) - law(F0, J, F_max, s0, np.asarray(s) - d)) / (2 * step)
+    return out
+
+
+@pytest.mark.parametrize("F0, J, s0", [
+    ((0.0, 0.0), ((-2.0e7, 0.0), (0.0, -1.7e7)), (0.0, 0.0)),                 # Kalker's linear theory
+    ((4000.0, -1500.0), ((-1.2e7, 1.0e6), (8.0e5, -1.1e7)), (-3e-4, 1e-4)),     # partial slip, combined, spin
+    ((-9000.0, 300.0), ((-2.0e6, 5.0e4), (1.0e5, -4.0e6)), (2e-3, -1e-5)),      # near saturation
+])
+def test_local_law_matches_the_contact_value_and_jacobian_and_saturates_at_mu_n(F0, J, s0):
+    """At the contact's creepage the law gives the contact's forces and Jacobian; elsewhere its
+    magnitude stays below F_max and reaches it at large creepage (mu N)."""
+    F_max = 10000.0
+    np.testing.assert_allclose(law(F0, J, F_max, s0, s0), F0, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(law_jacobian(F0, J, F_max, s0, s0), J, rtol=2e-5, atol=1e-3 * np.abs(J).max())
+    rng = np.random.default_rng(3)
+    for s in rng.normal(scale=5e-3, size=(200, 2)):
+        assert np.linalg.norm(law(F0, J, F_max, s0, s)) <= F_max * (1 + 1e-12)
+    for direction in ((1.0, 0.0), (0.0, -1.0), (0.6, 0.8)):
+        far = law(F0, J, F_max, s0, np.asarray(s0) + 0.5 * np.asarray(direction))
+        assert np.linalg.norm(far) == pytest.approx(F_max, rel=1e-9)
+
+
+def test_local_law_at_zero_force_is_kalker_linear_theory_saturated_by_tanh():
+    """F0 = 0, J = -diag(f11, f22): F = -F_max tanh(|k|) k / |k| with k = (f11 xi, f22 eta) / F_max."""
+    f11, f22, F_max = 2.0e7, 1.7e7, 13000.0
+    J = ((-f11, 0.0), (0.0, -f22))
+    for xi, eta in ((1e-6, 0.0), (3e-4, -2e-4), (-5e-3, 1e-3), (0.0, 0.02)):
+        k = np.array([f11 * xi, f22 * eta]) / F_max
+        expected = -F_max * math.tanh(np.linalg.norm(k)) * k / np.linalg.norm(k)
+        np.testing.assert_allclose(law((0.0, 0.0), J, F_max, (0.0, 0.0), (xi, eta)), expected, rtol=1e-9)
+
+
+def test_local_law_leaves_little_lateral_force_when_the_longitudinal_force_nears_mu_n():
+    """Combined slip (one saturation for the resultant): a lateral creepage that alone gives
+    0.5 mu N gives about half of that when a longitudinal creepage that alone gives 0.95 mu N is
+    added; the resultant stays below mu N and points along (f11 xi, f22 eta)."""
+    f11, f22, F_max = 2.0e7, 1.7e7, 13000.0
+    J = ((-f11, 0.0), (0.0, -f22))
+    eta = -math.atanh(0.5) * F_max / f22
+    alone = law((0.0, 0.0), J, F_max, (0.0, 0.0), (0.0, eta))
+    assert alone[1] == pytest.approx(0.5 * F_max, rel=1e-9)
+    xi = -math.atanh(0.95) * F_max / f11
+    both = law((0.0, 0.0), J, F_max, (0.0, 0.0), (xi, eta))
+    assert np.linalg.norm(both) < F_max and both[0] > 0.9 * F_max and 0 < both[1] < 0.6 * alone[1]
+    assert both[1] / both[0] == pytest.approx(f22 * eta / (f11 * xi), rel=1e-9)
+
+
+# --- travel drive (DESIGN 5.3, 5.4) ----------------------------------------------------------
+
+def contact_loop(P: dict, inputs, t_stop: float, h: float, mu: float = 0.2):
+    """The crane with a stand-in contact in the loop: each step F_max_w = mu N_w of the crane's
+    last output, the law at Kalker's linear theory (F0 = 0, J = -diag(f11, f22)): the crane's
+    law against an analytic creep-force law, as the contact FMU would feed it at a new wheel."""
+    p = MODEL.parameter_vector(P)
+    n = int(round(t_stop / h))
+    u = MODEL.input_vector(inputs(0.0))
+    x = np.asarray(MODEL.init(p, u)).ravel()
+    rows, states = [outputs(x, u, p)], [x]
+    for k in range(n):
+        y = rows[-1]
+        u = MODEL.input_vector({**inputs((k + 1) * h), "F_max_front": mu * y["N_front"], "F_max_rear": mu * y["N_rear"]})
+        x = np.asarray(MODEL.step(x, u, p, h)).ravel()
+        states.append(x)
+        rows.append(outputs(x, u, p))
+    out = {name: np.array([r[name] for r in rows]) for name in rows[0]}
+    return h * np.arange(n + 1), out, np.array(states)
+
+
+def double_cycle_travel(z_ref: float = 10.0):
+    """The travel references of one FEM 9.851 double cycle, the carriage held at z_ref."""
+    from components.motion import schedule
+
+    s = schedule(n_cycles=1)
+
+    def inputs(t: float) -> dict[str, float]:
+        values = s.evaluate(np.array([t]))
+        return {"x_ref": float(values["x_ref"][0]), "v_ref": float(values["v_ref"][0]), "a_ref": float(values["a_ref"][0]),
+                "z_ref": z_ref, "m_payload": 2000.0}
+    return inputs, s.duration
+
+
+def resisting_torques(P: dict, normal_force, omega) -> np.ndarray:
+    """Rolling resistance c_roll N R0 and bearing friction mu_b N d_b / 2 (new wheel: r = R0)."""
+    lever = P["c_roll"] * P["R0"] + 0.5 * P["mu_bearing"] * P["d_bearing"]
+    return lever * normal_force * np.tanh(omega * P["R0"] / P["v_eps"])
+
+
+@pytest.fixture(scope="module")
+def double_cycle_run():
+    P = resolve_parameters(overrides={"irr_rms": 0.0})
+    inputs, duration = double_cycle_travel()
+    t, out, states = contact_loop(P, inputs, math.ceil(duration) + 3.0, 0.005)
+    return P, inputs, t, out, states
+
+
+def test_without_slip_the_traverse_follows_the_profile_within_the_drive_tracking_error(double_cycle_run):
+    """Over a double cycle (jerk-limited, 0.5 m/s2, 4 m/s): the position error of the PI speed
+    control with feed-forward and position loop stays below 5 mm, the speed error below 2 cm/s,
+    and the crane ends within 1 mm of the last rack position; no step saturates the torque."""
+    P, inputs, t, out, states = double_cycle_run
+    v_ref = np.array([inputs(tk)["v_ref"] for tk in t])
+    assert np.max(np.abs(out["tracking_error"])) < 5e-3
+    assert np.max(np.abs(states[:, STATE_NAMES.index("v")] - v_ref)) < 0.02
+    assert abs(out["tracking_error"][-1]) < 1e-3
+    assert out["torque_limited"].max() == 0.0
+    f11 = -MODEL.input_vector()[MODEL.input_names.index("dFx_dxi_front")]
+    assert np.max(np.abs(f11 * out["xi_front"]) / (0.2 * out["N_front"])) < 3.0  # no gross slip
+
+
+def test_double_cycle_energy_balance_within_half_a_percent(double_cycle_run):
+    """Motor work = change of kinetic and elastic energy + dissipation (creep friction power of
+    both wheels from the law's forces and the slip velocities, gear loss, rolling and bearing
+    resistance, mast damping), over a double cycle, within 0.5 % of the motor's gross work.
+    The carriage is held (its hoist is kinematic and would add its own work); straight rail."""
+    P, _, t, out, states = double_cycle_run
+    h = t[1] - t[0]
+    p = MODEL.parameter_vector(P)
+    u = MODEL.input_vector({"z_ref": 10.0, "m_payload": 2000.0})
+    m = {n: np.asarray(v) for n, v in zip(mast_functions().name_out(), mast_functions()(p, u))}
+    S = {name: states[:, k] for k, name in enumerate(STATE_NAMES)}
+    q, qd = states[:, IQ], states[:, IQD]
+    gamma = m["Gamma"].ravel()
+    m_tot = total_mass(P, 2000.0)
+    J_f, J_r = P["J_wheel"] + P["gear_ratio"] ** 2 * P["J_motor"], P["J_wheel"]
+    j_yaw = (P["m_traverse"] + P["m_top"]) * P["wheelbase"] ** 2 / 12.0
+    kinetic = (0.5 * m_tot * S["v"] ** 2 + S["v"] * (qd @ gamma) + 0.5 * np.einsum("ki,ij,kj->k", qd, m["M"], qd)
+               + 0.5 * J_f * S["omega_front"] ** 2 + 0.5 * J_r * S["omega_rear"] ** 2
+               + 0.5 * m_tot * S["vy"] ** 2 + 0.5 * j_yaw * S["psi_rate"] ** 2)
+    elastic = 0.5 * np.einsum("ki,ij,kj->k", q, m["K"] - m["K_g"], q)
+    energy = kinetic + elastic
+    motor = out["T_motor"] * out["omega_motor"]
+    dissipated = np.zeros(t.size)
+    for w, lever in (("front", 0.5 * P["wheelbase"]), ("rear", -0.5 * P["wheelbase"])):
+        slip_x = S["v"] - S[f"omega_{w}"] * P["R0"]
+        slip_y = S["vy"] + lever * S["psi_rate"] - S["v"] * S["psi"]
+        dissipated += -(out[f"Fx_law_{w}"] * slip_x + out[f"Fy_law_{w}"] * slip_y)
+    # the step takes the resisting torques at the loads of its start, the speeds of its end
+    for w in ("front", "rear"):
+        torque = resisting_torques(P, out[f"N_{w}"][:-1], out[f"omega_{w}"][1:])
+        dissipated[1:] += torque * out[f"omega_{w}"][1:]
+    dissipated += (1 - P["gear_efficiency"]) * P["gear_ratio"] * np.abs(out["T_motor"]) \
+        * np.tanh(S["omega_front"] * P["R0"] / P["v_eps"]) * S["omega_front"]
+    qd_mid = 0.5 * (qd[1:] + qd[:-1])
+    damping = np.einsum("ki,ij,kj->k", qd_mid, m["C"], qd_mid)
+    work = h * np.sum(motor[1:])
+    balance = work - (energy[-1] - energy[0]) - h * np.sum(dissipated[1:]) - h * np.sum(damping)
+    gross = h * np.sum(np.abs(motor[1:]))
+    assert gross > 1e5
+    assert abs(balance) < 5e-3 * gross, (balance, gross)
+
+
+def ramp_beyond_adhesion(t: float) -> dict[str, float]:
+    """An acceleration reference ramped at 0.1 m/s3 from standstill: it passes what mu N of the
+    front wheel can carry (about 1 m/s2) after about 10 s."""
+    a = 0.1 * t
+    return {"x_ref": a * t * t / 6.0, "v_ref": 0.5 * a * t, "a_ref": a, "z_ref": 1.0, "m_payload": 2000.0}
+
+
+ADHESION = {"EI_mast": 1e11, "zeta_mast": 0.3, "T_motor_max": 2000.0, "irr_rms": 0.0}
+
+
+def test_the_driven_wheel_slips_at_the_torque_where_fx_reaches_mu_n():
+    """Rigid-body hand calculation of the slip onset: while the wheel rolls, a = (Fx_f + Fx_r) /
+    m, and the motor torque i eta T_m = r Fx_f + T_res + J_f a / r; at Fx_f = mu N_front the
+    torque is T* = (r mu N + T_res + J_f a* / r) / (i eta) with a* = (mu N + Fx_r) / m.  The
+    simulated torque at the onset of gross slip (|f11 xi| = 3 mu N, linear theory's full slip)
+    is T* within 2 %; the front wheel's force never exceeds mu N."""
+    P = resolve_parameters(overrides=ADHESION)
+    t, out, states = contact_loop(P, ramp_beyond_adhesion, 16.0, 0.005)
+    f11 = -MODEL.input_vector()[MODEL.input_names.index("dFx_dxi_front")]
+    mu_n = 0.2 * out["N_front"]
+    onset = int(np.flatnonzero(np.abs(f11 * out["xi_front"]) >= 3.0 * mu_n)[0])
+    assert 5.0 < t[onset] < 14.0  # the front wheel unloads as the crane accelerates
+    J_f = P["J_wheel"] + P["gear_ratio"] ** 2 * P["J_motor"]
+    m = total_mass(P, 2000.0)
+    a_star = (mu_n[onset] + out["Fx_law_rear"][onset]) / m
+    T_res = resisting_torques(P, out["N_front"][onset], out["omega_front"][onset])
+    T_star = (P["R0"] * mu_n[onset] + T_res + J_f * a_star / P["R0"]) / (P["gear_ratio"] * P["gear_efficiency"])
+    assert out["T_motor"][onset] == pytest.approx(T_star, rel=0.02)
+    assert np.all(np.abs(out["Fx_law_front"]) <= mu_n * (1 + 1e-9))
+
+
+def test_in_gross_slip_the_wheel_spins_up_as_the_drive_dictates_and_traction_control_prevents_it():
+    """Past the onset the slip speed omega r - v grows to what the drive's torque surplus over mu N r
+    gives (the speed controller then pulls the torque back); with traction control at 0.9 the
+    torque never asks for more than 0.9 mu N r and the wheel keeps rolling."""
+    P = resolve_parameters(overrides=ADHESION)
+    t, out, states = contact_loop(P, ramp_beyond_adhesion, 16.0, 0.005)
+    slip_speed = out["omega_front"] * P["R0"] - states[:, STATE_NAMES.index("v")]
+    assert slip_speed.max() > 0.05
+    # in gross slip the wheel's angular acceleration over a step is the torque surplus over
+    # mu N r (mu N of the step's start, as the contact gives it) over J_f
+    J_f = P["J_wheel"] + P["gear_ratio"] ** 2 * P["J_motor"]
+    k = int(np.argmax(slip_speed > 0.02))
+    surplus = P["gear_ratio"] * P["gear_efficiency"] * out["T_motor"][k + 1] - P["R0"] * 0.2 * out["N_front"][k] \
+        - resisting_torques(P, out["N_front"][k], out["omega_front"][k + 1])
+    rate = (out["omega_front"][k + 1] - out["omega_front"][k]) / (t[k + 1] - t[k])
+    assert rate == pytest.approx(surplus / J_f, rel=0.01)
+
+    controlled = resolve_parameters(overrides={**ADHESION, "traction_control": 0.9})
+    _, out_c, states_c = contact_loop(controlled, ramp_beyond_adhesion, 16.0, 0.005)
+    f11 = -MODEL.input_vector()[MODEL.input_names.index("dFx_dxi_front")]
+    assert np.all(np.abs(f11 * out_c["xi_front"]) < 3.0 * 0.2 * out_c["N_front"])
+    slip_c = out_c["omega_front"] * P["R0"] - states_c[:, STATE_NAMES.index("v")]
+    assert slip_c.max() < 0.01 * slip_speed.max()
+    assert np.all(np.abs(out_c["Fx_law_front"]) < 0.92 * 0.2 * out_c["N_front"])
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("gear_efficiency", 1.2, "gear_efficiency must lie in (0, 1]"),
+    ("J_wheel", 0.0, "J_wheel must be > 0"),
+    ("traction_control", -0.1, "traction_control must lie in [0, 2]"),
+    ("speed_reset_time", 0.0, "speed_reset_time must be > 0"),
+])
+def test_invalid_drive_parameters_are_rejected_with_field_and_reason(field, value, message):
+    problems = MODEL.problems(resolve_parameters(overrides={field: value}))
+    assert any(p.startswith(message) for p in problems), problems
