@@ -27,8 +27,8 @@ def crane_fmu(tmp_path_factory):
 
 
 def work_cycle(t: float) -> dict[str, float]:
-    """Travel 0.5 m/s2 to 4 m/s and back, hoisting, a payload pick, creep coefficients that
-    change as the contact FMU would feed them back."""
+    """Travel 0.5 m/s2 to 4 m/s and back, hoisting, a payload pick, a creep law that changes as
+    the contact FMU would feed it back."""
     t1, t2 = 0.5, 8.5
     if t < t1:
         a, v, x = 0.0, 0.0, 0.0
@@ -40,7 +40,9 @@ def work_cycle(t: float) -> dict[str, float]:
     z = 2.0 + 1.5 * t if t < 8.0 else 14.0
     f22 = 7.0e6 * (1.0 + 0.1 * math.sin(t))
     return {"x_ref": x, "v_ref": v, "a_ref": a, "z_ref": z, "vz_ref": 1.5 if t < 8.0 else 0.0,
-            "m_payload": 2000.0 if t < 3.0 else 800.0, "f22_front": f22, "f22_rear": 0.9 * f22}
+            "m_payload": 2000.0 if t < 3.0 else 800.0, "dFy_deta_front": -f22, "dFy_deta_rear": -0.9 * f22,
+            "F_max_front": 12000.0 + 500.0 * math.cos(t), "Fx_c_front": 3000.0 * a, "dFx_deta_rear": 2.0e5,
+            "r_roll_front": 0.2499, "xi_c_front": -1e-4 * a}
 
 
 class Slave:
@@ -83,9 +85,9 @@ class Slave:
 
 
 def assert_same_outputs(fmu_out, ref_out):
+    """Bit for bit: the generated C and CasADi's own evaluation of the same expressions."""
     for name in MODEL.output_names:
-        scale = max(1e-6, float(np.max(np.abs(ref_out[name]))))
-        assert np.max(np.abs(fmu_out[name] - ref_out[name])) <= 1e-9 * scale, name
+        np.testing.assert_array_equal(fmu_out[name], ref_out[name], err_msg=name)
 
 
 @pytest.mark.parametrize("h, parameters", [
@@ -126,8 +128,9 @@ def test_creep_inputs_start_at_the_nominal_patch_so_the_crane_runs_alone(crane_f
     starts = {v.name: float(v.start) for v in md.modelVariables if v.causality == "input"}
     table = {v.name: v.start for v in MODEL.variables if v.causality == "input"}
     assert starts == pytest.approx(table, rel=1e-15)
-    result = simulate_fmu(str(fmu), stop_time=1.0, step_size=0.005, output=["N_front", "eta_front"])
+    result = simulate_fmu(str(fmu), stop_time=1.0, step_size=0.005, output=["N_front", "eta_front", "x"])
     assert np.all(np.isfinite(result["N_front"])) and np.all(result["N_front"] > 0)
+    assert np.all(np.abs(result["x"]) < 1e-6)  # at rest it stays
 
 
 @pytest.mark.parametrize("start_values, expected", [
