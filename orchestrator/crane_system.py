@@ -3,8 +3,9 @@
 ::
 
     motion --(x_ref, v_ref, a_ref, z_ref, vz_ref, az_ref, m_payload)--> crane
-    crane --(per wheel: N, V, dy, yaw, Fx, eta)--> contact_front, contact_rear
-    contact_w --(f11, f22)--> crane                      (the one delayed feedback)
+    crane --(per wheel: N, V, omega, dy, yaw, eta)--> contact_front, contact_rear
+    contact_w --(the local creep law: Fx_c, Fy_c, Mz, dFx_dxi, dFx_deta, dFy_dxi, dFy_deta,
+                 F_max, r_roll, xi, eta_c)--> crane      (the one delayed feedback)
     contact_w --(per patch: patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide;
                  per strip slot: strip_y, strip_w, strip_work, strip_p, strip_vs)--> wear_w
     crane --(s_roll_w, V_w)--> wear_w
@@ -15,11 +16,14 @@ wear method of the paper's Table 1, at no cost to the dynamics.
 
 from __future__ import annotations
 
+from components.crane import CONTACT_LAW
 from components.variables import MAX_PATCHES, MAX_STRIPS
 
 WHEELS = ("front", "rear")
 MOTION_TO_CRANE = ("x_ref", "v_ref", "a_ref", "z_ref", "vz_ref", "az_ref", "m_payload")
-CRANE_TO_CONTACT = ("N", "V", "dy", "yaw", "Fx", "eta")
+CRANE_TO_CONTACT = ("N", "V", "omega", "dy", "yaw", "eta")
+#: (contact output, crane input base): the crane's input is ``<base>_<wheel>`` (components.crane).
+CONTACT_TO_CRANE = tuple((output, base) for output, base, _, _, _ in CONTACT_LAW)
 #: Per contact patch (MAX_PATCHES slots) and per strip (MAX_STRIPS slots), same names on both sides.
 PATCH_ARRAYS = ("patch_N", "patch_yc", "patch_a", "patch_b", "patch_p0", "patch_v_slide")
 STRIP_ARRAYS = ("strip_y", "strip_w", "strip_work", "strip_p", "strip_vs")
@@ -63,7 +67,7 @@ def crane_system(
     for w in WHEELS:
         instances[f"contact_{w}"] = {"fmu": fmu("contact"), "parameters": contact[w]}
         connections += [_c(f"crane.{v}_{w}", f"contact_{w}.{v}") for v in CRANE_TO_CONTACT]
-        connections += [_c(f"contact_{w}.{v}", f"crane.{v}_{w}") for v in ("f11", "f22")]
+        connections += [_c(f"contact_{w}.{v}", f"crane.{base}_{w}") for v, base in CONTACT_TO_CRANE]
     for w in WHEELS:
         instances[f"wear_{w}"] = {"fmu": fmu("wear"), "parameters": wear[w]}
         connections += wear_connections(w, f"contact_{w}", f"wear_{w}")

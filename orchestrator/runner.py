@@ -32,7 +32,7 @@ from components.wear.profile import UPDATE_LIMIT
 from .crane_system import WHEELS, crane_system
 from .errors import ConfigError, SimulationError
 from .study import AMPLIFICATIONS, Study
-SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
+SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_law_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
           "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
           "contact_rear.yc", "wear_front.volume", "wear_rear.volume"]
 WEAR_OUTPUTS = ("volume", "volume_archard", "volume_lost", "depth_max_cell", "p0_max", "p0_mean", "a_mean", "b_mean",

@@ -1,9 +1,9 @@
-"""A whole double cycle of the paper crane co-simulated with the master (issue: motion and crane).
+"""A whole double cycle of the paper crane co-simulated with the master (issue 10: the drive train).
 
-The six instances of DESIGN 2.1 over one FEM 9.851 double cycle at H = 5 ms: wheel loads
-stay positive and add up to the weight, nothing is NaN, the traction demand obeys the momentum
-balance and its dynamic bound, and the contact saturates exactly where the demand exceeds
-mu N.
+The six instances of DESIGN 2.1 over one FEM 9.851 double cycle at H = 5 ms: wheel loads stay
+positive and add up to the weight, nothing is NaN, the horizontal momentum balance holds from rest
+to rest, the traverse follows the motion profile, the force the crane integrated is the contact's
+strip-exact force on the same creepage, and the contact never carries more than mu N.
 """
 
 from __future__ import annotations
@@ -20,8 +20,10 @@ from orchestrator.master import simulate
 
 H = 0.005
 SIGNALS = ["motion.a_ref", "motion.v_ref", "motion.m_payload", "motion.az_ref", "crane.N_front", "crane.N_rear",
-           "crane.Fx_front", "crane.Fx_rear", "crane.V_front", "crane.dy_front", 
-           "contact_front.Fx_c", "contact_front.p0", "wear_front.volume"]
+           "crane.Fx_law_front", "crane.Fx_law_rear", "crane.Fy_law_front", "crane.Fy_law_rear", "crane.V_front",
+           "crane.x", "crane.tracking_error", "crane.dy_front", "contact_front.Fx_c", "contact_rear.Fx_c",
+           "contact_front.Fy_c", "contact_rear.Fy_c", "contact_front.F_max", "contact_front.gross_slip",
+           "contact_front.p0", "wear_front.volume"]
 
 
 @pytest.fixture(scope="module")
@@ -39,7 +41,7 @@ def cycle(fmu_path):
 
 def test_nothing_is_nan_and_the_wheels_stay_loaded(cycle):
     frame, _ = cycle
-    assert np.isfinite(frame.to_numpy()).all()
+    assert np.isfinite(frame.astype(float).to_numpy()).all()
     assert frame["crane.N_front"].min() > 0 and frame["crane.N_rear"].min() > 0
 
 
@@ -51,30 +53,48 @@ def test_wheel_loads_carry_the_weight(cycle):
     np.testing.assert_allclose(frame["crane.N_front"] + frame["crane.N_rear"], fixed + carriage, rtol=1e-9)
 
 
-def test_traction_demand_obeys_the_momentum_balance(cycle):
-    """Without rolling resistance the drive force is the rate of the crane's horizontal momentum:
-    its impulse over a cycle from rest to rest is zero, and it stays below twice the rigid-body
-    inertia force (dynamic amplification of a jerk-limited load on the mast modes)."""
+def test_the_horizontal_momentum_balance_holds_from_rest_to_rest(cycle):
+    """The wheels' forces are the rate of the crane's horizontal momentum: from rest to rest their
+    impulse is zero (1 % of the impulse of |F|); the drive force stays below twice the rigid-body
+    inertia force of the profile (dynamic amplification on the mast modes) and above 0.9 of it;
+    the idle rear wheel's force only turns it against its resistances (< 100 N)."""
     frame, p = cycle
-    weight = frame["crane.N_front"] + frame["crane.N_rear"]
-    direction = np.tanh(frame["crane.V_front"] / p["v_eps"])
-    inertial = frame["crane.Fx_front"] - p["c_roll"] * weight * direction
-    impulse = np.trapezoid(inertial, dx=H)
-    assert abs(impulse) < 0.01 * np.trapezoid(np.abs(inertial), dx=H)
+    force = frame["crane.Fx_law_front"] + frame["crane.Fx_law_rear"]
+    impulse = np.trapezoid(force, dx=H)
+    assert abs(impulse) < 0.01 * np.trapezoid(np.abs(force), dx=H)
     total_mass = p["m_traverse"] + p["m_mast"] + p["m_top"] + p["m_carriage"] + frame["motion.m_payload"]
     rigid = (total_mass * frame["motion.a_ref"].abs()).max()
-    assert np.abs(inertial).max() < 2.0 * rigid
-    assert np.abs(inertial).max() > 0.9 * rigid
-    # the idle rear wheel only rolls against its resistance
-    assert (np.abs(frame["crane.Fx_rear"]) <= p["c_roll"] * frame["crane.N_rear"] * (1 + 1e-9)).all()
+    assert 0.9 * rigid < np.abs(frame["crane.Fx_law_front"]).max() < 2.0 * rigid
+    assert np.abs(frame["crane.Fx_law_rear"]).max() < 100.0
 
 
-def test_contact_carries_the_demand_up_to_mu_n(cycle):
+def test_the_traverse_follows_the_profile_within_the_drive_tracking_error(cycle):
+    """No slip in the default double cycle: position error below 5 mm (PI speed control with
+    feed-forward and the position loop, DESIGN 5.4), at rest within 1 mm of the rack position."""
+    frame, _ = cycle
+    assert frame["crane.tracking_error"].abs().max() < 5e-3
+    assert abs(frame["crane.tracking_error"].iloc[-1]) < 1e-3
+    assert not frame["contact_front.gross_slip"].astype(bool).any()
+
+
+@pytest.mark.parametrize("wheel", ["front", "rear"])
+def test_the_force_the_crane_integrated_is_the_contacts_force_on_the_same_creepage(cycle, wheel):
+    """The crane's local creep law (fitted to the contact's value and Jacobian one step before)
+    against the contact's strip-exact solution on the creepage the crane produced: RMS
+    difference below 2 % of the RMS force, longitudinal and lateral together (issue 10)."""
+    frame, _ = cycle
+    moving = (frame["crane.V_front"].abs() > 1e-3).to_numpy()
+    law = np.c_[frame[f"crane.Fx_law_{wheel}"], frame[f"crane.Fy_law_{wheel}"]][moving]
+    contact = np.c_[frame[f"contact_{wheel}.Fx_c"], frame[f"contact_{wheel}.Fy_c"]][moving]
+    rms_difference = np.sqrt(np.mean(np.sum((law - contact) ** 2, axis=1)))
+    rms_force = np.sqrt(np.mean(np.sum(contact ** 2, axis=1)))
+    assert rms_difference < 0.02 * rms_force, (rms_difference, rms_force)
+
+
+def test_the_contact_never_carries_more_than_mu_n(cycle):
     frame, p = cycle
-    limit = p["mu"] * frame["crane.N_front"]
-    demand = frame["crane.Fx_front"]
-    carried = frame["contact_front.Fx_c"]
-    below = np.abs(demand) < 0.98 * limit
-    np.testing.assert_allclose(carried[below], demand[below], rtol=1e-3, atol=1.0)
-    assert (np.abs(carried) <= limit * (1 + 1e-6)).all()
+    limit = frame["contact_front.F_max"]
+    np.testing.assert_allclose(limit, p["mu"] * frame["crane.N_front"], rtol=1e-9)
+    carried = np.hypot(frame["contact_front.Fx_c"], frame["contact_front.Fy_c"])
+    assert (carried <= limit * (1 + 1e-9)).all()
     assert frame["wear_front.volume"].is_monotonic_increasing and frame["wear_front.volume"].iloc[-1] > 0
