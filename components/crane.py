@@ -50,7 +50,7 @@ travel motor; rear idle):
   rounded C1 corners); the lateral creep force is the law's Fy, from the same solution as Fx
   (combined slip).  The rail's lateral alignment y_irr(x) is a sum of ``N_IRR`` seeded sinusoids.
 
-Integration over one step h (inputs held, DESIGN 5.6): velocities by implicit Euler, the mast's
+Integration over one step h (inputs held, DESIGN 5.7): velocities by implicit Euler, the mast's
 displacements by the trapezoidal rule (which keeps the energy of a free undamped vibration), the
 travel position and the wheel angles by the trapezoidal rule of their speeds, the lateral
 displacements by implicit Euler.  The implicit equations are solved by SECANT_PASSES passes in

@@ -150,7 +150,7 @@ def hertz_from_radii(normal_force: float, R_wx: float, R_wy: float, R_ry: float,
 
 def nominal_patch(normal_force: float, R0: float = R0, E: float = YOUNGS_MODULUS, nu: float = POISSON_RATIO) -> tuple[float, float, float]:
     """(a, b, p0) of a new cylindrical wheel of radius R0 on the R300 crown of the 60E1 rail:
-    the start values of the crane's creep coefficients (DESIGN 5.6)."""
+    the start values of the crane's creep law (DESIGN 5.5)."""
     return hertz_from_radii(normal_force, R0, math.inf, CROWN_RADIUS, E, nu)
 
 

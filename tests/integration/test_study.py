@@ -32,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[2]
 WHEELS = ("front", "rear")
 #: A crane whose state does not carry over from one cycle to the next: the mast's vibration
 #: dies out during the 8 s handling (zeta 0.3 instead of 0.02) and a straight rail leaves no
-#: lateral offset frozen at standstill (DESIGN 5.4).
+#: lateral offset frozen at standstill (DESIGN 5.6).
 SETTLING_CRANE = {"zeta_mast": 0.3, "irr_rms": 0.0}
 
 
