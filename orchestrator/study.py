@@ -10,7 +10,7 @@ Sections (every field optional but those marked; units SI):
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
-``[contact]`` E, nu, normal, bound, n_strips, v_slip_drive, N_ref
+``[contact]`` E, nu, normal, bound, n_strips, N_ref
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma, seed, smoothing, volume_conserving, hardness, k1..k4,
               vs_12, vs_23, p_ratio, cell
@@ -94,7 +94,6 @@ class ContactSection(_Section):
     bound: Literal["parabolic", "elliptic"] = Field(
         TRACTION_BOUNDS[_CONTACT["bound"]], description="traction bound of the strip-exact tangential solution")
     n_strips: int = Field(_CONTACT["n_strips"], ge=1, description="lateral strips per contact patch")
-    v_slip_drive: float = Field(_CONTACT["v_slip_drive"], gt=0.0)
     N_ref: float = Field(_CONTACT["N_ref"], ge=0.0, description="reference wheel load of the contact table's equivalent curvature, N (0: local curvature)")
 
 
@@ -153,7 +152,7 @@ class Study:
         c = self.contact
         p = {"R0": self.wheel.R0, "tread_width": self.wheel.tread_width, "rail_offset": self.wheel.rail_offset,
              "mu": self.wheel.friction, "E": c.E, "nu": c.nu, "n_strips": c.n_strips,
-             "normal": NORMAL_MODELS.index(c.normal), "bound": TRACTION_BOUNDS.index(c.bound), "v_slip_drive": c.v_slip_drive, "N_ref": c.N_ref}
+             "normal": NORMAL_MODELS.index(c.normal), "bound": TRACTION_BOUNDS.index(c.bound), "N_ref": c.N_ref}
         p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
         return p
 

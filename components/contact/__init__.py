@@ -2,19 +2,22 @@
 
 Geometry (60E1 rail head, worn wheel, contact table over the lateral offset) and Hertz normal
 contact live in ``rail``, ``geometry`` and ``hertz``; the tangential problem (Kalker's linear
-theory, FASTSIM, the inverse creep problem) in ``kalker``, ``fastsim`` and ``creep``; ``model``
-evaluates one communication step and is the oracle of ``components/native/contact.c``.
+theory, FASTSIM and its strip-exact limit) in ``kalker``, ``fastsim`` and ``strip_tangential``;
+``model`` evaluates one communication step and is the oracle of ``components/native/contact.c``.
 
 Sign conventions (DESIGN 6): x is the rolling direction (+V), y lateral from the rail centre
-line.  Forces are those the rail applies on the wheel.  The longitudinal creepage is
-xi = (V - omega r) / V, so a driven wheel (omega r > V) has xi < 0 and gets the forward force
-Fx_c = -f11 xi > 0 in the linear limit (Kalker: Fx = -G c^2 C11 xi).
+line.  Forces are those the rail applies on the wheel.  The contact takes the wheel's motion (V,
+omega) and forms the longitudinal creepage xi = (V - omega r) / |V|_eps, |V|_eps =
+sqrt(V^2 + v_eps^2), so a driven wheel (omega r > V) has xi < 0 and gets the forward force
+Fx_c = -f11 xi > 0 in the linear limit (Kalker: Fx = -G c^2 C11 xi).  It returns the forces at
+that creepage and their Jacobian with respect to (xi, eta), from which the crane integrates its
+local creep-force law within the step (DESIGN 6.5).
 """
 
 from __future__ import annotations
 
 from components.contact.geometry import N_REF
-from components.crane_params import FRICTION, POISSON_RATIO, R0, RAIL_OFFSET, TREAD_WIDTH, YOUNGS_MODULUS
+from components.crane_params import FRICTION, PAPER_CRANE, POISSON_RATIO, R0, RAIL_OFFSET, TREAD_WIDTH, YOUNGS_MODULUS
 from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS, Variable, array, table
 
 #: Constants the C kernel reads from cw_vars.h (``CW_CONST_<name>``; fmus.registry): the
@@ -28,7 +31,7 @@ TRACTION_BOUNDS = ("parabolic", "elliptic")
 #: Inputs that fix the contact patch (position, size, pressure): the normal force and the offset.
 _PATCH_INPUTS = ("N", "dy")
 #: Inputs that fix the tangential solution as well.
-_CREEP_INPUTS = ("N", "V", "dy", "Fx", "eta")
+_CREEP_INPUTS = ("N", "V", "omega", "dy", "eta")
 
 
 def nominal_creep_coefficients(normal_force: float, R0: float = R0, E: float = YOUNGS_MODULUS,
@@ -55,8 +58,9 @@ VARIABLES = table(
     Variable("E", "parameter", unit="Pa", start=YOUNGS_MODULUS, description="Young's modulus of wheel and rail"),
     Variable("nu", "parameter", start=POISSON_RATIO, description="Poisson's ratio of wheel and rail"),
     Variable("mu", "parameter", start=FRICTION, description="coefficient of friction"),
-    Variable("v_slip_drive", "parameter", unit="m/s", start=0.1,
-             description="sliding velocity of a wheel in gross slip, set by the drive's slip control (assumption)"),
+    Variable("v_eps", "parameter", unit="m/s", start=PAPER_CRANE["v_eps"].value,
+             description="regularisation speed of the creepages at standstill: they are normalised by "
+                         "sqrt(V^2 + v_eps^2) (the crane's v_eps)"),
     Variable("N_ref", "parameter", unit="N", start=N_REF,
              description="reference (static) wheel load whose Hertz patch sets the window of the equivalent "
                          "transverse curvature of the worn tread (0: local curvature)"),
@@ -71,14 +75,16 @@ VARIABLES = table(
     array("wheel_dr", TREAD_POINTS, "parameter", unit="m", start=0.0,
           description="radius loss of the worn tread at y_k = k tread_width / (TREAD_POINTS - 1)"),
     Variable("N", "input", unit="N", start=0.0, description="normal force on the wheel"),
-    Variable("V", "input", unit="m/s", start=0.0, description="rolling speed of the wheel"),
+    Variable("V", "input", unit="m/s", start=0.0,
+             description="signed rolling speed of the axle along the rail (+x: the rolling direction of V > 0)"),
+    Variable("omega", "input", unit="rad/s", start=0.0,
+             description="angular speed of the wheel, positive when it rolls towards +x"),
     Variable("dy", "input", unit="m", start=0.0,
              description="lateral displacement of the wheel from the rail centre line"),
     Variable("yaw", "input", unit="rad", start=0.0,
              description="yaw angle of the wheel (its effect is in eta; not used otherwise)"),
-    Variable("Fx", "input", unit="N", start=0.0,
-             description="demanded tangential force of the rail on the wheel in the rolling direction"),
-    Variable("eta", "input", start=0.0, description="lateral creepage (from the crane, yaw included)"),
+    Variable("eta", "input", start=0.0,
+             description="lateral creepage from the crane (yaw included), normalised by sqrt(V^2 + v_eps^2)"),
     Variable("yc", "output", unit="m", depends_on=_PATCH_INPUTS,
              description="tread position of the primary (most loaded) patch's reference point"),
     Variable("a", "output", unit="m", depends_on=_PATCH_INPUTS,
@@ -87,22 +93,40 @@ VARIABLES = table(
              description="lateral semi-axis of the primary patch (equivalent ellipse)"),
     Variable("p0", "output", unit="Pa", depends_on=_PATCH_INPUTS, description="peak pressure of the primary patch"),
     Variable("area", "output", unit="m2", depends_on=_PATCH_INPUTS, description="area of the primary patch"),
-    Variable("xi", "output", depends_on=_CREEP_INPUTS,
-             description="longitudinal creepage (V - omega r)/V that carries the demand Fx"),
-    Variable("eta_c", "output", depends_on=("V", "eta"), description="lateral creepage used"),
-    Variable("phi", "output", unit="1/m", depends_on=("V", "dy"), description="spin creepage sin(gamma)/r"),
+    Variable("xi", "output", depends_on=("N", "V", "omega", "dy"),
+             description="longitudinal creepage (V - omega r_roll) / sqrt(V^2 + v_eps^2) of the primary patch"),
+    Variable("eta_c", "output", depends_on=("N", "eta"), description="lateral creepage used"),
+    Variable("phi", "output", unit="1/m", depends_on=("N", "V", "omega", "dy"),
+             description="spin creepage omega sin(gamma) / sqrt(V^2 + v_eps^2) of the primary patch"),
+    Variable("r_roll", "output", unit="m", depends_on=_PATCH_INPUTS,
+             description="rolling radius of the primary patch, the radius of xi (R0 without contact)"),
     Variable("Fx_c", "output", unit="N", depends_on=_CREEP_INPUTS,
-             description="longitudinal force of the rail on the wheel (FASTSIM)"),
+             description="longitudinal force of the rail on the wheel (strip-exact FASTSIM), summed over the patches"),
     Variable("Fy_c", "output", unit="N", depends_on=_CREEP_INPUTS,
-             description="lateral force of the rail on the wheel (FASTSIM)"),
+             description="lateral force of the rail on the wheel (strip-exact FASTSIM), summed over the patches"),
     Variable("Mz", "output", unit="N.m", depends_on=_CREEP_INPUTS, description="spin moment about the patch normal"),
+    Variable("dFx_dxi", "output", unit="N", depends_on=_CREEP_INPUTS,
+             description="dFx_c / dxi at constant eta and spin (forward difference; -f11 in the linear limit)"),
+    Variable("dFx_deta", "output", unit="N", depends_on=_CREEP_INPUTS,
+             description="dFx_c / deta at constant xi and spin (forward difference)"),
+    Variable("dFy_dxi", "output", unit="N", depends_on=_CREEP_INPUTS,
+             description="dFy_c / dxi at constant eta and spin (forward difference)"),
+    Variable("dFy_deta", "output", unit="N", depends_on=_CREEP_INPUTS,
+             description="dFy_c / deta at constant xi and spin (forward difference; -f22 in the linear limit)"),
+    Variable("dMz_dxi", "output", unit="N.m", depends_on=_CREEP_INPUTS,
+             description="dMz / dxi at constant eta and spin (forward difference)"),
+    Variable("dMz_deta", "output", unit="N.m", depends_on=_CREEP_INPUTS,
+             description="dMz / deta at constant xi and spin (forward difference)"),
+    Variable("F_max", "output", unit="N", depends_on=("N",),
+             description="saturation of the tangential force, mu N (0 without contact)"),
     Variable("slip_fraction", "output", depends_on=_CREEP_INPUTS, description="sliding share of the patch area"),
     Variable("P_fric", "output", unit="W", depends_on=_CREEP_INPUTS,
              description="friction power: traction times sliding velocity over the patch"),
     Variable("v_slide", "output", unit="m/s", depends_on=_CREEP_INPUTS,
              description="mean sliding velocity P_fric / |F_t|"),
     Variable("gross_slip", "output", type="Boolean", depends_on=_CREEP_INPUTS,
-             description="demand above what the patch can carry: the wheel slips"),
+             description="creepage beyond linear theory's full-slip limit, sqrt((f11 xi)^2 + (f22 eta)^2) "
+                         ">= 3 mu N (Johnson 1985 sec. 8.2; Vermeulen and Johnson 1964): the wheel slides"),
     Variable("in_range", "output", type="Boolean", depends_on=("dy",),
              description="false when dy is beyond the rail head (contact table)"),
     Variable("f11", "output", unit="N", depends_on=_PATCH_INPUTS,

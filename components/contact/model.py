@@ -1,24 +1,31 @@
 """One communication step of the contact FMU: normal contact (Hertz per contact point, or Kik and
-Piotrowski's non-Hertzian patches on the real gap), the strip-exact tangential solution on every
-patch and the inverse creep problem (DESIGN 6).  ``ContactModel.step`` (and ``evaluate``, which
-does not advance the warm start) is the oracle of ``components/native/contact.c``'s cw_step (and
-cw_outputs).
+Piotrowski's non-Hertzian patches on the real gap), and on every patch the strip-exact tangential
+solution at the creepages of the wheel's motion, with its Jacobian (DESIGN 6.5).
+``ContactModel.evaluate`` is the oracle of ``components/native/contact.c``'s cw_step.
 
 Choices (documented here once):
-- Creepages are normalised by |V|; xi = (V - omega r) / |V| at the primary (most loaded) patch,
-  so Fx_c = -f11 xi in the linear limit for both travel directions.  eta is the crane's lateral
+- The forward problem: the crane gives the wheel's motion (V, omega) and the lateral creepage
+  eta; the contact forms xi_i = (V - omega r_i) / |V|_eps and phi_i = omega sin(gamma_i) /
+  |V|_eps at each patch's rolling radius r_i and contact angle gamma_i (the wheel turns as one
+  body about its axle, Omega_z = omega sin gamma), |V|_eps = sqrt(V^2 + v_eps^2), so at
+  V = omega = 0 every creepage is 0 and nothing slides.  Sliding speeds (friction power, strip_vs,
+  v_slide) use the speed sign(V) |V|_eps (V = 0 counts as forward).  eta is the crane's lateral
   creepage and already holds the yaw angle; ``yaw`` is not used otherwise (a rimless wheel on a
-  straight rail: the yaw's shift of the contact point is negligible).  Spin from each patch's
-  contact angle: phi_i = sign(V) sin(gamma_i) / r_i (DESIGN 6.5; Omega_z / |V|).
+  straight rail: the yaw's shift of the contact point is negligible).
+- The reference creepage is the primary (most loaded) patch's, xi = xi_1 (output ``xi``, radius
+  ``r_roll`` = r_1): a change of omega moves xi_i by r_i / r_1 times the change of xi_1.  The
+  Jacobian d(Fx, Fy, Mz) / d(xi_1, eta) is taken at constant spin by forward differences with
+  the increment JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL |s| (two more tangential solutions).
+- ``gross_slip``: the creepage is beyond linear theory's full-slip limit,
+  sqrt((f11 xi)^2 + (f22 eta)^2) >= 3 mu N.  Along one creepage direction the theory of
+  Vermeulen and Johnson (1964; Johnson 1985, Contact Mechanics, sec. 8.2) gives
+  F / (mu N) = 1 - (1 - psi / 3)^3 with psi = f |s| / (mu N): the whole patch slides from psi = 3.
 - Several patches (a two-point contact on a grooved tread, or separate interpenetration regions):
-  each has its own strips, equivalent ellipse, Kalker coefficients and tangential solution, with
-  the creepage of its own rolling radius (xi_i = sign(V) (1 - r_i/r_1) + xi r_i/r_1, the wheel
-  turns as one body); forces, moments and friction power are summed, and the inverse problem
-  solves the sum for the demand.  The scalar patch outputs (yc, a, b, p0, area) describe the
-  primary patch; the per-patch arrays and the strips describe every patch.
-- N <= 0: no patch, all outputs zero (yc and in_range still from the geometry).
-- V = 0 (standstill): the patches with zero creepage; nothing slides; static friction carries
-  the demand up to mu N (Fx_c = clipped demand, gross_slip when |Fx| > mu N).
+  each has its own strips, equivalent ellipse, Kalker coefficients and tangential solution;
+  forces, moments and friction power are summed.  The scalar patch outputs (yc, a, b, p0, area)
+  describe the primary patch; the per-patch arrays and the strips describe every patch.
+- N <= 0: no patch; forces, Jacobian, F_max and every other output zero (yc and in_range still
+  from the geometry, r_roll = R0).
 - dy beyond the contact table: in_range = False, the table's end is used (finite outputs).
 """
 
@@ -31,7 +38,6 @@ from typing import Mapping
 import numpy as np
 
 from components.contact import NORMAL_MODELS, TRACTION_BOUNDS, VARIABLES
-from components.contact.creep import WarmStart, solve_longitudinal_creepage
 from components.contact.fastsim import flexibilities
 from components.contact.geometry import ContactTable, CurvatureWindow
 from components.contact.patches import StripPatch, hertz_strip_patch
@@ -42,6 +48,14 @@ from components.variables import MAX_PATCHES, STRIPS_PER_PATCH, TREAD_POINTS, st
 _START = start_values(VARIABLES)
 #: Load share below which a further Hertz contact point is ignored.
 MIN_SHARE = 1.0e-9
+#: Forward-difference increment of the Jacobian, h = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL |s| for
+#: a creepage s: the force's curvature scale is the full-slip creepage 3 mu N / f11 ~ 1e-3, so
+#: h / 3e-3 ~ 3e-4 bounds the truncation error in partial slip, while h stays 1e8 times above
+#: the solution's rounding (its Newton roots close to 1e-12 of the strip).
+JACOBIAN_STEP_ABS = 1.0e-6
+JACOBIAN_STEP_REL = 1.0e-3
+#: linear theory's full-slip limit f |s| = FULL_SLIP_PSI mu N (Vermeulen and Johnson 1964)
+FULL_SLIP_PSI = 3.0
 
 
 @dataclass(frozen=True)
@@ -54,7 +68,7 @@ class ContactParameters:
     E: float = _START["E"]
     nu: float = _START["nu"]
     mu: float = _START["mu"]
-    v_slip_drive: float = _START["v_slip_drive"]
+    v_eps: float = _START["v_eps"]
     N_ref: float = _START["N_ref"]
     normal: int = _START["normal"]
     bound: int = _START["bound"]
@@ -81,7 +95,7 @@ class ContactParameters:
     def problems(self) -> list[str]:
         """Every reason these parameters are unusable, each naming the field."""
         out = []
-        for name, low in (("R0", 0.0), ("tread_width", 0.0), ("E", 0.0), ("mu", 0.0), ("v_slip_drive", 0.0)):
+        for name, low in (("R0", 0.0), ("tread_width", 0.0), ("E", 0.0), ("mu", 0.0), ("v_eps", 0.0)):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > low):
                 out.append(f"{name}: must be finite and > {low}, got {value!r}")
@@ -141,7 +155,6 @@ class ContactModel:
         self.params = params
         self.shear_modulus = 0.5 * params.E / (1.0 + params.nu)
         self.bound = TRACTION_BOUNDS[params.bound]
-        self._warm: WarmStart | None = None
         self.table = ContactTable.build(np.array(params.wheel_dr), params.R0, params.tread_width,
                                         params.rail_offset, n=table_nodes,
                                         window=CurvatureWindow(params.N_ref, params.E, params.nu))
@@ -164,19 +177,16 @@ class ContactModel:
                                      key=lambda q: -q.share)
         return [hertz_strip_patch(q, N * q.share, p.E, p.nu, p.n_strips) for q in ordered[:MAX_PATCHES]]
 
-    def tangential(self, patches: list[StripPatch], xi: float, eta: float, speed: float) -> TangentialSum:
-        """The strip-exact tangential solution on every patch at the primary patch's creepage xi
-        (each patch at its own rolling radius and spin), summed."""
+    def tangential(self, patches: list[StripPatch], xi: list[float], eta: float, phi: list[float],
+                   speed: float) -> TangentialSum:
+        """The strip-exact tangential solution on every patch i at its creepages xi[i], eta and
+        spin phi[i] (1/m), sliding at the signed speed (m/s), summed."""
         p = self.params
-        sign = math.copysign(1.0, speed)
-        r1 = patches[0].r_roll
         results = []
-        for q in patches:
-            ratio = q.r_roll / r1
+        for q, xi_i, phi_i in zip(patches, xi, phi):
             L1, L2, L3 = flexibilities(q.a, q.b, self.shear_modulus, q.c11, q.c22, q.c23)
             results.append(strip_tangential(q.y, q.w, q.xl, q.p_peak, q.q_peak, L1, L2, L3, p.mu,
-                                            sign * (1.0 - ratio) + xi * ratio, eta,
-                                            sign * math.sin(q.gamma) / q.r_roll, speed, self.bound))
+                                            xi_i, eta, phi_i, speed, self.bound))
         Fx = sum(r.Fx for r in results)
         Fy = sum(r.Fy for r in results)
         P_fric = sum(r.P_fric for r in results)
@@ -186,23 +196,15 @@ class ContactModel:
         return TangentialSum(Fx, Fy, sum(r.Mz for r in results), slip, P_fric,
                              P_fric / tangential if tangential > 0.0 else 0.0, tuple(results))
 
-    def evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
-        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3.4), the
-        inverse problem warm-started from the last ``step`` (as the FMU's cw_outputs)."""
-        return self._evaluate(N, V, dy, yaw, Fx, eta, advance=False)
-
-    def step(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float) -> dict[str, float]:
-        """``evaluate``, then keep this step's creepage as the next warm start (as cw_step)."""
-        return self._evaluate(N, V, dy, yaw, Fx, eta, advance=True)
-
-    def _evaluate(self, N: float, V: float, dy: float, yaw: float, Fx: float, eta: float,
-                  advance: bool) -> dict[str, float]:
-        for name, value in (("N", N), ("V", V), ("dy", dy), ("yaw", yaw), ("Fx", Fx), ("eta", eta)):
+    def evaluate(self, N: float, V: float, omega: float, dy: float, yaw: float, eta: float) -> dict[str, float]:
+        """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3.4): N (N),
+        V (m/s), omega (rad/s), dy (m), yaw (rad), eta."""
+        for name, value in (("N", N), ("V", V), ("omega", omega), ("dy", dy), ("yaw", yaw), ("eta", eta)):
             if not math.isfinite(value):
                 raise ValueError(f"{name}: input must be finite, got {value!r}")
         p = self.params
         out = {name: 0.0 for name in output_names()}
-        out.update(gross_slip=False, hertz_fallback=False, n_patches=0)
+        out.update(gross_slip=False, hertz_fallback=False, n_patches=0, r_roll=p.R0)
         point = self.table.lookup(dy)
         out["in_range"] = bool(point.in_range)
         out["yc"] = point.yc
@@ -212,8 +214,9 @@ class ContactModel:
         patches = self.patches(N, dy)
         first = patches[0]
         G = self.shear_modulus
-        out.update(yc=first.yc, a=first.a, b=first.b, p0=first.p_max, area=first.area,
-                   f11=sum(G * q.a * q.b * q.c11 for q in patches), f22=sum(G * q.a * q.b * q.c22 for q in patches),
+        f11 = sum(G * q.a * q.b * q.c11 for q in patches)
+        f22 = sum(G * q.a * q.b * q.c22 for q in patches)
+        out.update(yc=first.yc, a=first.a, b=first.b, p0=first.p_max, area=first.area, f11=f11, f22=f22,
                    n_patches=len(patches), hertz_fallback=any(q.hertz_fallback for q in patches))
         for i, q in enumerate(patches):
             out.update({f"patch_N[{i}]": q.normal_force, f"patch_yc[{i}]": q.yc, f"patch_a[{i}]": q.a,
@@ -223,22 +226,24 @@ class ContactModel:
                 out.update({f"strip_y[{base + j}]": float(y), f"strip_w[{base + j}]": float(w),
                             f"strip_p[{base + j}]": float(pj)})
 
-        if V == 0.0:
-            limit = p.mu * N
-            out["Fx_c"] = max(-limit, min(limit, Fx))
-            out["gross_slip"] = abs(Fx) > limit
-            return out
-
-        f11_total = sum(G * q.a * q.b * q.c11 * q.r_roll / first.r_roll for q in patches)
-        solution = solve_longitudinal_creepage(
-            Fx, lambda xi: self.tangential(patches, xi, eta, V), f11_total, p.mu, N, V, p.v_slip_drive, self._warm)
-        if advance:
-            self._warm = solution.warm_start
-        result = solution.result
-        out.update(xi=solution.xi, eta_c=eta,
-                   phi=math.copysign(1.0, V) * math.sin(first.gamma) / first.r_roll,
-                   Fx_c=result.Fx, Fy_c=result.Fy, Mz=result.Mz, slip_fraction=result.slip_fraction,
-                   P_fric=result.P_fric, v_slide=result.v_slide, gross_slip=solution.gross_slip)
+        v_norm = math.sqrt(V * V + p.v_eps * p.v_eps)
+        speed = v_norm if V >= 0.0 else -v_norm
+        xi = [(V - omega * q.r_roll) / v_norm for q in patches]
+        phi = [omega * math.sin(q.gamma) / v_norm for q in patches]
+        result = self.tangential(patches, xi, eta, phi, speed)
+        h_xi = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * abs(xi[0])
+        h_eta = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * abs(eta)
+        moved_xi = self.tangential(patches, [s + h_xi * q.r_roll / first.r_roll for s, q in zip(xi, patches)],
+                                   eta, phi, speed)
+        moved_eta = self.tangential(patches, xi, eta + h_eta, phi, speed)
+        limit = p.mu * N
+        out.update(xi=xi[0], eta_c=eta, phi=phi[0], r_roll=first.r_roll,
+                   Fx_c=result.Fx, Fy_c=result.Fy, Mz=result.Mz,
+                   dFx_dxi=(moved_xi.Fx - result.Fx) / h_xi, dFx_deta=(moved_eta.Fx - result.Fx) / h_eta,
+                   dFy_dxi=(moved_xi.Fy - result.Fy) / h_xi, dFy_deta=(moved_eta.Fy - result.Fy) / h_eta,
+                   dMz_dxi=(moved_xi.Mz - result.Mz) / h_xi, dMz_deta=(moved_eta.Mz - result.Mz) / h_eta,
+                   F_max=limit, slip_fraction=result.slip_fraction, P_fric=result.P_fric, v_slide=result.v_slide,
+                   gross_slip=math.sqrt(f11 * xi[0] * (f11 * xi[0]) + f22 * eta * (f22 * eta)) >= FULL_SLIP_PSI * limit)
         for i, r in enumerate(result.per_patch):
             out[f"patch_v_slide[{i}]"] = r.v_slide
             base = i * STRIPS_PER_PATCH

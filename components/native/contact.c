@@ -1,15 +1,15 @@
 /* Contact FMU kernel: the contact patches (Hertz per contact point from contact_geometry.c's
  * table, or Kik-Piotrowski non-Hertzian patches from normal_contact.c's table over offset and
  * load), Kalker's linear-theory coefficients of each patch's equivalent ellipse, the strip-exact
- * tangential solution (strip_tangential.c) on every patch and the inverse creep problem.
+ * tangential solution (strip_tangential.c) on every patch at the creepages of the wheel's
+ * motion, and its Jacobian with respect to (xi, eta).
  *
- * The C twin of components/contact/model.py (with patches.py, kalker.py, creep.py), which is
- * its test oracle and documents the conventions: creepages normalised by |V|, xi = (V - omega
- * r)/|V| at the primary patch, Fx_c = -f11 xi in the linear limit, spin phi_i = sign(V)
- * sin(gamma_i)/r_i, several patches sharing N and the wheel's angular velocity, scalar patch
- * outputs of the primary patch, per-patch arrays and strips of every patch.  At standstill
- * nothing slides and no tangential solution runs; each rolling step solves the inverse problem
- * warm-started from the previous step's xi.
+ * The C twin of components/contact/model.py (with patches.py, kalker.py), which is its test
+ * oracle and documents the conventions: creepages normalised by |V|_eps = sqrt(V^2 + v_eps^2),
+ * xi_i = (V - omega r_i)/|V|_eps and spin phi_i = omega sin(gamma_i)/|V|_eps at each patch,
+ * sliding at the speed sign(V) |V|_eps, Fx_c = -f11 xi_1 in the linear limit, the Jacobian by
+ * forward differences at constant spin (two more tangential solutions), scalar patch outputs of
+ * the primary patch, per-patch arrays and strips of every patch.  No state between steps.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -26,9 +26,9 @@
 /* STRIPS_PER_PATCH (strip_tangential.h) strip slots per patch (components.variables) */
 typedef char strip_slots_per_patch_check[(MAX_STRIPS == MAX_PATCHES * STRIPS_PER_PATCH) ? 1 : -1];
 #define MIN_SHARE 1.0e-9
-#define DEMAND_TOLERANCE 1.0e-4 /* components.contact.creep */
-#define FORCE_TOLERANCE 1.0e-6
-#define MAX_EVALUATIONS 60
+#define JACOBIAN_STEP_ABS 1.0e-6 /* components.contact.model */
+#define JACOBIAN_STEP_REL 1.0e-3
+#define FULL_SLIP_PSI 3.0
 
 /* ---- Kalker's coefficients (components.contact.kalker) -------------------------------------
  * J.J. Kalker, Three-Dimensional Elastic Bodies in Rolling Contact, Kluwer 1990, Table E.3
@@ -161,7 +161,6 @@ typedef struct {
     int normal_built;
     double shear_modulus;
     int n_strips, bound;
-    double warm_xi, warm_slope;   /* previous step's solution of the inverse problem */
     int fallback_logged;          /* the Hertz fallback was logged (once per instance) */
 } contact_model;
 
@@ -245,23 +244,20 @@ typedef struct {
     double work[MAX_PATCHES][STRIPS_PER_PATCH], vs[MAX_PATCHES][STRIPS_PER_PATCH];
 } tangential;
 
-/* Every patch at the primary patch's creepage xi, each at its own rolling radius and spin;
+/* Every patch i at its creepages xi[i], eta and spin phi[i], sliding at the signed speed;
  * summed (ContactModel.tangential). */
 static void tangential_sum(const contact_model *m, const patch *patches, int n_patches, double mu,
-                           double xi, double eta, double speed, tangential *out) {
-    const double sign = speed >= 0.0 ? 1.0 : -1.0;
-    const double r1 = patches[0].r_roll, G = m->shear_modulus;
+                           const double *xi, double eta, const double *phi, double speed, tangential *out) {
+    const double G = m->shear_modulus;
     double slip_weighted = 0.0, area_sum = 0.0, ft;
     int i, j;
     memset(out, 0, sizeof *out);
     for (i = 0; i < n_patches; i++) {
         const patch *q = &patches[i];
-        const double ratio = q->r_roll / r1;
         const double L1 = 8.0 * q->a / (3.0 * q->c11 * G), L2 = 8.0 * q->a / (3.0 * q->c22 * G);
         const double L3 = M_PI * q->a * sqrt(q->a / q->b) / (4.0 * q->c23 * G);
         st_result t;
-        strip_tangential(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu,
-                         sign * (1.0 - ratio) + xi * ratio, eta, sign * sin(q->gamma) / q->r_roll, speed,
+        strip_tangential(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu, xi[i], eta, phi[i], speed,
                          m->bound == 1 ? ST_BOUND_ELLIPTIC : ST_BOUND_PARABOLIC, 0, &t);
         out->Fx += t.Fx;
         out->Fy += t.Fy;
@@ -280,100 +276,6 @@ static void tangential_sum(const contact_model *m, const patch *patches, int n_p
     out->v_slide = ft > 0.0 ? out->P_fric / ft : 0.0;
 }
 
-/* ---- Inverse creep problem (components.contact.creep) ------------------------------------- */
-
-typedef struct {
-    const contact_model *m;
-    const patch *patches;
-    int n_patches;
-    double mu, eta, speed, direction;
-    int evaluations;
-} creep_problem;
-
-static double creep_force(creep_problem *cp, double t, tangential *out) {
-    cp->evaluations++;
-    tangential_sum(cp->m, cp->patches, cp->n_patches, cp->mu, cp->direction * t, cp->eta, cp->speed, out);
-    return -cp->direction * out->Fx;
-}
-
-/* xi with Fx(xi) = demand: warm-started Newton step, expansion, then Illinois; returns 1 on
- * gross slip.  *warm_xi, *warm_slope hold the previous solution (slope <= 0: none) and are
- * replaced by this one's when update is set. */
-static int solve_creepage(creep_problem *cp, double demand, double f11, double normal_force,
-                          double v_slip_drive, double *warm_xi, double *warm_slope, int update,
-                          double *xi, tangential *out) {
-    const double target = fabs(demand);
-    const double tolerance = fmax(DEMAND_TOLERANCE * fabs(demand), FORCE_TOLERANCE * cp->mu * normal_force);
-    const double xi_sat = 32.0 * cp->mu * normal_force / (3.0 * M_PI * f11);
-    const double t_cap = fmax(2.0 * xi_sat, v_slip_drive / fabs(cp->speed));
-    double t, slope_start, t_lo = 0.0, f_lo = 0.0, t_hi = 0.0, f_hi = 0.0, best_t;
-    double last_t = 0.0, last_f = 0.0, prev_t = 0.0, prev_f = 0.0, slope_end;
-    int have_hi = 0, have_last = 0, have_prev = 0, side = 0, gross = 0, warm;
-    cp->direction = demand > 0.0 ? -1.0 : 1.0;
-    cp->evaluations = 0;
-    if (target == 0.0) {
-        creep_force(cp, 0.0, out);
-        *xi = 0.0;
-        return 0;
-    }
-    warm = *warm_xi * cp->direction > 0.0 && *warm_slope > 0.0;
-    t = warm ? fmin(fabs(*warm_xi), t_cap) : fmin(target / f11, t_cap);
-    slope_start = warm ? *warm_slope : f11;
-    best_t = t;
-    while (cp->evaluations < MAX_EVALUATIONS) {
-        const double f = creep_force(cp, t, out);
-        double t_next;
-        prev_t = last_t;
-        prev_f = last_f;
-        have_prev = have_last;
-        last_t = t;
-        last_f = f;
-        have_last = 1;
-        best_t = t;
-        if (fabs(f - target) <= tolerance) break;
-        if (f < target) {
-            if (t >= t_cap) {
-                gross = 1;
-                break;
-            }
-            t_lo = t;
-            f_lo = f;
-            if (side == -1 && have_hi) f_hi = target + 0.5 * (f_hi - target);
-            side = -1;
-        } else {
-            t_hi = t;
-            f_hi = f;
-            have_hi = 1;
-            if (side == 1) f_lo = target + 0.5 * (f_lo - target);
-            side = 1;
-        }
-        if (cp->evaluations == 1) {
-            t_next = t + (target - f) / slope_start;
-        } else if (!have_hi) {
-            const double slope = t != prev_t ? (f - prev_f) / (t - prev_t) : 0.0;
-            t_next = slope > 0.0 ? t + 2.0 * (target - f) / slope : 2.0 * t;
-        } else {
-            if (t_hi - t_lo <= 1e-12 * t_hi) break;
-            t_next = t_lo + (target - f_lo) * (t_hi - t_lo) / (f_hi - f_lo);
-        }
-        if (!have_hi)
-            t = fmin(fmax(t_next, t * (1.0 + 1e-9)), t_cap);
-        else
-            t = (t_lo < t_next && t_next < t_hi) ? t_next : 0.5 * (t_lo + t_hi);
-    }
-    slope_end = slope_start;
-    if (have_prev && last_t != prev_t) {
-        const double secant = (last_f - prev_f) / (last_t - prev_t);
-        if (secant > 0.0) slope_end = secant;
-    }
-    *xi = cp->direction * best_t;
-    if (update) {
-        *warm_xi = *xi;
-        *warm_slope = slope_end;
-    }
-    return gross;
-}
-
 /* ---- The FMU -------------------------------------------------------------------------------- */
 
 static int check_parameters(cw_instance *inst) {
@@ -383,7 +285,7 @@ static int check_parameters(cw_instance *inst) {
         const char *name;
         double value;
     } positive[] = {{"R0", r[CW_R_R0]}, {"tread_width", r[CW_R_tread_width]}, {"E", r[CW_R_E]},
-                    {"mu", r[CW_R_mu]}, {"v_slip_drive", r[CW_R_v_slip_drive]}};
+                    {"mu", r[CW_R_mu]}, {"v_eps", r[CW_R_v_eps]}};
     for (k = 0; k < (int)(sizeof positive / sizeof positive[0]); k++) {
         if (!(isfinite(positive[k].value) && positive[k].value > 0.0)) {
             cw_log(inst, CW_ERROR, "%s: must be finite and > 0, got %g", positive[k].name, positive[k].value);
@@ -466,17 +368,18 @@ static void clear_outputs(cw_instance *inst) {
     inst->b[CW_B_gross_slip] = 0;
     inst->b[CW_B_hertz_fallback] = 0;
     inst->i[CW_I_n_patches] = 0;
+    r[CW_R_r_roll] = r[CW_R_R0];
 }
 
 /* One evaluation of the outputs from the inputs (components.contact.model.ContactModel.evaluate). */
-static int evaluate(cw_instance *inst, int advance) {
+static int evaluate(cw_instance *inst) {
     contact_model *m = (contact_model *)inst->model;
     double *r = inst->r;
-    const double N = r[CW_R_N], V = r[CW_R_V], dy = r[CW_R_dy], Fx = r[CW_R_Fx], eta = r[CW_R_eta];
+    const double N = r[CW_R_N], V = r[CW_R_V], omega = r[CW_R_omega], dy = r[CW_R_dy], eta = r[CW_R_eta];
     const double mu = r[CW_R_mu], E = r[CW_R_E], nu = r[CW_R_nu];
     const double G = m->shear_modulus;
-    const char *names[] = {"N", "V", "dy", "yaw", "Fx", "eta"};
-    const double values[] = {N, V, dy, r[CW_R_yaw], Fx, eta};
+    const char *names[] = {"N", "V", "omega", "dy", "yaw", "eta"};
+    const double values[] = {N, V, omega, dy, r[CW_R_yaw], eta};
     patch patches[MAX_PATCHES];
     int n_patches = 0, k, j, i;
     cg_point point;
@@ -577,38 +480,40 @@ static int evaluate(cw_instance *inst, int advance) {
                    "(logged once)", dy);
         }
     }
-    if (V == 0.0) {
-        const double limit = mu * N;
-        r[CW_R_Fx_c] = Fx > limit ? limit : (Fx < -limit ? -limit : Fx);
-        inst->b[CW_B_gross_slip] = fabs(Fx) > limit;
-        return CW_OK;
-    }
     {
-        creep_problem cp;
-        tangential t;
-        double f11_total = 0.0, xi;
-        int gross;
-        for (k = 0; k < n_patches; k++)
-            f11_total += G * patches[k].a * patches[k].b * patches[k].c11 * patches[k].r_roll / patches[0].r_roll;
-        if (!(f11_total > 0.0)) return CW_OK;
-        cp.m = m;
-        cp.patches = patches;
-        cp.n_patches = n_patches;
-        cp.mu = mu;
-        cp.eta = eta;
-        cp.speed = V;
-        gross = solve_creepage(&cp, Fx, f11_total, N, r[CW_R_v_slip_drive], &m->warm_xi,
-                               &m->warm_slope, advance, &xi, &t);
-        r[CW_R_xi] = xi;
+        const double v_eps = r[CW_R_v_eps], v_norm = sqrt(V * V + v_eps * v_eps);
+        const double speed = V >= 0.0 ? v_norm : -v_norm, limit = mu * N;
+        const double f11 = r[CW_R_f11], f22 = r[CW_R_f22];
+        double xi[MAX_PATCHES], phi[MAX_PATCHES], xi_moved[MAX_PATCHES], h_xi, h_eta;
+        tangential t, moved_xi, moved_eta;
+        for (i = 0; i < n_patches; i++) {
+            xi[i] = (V - omega * patches[i].r_roll) / v_norm;
+            phi[i] = omega * sin(patches[i].gamma) / v_norm;
+        }
+        h_xi = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * fabs(xi[0]);
+        h_eta = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * fabs(eta);
+        for (i = 0; i < n_patches; i++) xi_moved[i] = xi[i] + h_xi * patches[i].r_roll / patches[0].r_roll;
+        tangential_sum(m, patches, n_patches, mu, xi, eta, phi, speed, &t);
+        tangential_sum(m, patches, n_patches, mu, xi_moved, eta, phi, speed, &moved_xi);
+        tangential_sum(m, patches, n_patches, mu, xi, eta + h_eta, phi, speed, &moved_eta);
+        r[CW_R_xi] = xi[0];
         r[CW_R_eta_c] = eta;
-        r[CW_R_phi] = (V >= 0.0 ? 1.0 : -1.0) * sin(patches[0].gamma) / patches[0].r_roll;
+        r[CW_R_phi] = phi[0];
+        r[CW_R_r_roll] = patches[0].r_roll;
         r[CW_R_Fx_c] = t.Fx;
         r[CW_R_Fy_c] = t.Fy;
         r[CW_R_Mz] = t.Mz;
+        r[CW_R_dFx_dxi] = (moved_xi.Fx - t.Fx) / h_xi;
+        r[CW_R_dFx_deta] = (moved_eta.Fx - t.Fx) / h_eta;
+        r[CW_R_dFy_dxi] = (moved_xi.Fy - t.Fy) / h_xi;
+        r[CW_R_dFy_deta] = (moved_eta.Fy - t.Fy) / h_eta;
+        r[CW_R_dMz_dxi] = (moved_xi.Mz - t.Mz) / h_xi;
+        r[CW_R_dMz_deta] = (moved_eta.Mz - t.Mz) / h_eta;
+        r[CW_R_F_max] = limit;
         r[CW_R_slip_fraction] = t.slip_fraction;
         r[CW_R_P_fric] = t.P_fric;
         r[CW_R_v_slide] = t.v_slide;
-        inst->b[CW_B_gross_slip] = gross;
+        inst->b[CW_B_gross_slip] = sqrt(f11 * xi[0] * (f11 * xi[0]) + f22 * eta * (f22 * eta)) >= FULL_SLIP_PSI * limit;
         for (i = 0; i < n_patches; i++) {
             r[CW_R_patch_v_slide + i] = t.patch_v_slide[i];
             for (j = 0; j < patches[i].n; j++) {
@@ -620,15 +525,12 @@ static int evaluate(cw_instance *inst, int advance) {
     return CW_OK;
 }
 
-int cw_outputs(cw_instance *inst) { return evaluate(inst, 0); }
+int cw_outputs(cw_instance *inst) { return evaluate(inst); }
 
 int cw_step(cw_instance *inst, double h) {
     (void)h;
-    return evaluate(inst, 1);
+    return evaluate(inst);
 }
-
-
-
 void cw_teardown(cw_instance *inst) {
     contact_model *m = (contact_model *)inst->model;
     if (m) {

@@ -1,5 +1,6 @@
-"""Contact FMU round trip: the C kernel gives the outputs of components.contact.model for a new
-and a grooved wheel over inputs of a moving crane, and refuses bad parameters and NaN inputs."""
+"""Contact FMU round trip: the C kernel gives the outputs of components.contact.model (forces at
+the creepages of the wheel's motion and their Jacobian) for a new, a grooved and a worn wheel over
+inputs of a moving crane, and refuses bad parameters and NaN inputs."""
 
 from __future__ import annotations
 
@@ -15,7 +16,8 @@ from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREA
 from fmus.build import build_fmu
 from support import logged_slave
 
-INPUTS = ("N", "V", "dy", "yaw", "Fx", "eta")
+INPUTS = ("N", "V", "omega", "dy", "yaw", "eta")
+R0 = 0.25
 H = 0.005
 
 
@@ -82,34 +84,46 @@ class Slave:
 
 
 def crane_inputs(n_steps, seed=3):
-    """Inputs of a moving crane: accelerating, cruising, braking at +-0.5 m/s^2, reversing, a
-    standstill; N about 68 kN with mast sway, dy within +-2 mm, small lateral creepage; one
-    lift-off (N = 0), one demand above mu N, one step centred on the groove (two points)."""
+    """Inputs of a moving crane: accelerating, cruising, braking, reversing, a standstill; N about
+    68 kN with mast sway, dy within +-2 mm, small lateral creepage, the wheel turning with a
+    longitudinal creepage (V - omega R0) / V from -4e-3 to 4e-3 (driving and braking); one
+    lift-off (N = 0), one wheel spinning in gross slip, one spinning at standstill, one
+    standstill with nothing turning, one step centred on the groove (two points)."""
     rng = np.random.default_rng(seed)
     out = []
     for k in range(n_steps):
         t = k * 0.09
         phase = k % 40
         V = 4.0 * math.sin(2 * math.pi * phase / 40) if phase < 36 else 0.0
-        accel = 4.0 * 2 * math.pi / 40 / 0.09 * math.cos(2 * math.pi * phase / 40) * 0.02
+        creepage = -4e-3 * math.cos(2 * math.pi * phase / 40) + 2e-4 * rng.standard_normal()
         out.append(dict(N=68000 + 4000 * math.sin(1.3 * t) + 200 * rng.standard_normal(), V=V,
-                        dy=0.002 * math.sin(0.7 * t), yaw=1e-4 * math.sin(0.5 * t),
-                        Fx=float(np.clip(19000 * accel + 300 * math.copysign(1, V), -10000, 10000)),
-                        eta=2e-4 * math.sin(2.1 * t)))
-    out.insert(7, dict(N=0.0, V=2.0, dy=0.0, yaw=0.0, Fx=500.0, eta=0.0))
-    out.insert(11, dict(N=68000.0, V=3.0, dy=0.0, yaw=0.0, Fx=25000.0, eta=0.0))
-    out.insert(15, dict(N=68000.0, V=2.5, dy=0.0, yaw=0.0, Fx=3000.0, eta=1e-4))
+                        omega=V * (1.0 - creepage) / R0, dy=0.002 * math.sin(0.7 * t),
+                        yaw=1e-4 * math.sin(0.5 * t), eta=2e-4 * math.sin(2.1 * t)))
+    out.insert(7, dict(N=0.0, V=2.0, omega=8.0, dy=0.0, yaw=0.0, eta=0.0))
+    out.insert(11, dict(N=68000.0, V=3.0, omega=3.3 / R0, dy=0.0, yaw=0.0, eta=0.0))
+    out.insert(13, dict(N=68000.0, V=0.0, omega=0.04, dy=0.0005, yaw=0.0, eta=0.0))
+    out.insert(14, dict(N=68000.0, V=0.0, omega=0.0, dy=0.0005, yaw=0.0, eta=0.0))
+    out.insert(15, dict(N=68000.0, V=2.5, omega=2.5 * (1 + 1e-3) / R0, dy=0.0, yaw=0.0, eta=1e-4))
     return out
 
 
+#: The Jacobian outputs (forward differences of the forces).
+JACOBIAN = ("dFx_dxi", "dFx_deta", "dFy_dxi", "dFy_deta", "dMz_dxi", "dMz_deta")
+
+
 def assert_outputs_match(fmu_out, oracle, context):
+    """Equal within 1e-6; the Jacobian, a forward difference of step >= 1e-6 that turns the two
+    kernels' ~1e-12 rounding of the forces (~1e-8 N) into ~1e-2 N, ~1e-9 of the creep
+    coefficients, within 1e-6 + 1e-8 (f11 + f22) (Mz's times the patch size, 1 cm)."""
+    scale = 1e-8 * (oracle["f11"] + oracle["f22"])
     for name, expected in oracle.items():
         got = fmu_out[name]
         if isinstance(expected, (bool, int)):
             assert got == expected, (name, context)
         else:
             assert math.isfinite(got), (name, context)
-            assert got == pytest.approx(expected, rel=1e-6, abs=1e-9 * (1.0 + abs(expected))), (name, context)
+            jacobian = (0.01 if name.startswith("dMz") else 1.0) * scale if name in JACOBIAN else 0.0
+            assert got == pytest.approx(expected, rel=1e-6, abs=1e-9 * (1.0 + abs(expected)) + jacobian), (name, context)
 
 
 #: A tread of the paper study after a few profile updates: a 0.44 mm groove whose sharp shoulder
@@ -137,7 +151,7 @@ def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, normal, profile,
         assert_outputs_match(slave.read(), model.evaluate(**steps[0]), "initialization")
         for k, inp in enumerate(steps):
             slave.step(inp)
-            assert_outputs_match(slave.read(), model.step(**inp), (k, inp))
+            assert_outputs_match(slave.read(), model.evaluate(**inp), (k, inp))
     finally:
         slave.close()
 
@@ -145,12 +159,12 @@ def test_fmu_gives_the_outputs_of_the_python_model(contact_fmu, normal, profile,
 def test_fmu_grid_parameters_and_unused_strips(contact_fmu):
     slave = Slave(contact_fmu, {"mu": 0.3}, {"n_strips": 7, "normal": 0})
     model = ContactModel({"mu": 0.3, "n_strips": 7, "normal": 0})
-    inp = dict(N=50000.0, V=-1.5, dy=-0.001, yaw=0.0, Fx=-4000.0, eta=3e-4)
+    inp = dict(N=50000.0, V=-1.5, omega=-1.5 * (1.0 - 2e-3) / R0, dy=-0.001, yaw=0.0, eta=3e-4)
     try:
         slave.initialize(inp)
         slave.step(inp)
         out = slave.read()
-        assert_outputs_match(out, model.step(**inp), inp)
+        assert_outputs_match(out, model.evaluate(**inp), inp)
         assert all(out[f"strip_y[{j}]"] == 0.0 for j in range(7, MAX_STRIPS))
         assert out["n_patches"] == 1 and all(out[f"patch_N[{i}]"] == 0.0 for i in range(1, MAX_PATCHES))
     finally:
@@ -160,9 +174,9 @@ def test_fmu_grid_parameters_and_unused_strips(contact_fmu):
 def test_nan_input_makes_do_step_fail_with_a_message(contact_fmu):
     slave = Slave(contact_fmu)
     try:
-        slave.initialize(dict(N=68000.0, V=1.0, dy=0.0, yaw=0.0, Fx=100.0, eta=0.0))
+        slave.initialize(dict(N=68000.0, V=1.0, omega=4.0, dy=0.0, yaw=0.0, eta=0.0))
         with pytest.raises(FMICallException):
-            slave.step(dict(N=68000.0, V=1.0, dy=math.nan, yaw=0.0, Fx=100.0, eta=0.0))
+            slave.step(dict(N=68000.0, V=1.0, omega=4.0, dy=math.nan, yaw=0.0, eta=0.0))
         assert any("dy" in m and "not finite" in m for m in slave.messages)
     finally:
         slave.close()
@@ -170,6 +184,7 @@ def test_nan_input_makes_do_step_fail_with_a_message(contact_fmu):
 
 @pytest.mark.parametrize("reals, integers, field", [
     ({"mu": -0.1}, {}, "mu"),
+    ({"v_eps": 0.0}, {}, "v_eps"),
     ({"nu": 0.7}, {}, "nu"),
     ({"rail_offset": 0.08}, {}, "rail_offset"),
     ({"wheel_dr[5]": math.nan}, {}, "wheel_dr[5]"),
@@ -183,7 +198,7 @@ def test_bad_parameters_are_refused_naming_the_field(contact_fmu, reals, integer
     slave = Slave(contact_fmu, reals, integers)
     try:
         with pytest.raises(FMICallException):
-            slave.initialize(dict(N=68000.0, V=1.0, dy=0.0, yaw=0.0, Fx=100.0, eta=0.0))
+            slave.initialize(dict(N=68000.0, V=1.0, omega=4.0, dy=0.0, yaw=0.0, eta=0.0))
         assert any(m.startswith(field) or f"{field}:" in m for m in slave.messages), slave.messages
     finally:
         slave.close()

@@ -166,8 +166,8 @@ def test_model_passes_its_reference_load_to_the_table():
     worn_default = ContactModel({"wheel_dr": WORN, "normal": 0}, table_nodes=41)
     worn_local = ContactModel({"wheel_dr": WORN, "N_ref": 0.0, "normal": 0}, table_nodes=41)
     assert worn_default.params.N_ref == N_REF == 68000.0
-    out_default = worn_default.evaluate(68000.0, 4.0, 0.0, 0.0, 0.0, 0.0)
-    out_local = worn_local.evaluate(68000.0, 4.0, 0.0, 0.0, 0.0, 0.0)
+    out_default = worn_default.evaluate(68000.0, 4.0, 16.0, 0.0, 0.0, 0.0)
+    out_local = worn_local.evaluate(68000.0, 4.0, 16.0, 0.0, 0.0, 0.0)
     assert out_local["p0"] == pytest.approx(4.633e9, rel=1e-3)
     assert out_default["p0"] == pytest.approx(4.337e9, rel=1e-3)
 

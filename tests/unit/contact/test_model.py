@@ -1,4 +1,6 @@
-"""ContactModel: one step of the contact FMU in Python (the oracle of contact.c)."""
+"""ContactModel: one step of the contact FMU in Python (the oracle of contact.c): the patches and
+the outputs; tests/unit/contact/test_forward_creep.py checks the forces at the creepages of the
+wheel's motion and their Jacobian."""
 
 import math
 
@@ -13,9 +15,14 @@ from components.variables import MAX_STRIPS, TREAD_POINTS
 N = 68000.0
 
 
-#: The Hertz model (normal = 0): these tests check the Hertz patches, the inverse creep problem
-#: and the outputs; tests/unit/contact/test_model_patches.py checks the non-Hertzian patches.
+#: The Hertz model (normal = 0): these tests check the Hertz patches and the outputs.
 HERTZ = {"normal": 0}
+R0 = 0.25
+
+
+def rolling(V, creepage=0.0, r=R0):
+    """omega (rad/s) of a wheel of rolling radius r at speed V with (V - omega r) / V = creepage."""
+    return V * (1.0 - creepage) / r
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +42,7 @@ def finite(out):
 
 
 def test_outputs_are_the_fmu_outputs(new_wheel):
-    out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 2000.0, 1e-4)
+    out = new_wheel.evaluate(N, 3.0, rolling(3.0, -1e-4), 0.0, 0.0, 1e-4)
     assert list(out) == output_names()
     assert {v.name for v in VARIABLES if v.causality == "output"} == set(out)
     assert isinstance(out["gross_slip"], bool) and isinstance(out["in_range"], bool)
@@ -43,7 +50,7 @@ def test_outputs_are_the_fmu_outputs(new_wheel):
 
 @pytest.mark.parametrize("dy", [-0.004, 0.0, 0.0025])
 def test_new_cylindrical_wheel_touches_the_crown_of_the_r300_arc(new_wheel, dy):
-    out = new_wheel.evaluate(N, 2.0, dy, 0.0, 0.0, 0.0)
+    out = new_wheel.evaluate(N, 2.0, rolling(2.0), dy, 0.0, 0.0)
     assert out["yc"] == pytest.approx(0.030 - dy, abs=1e-6)
     a, b, p0 = nominal_patch(N)
     assert out["a"] == pytest.approx(a, rel=2e-3) and out["b"] == pytest.approx(b, rel=2e-3)
@@ -53,79 +60,44 @@ def test_new_cylindrical_wheel_touches_the_crown_of_the_r300_arc(new_wheel, dy):
 
 @pytest.mark.parametrize("V", [2.0, -2.0])
 def test_spin_follows_the_contact_angle_of_a_conical_tread(V):
-    """phi = sign(V) sin(gamma) / r (DESIGN 6.5); a 1:50 cone touches where the rail slope is 1/50."""
+    """phi = omega sin(gamma) / |V|_eps (DESIGN 6.5), sign(V) sin(gamma) / r when rolling; a 1:50
+    cone touches where the rail slope is 1/50."""
     y = np.linspace(0.0, 0.060, TREAD_POINTS)
     model = ContactModel({"wheel_dr": 0.02 * (y - 0.030), **HERTZ})
-    out = model.evaluate(N, V, 0.0, 0.0, 1000.0, 0.0)
     point = model.table.lookup(0.0)
+    out = model.evaluate(N, V, rolling(V, r=point.r_roll), 0.0, 0.0, 0.0)
     assert abs(math.tan(point.gamma)) == pytest.approx(0.02, rel=1e-3)
-    assert out["phi"] == pytest.approx(math.copysign(1.0, V) * math.sin(point.gamma) / point.r_roll, rel=1e-12)
+    v_norm = math.hypot(V, model.params.v_eps)
+    assert out["phi"] == pytest.approx(math.copysign(1.0, V) * math.sin(point.gamma) / point.r_roll * abs(V) / v_norm,
+                                       rel=1e-12)
     assert abs(out["Fy_c"]) > 0.0
 
 
 def test_crane_start_values_match_the_models_creep_coefficients(new_wheel):
     f11, f22 = nominal_creep_coefficients(N)
-    out = new_wheel.evaluate(N, 1.0, 0.0, 0.0, 0.0, 0.0)
+    out = new_wheel.evaluate(N, 1.0, rolling(1.0), 0.0, 0.0, 0.0)
     assert out["f11"] == pytest.approx(f11, rel=1e-9) and out["f22"] == pytest.approx(f22, rel=1e-9)
     a, b, _ = nominal_patch(N)
     assert out["area"] == pytest.approx(math.pi * a * b)
 
 
-@pytest.mark.parametrize("V", [3.0, -1.2, 0.01])
-def test_demanded_force_is_carried(new_wheel, V):
-    for demand in (-9000.0, 50.0, 6000.0):
-        out = new_wheel.evaluate(N, V, 0.001, 0.0, demand, 2e-4)
-        assert out["Fx_c"] == pytest.approx(demand, abs=max(1e-4 * abs(demand), 1e-6 * 0.2 * N))
-        assert not out["gross_slip"]
-        assert out["xi"] * demand < 0.0
-        assert out["P_fric"] > 0.0 and out["v_slide"] == pytest.approx(out["P_fric"] / math.hypot(out["Fx_c"], out["Fy_c"]))
-
-
-def test_small_demand_follows_the_creep_coefficient(new_wheel):
-    out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 100.0, 0.0)
-    assert out["xi"] == pytest.approx(-100.0 / out["f11"], rel=0.01)
-
-
-@pytest.mark.parametrize("bound", [0, 1])
-def test_demand_above_mu_n_is_gross_slip(bound):
-    """At the creepage cap (xi = v_slip_drive / V = 0.2) the parabolic bound slides everywhere
-    (full slip beyond 32 mu N / (3 pi f11)); under the elliptic bound, infinitely steep at the
-    leading edge, an adhesion zone of relative length ~ (mu p / (|w| xl))^2 remains (analytic:
-    u = (1 - r^2) / (1 + r^2)), here about 1e-4 of the patch."""
-    model = ContactModel({**HERTZ, "bound": bound})
-    out = model.evaluate(N, 0.5, 0.0, 0.0, 15000.0, 0.0)
-    assert out["gross_slip"]
-    if bound == 0:
-        assert out["slip_fraction"] == pytest.approx(1.0) and out["Fx_c"] == pytest.approx(0.2 * N, rel=1e-6)
-    else:
-        assert 0.999 < out["slip_fraction"] < 1.0 and out["Fx_c"] == pytest.approx(0.2 * N, rel=1e-3)
-    assert out["v_slide"] == pytest.approx(0.1, rel=0.05)
-
-
-def test_standstill_has_the_patch_and_nothing_slides(new_wheel):
-    out = new_wheel.evaluate(N, 0.0, 0.001, 0.0, 3000.0, 1e-3)
-    assert out["a"] > 0 and out["p0"] > 0 and out["f11"] > 0
-    assert out["xi"] == out["eta_c"] == out["phi"] == out["P_fric"] == out["v_slide"] == 0.0
-    assert out["Fx_c"] == 3000.0 and not out["gross_slip"]
-    assert all(out[f"strip_work[{j}]"] == 0.0 for j in range(MAX_STRIPS))
-    assert new_wheel.evaluate(N, 0.0, 0.0, 0.0, 20000.0, 0.0)["gross_slip"]
-
-
 @pytest.mark.parametrize("normal_force", [0.0, -500.0])
 def test_no_normal_force_gives_no_patch_and_zero_outputs(new_wheel, normal_force):
-    out = new_wheel.evaluate(normal_force, 3.0, 0.0, 0.0, 5000.0, 1e-3)
+    """Forces, Jacobian, F_max and the rest zero; r_roll the nominal radius."""
+    out = new_wheel.evaluate(normal_force, 3.0, rolling(3.0, -0.01), 0.0, 0.0, 1e-3)
     assert finite(out)
-    assert all(v == 0.0 for k, v in out.items() if k not in ("yc", "in_range"))
+    assert all(v == 0.0 for k, v in out.items() if k not in ("yc", "in_range", "r_roll"))
+    assert out["r_roll"] == R0
 
 
 def test_offset_beyond_the_rail_head_is_flagged_with_finite_outputs(new_wheel):
-    out = new_wheel.evaluate(N, 3.0, 0.035, 0.0, 5000.0, 0.0)
+    out = new_wheel.evaluate(N, 3.0, rolling(3.0, -1e-3), 0.035, 0.0, 0.0)
     assert not out["in_range"] and finite(out)
-    assert new_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)["in_range"]
+    assert new_wheel.evaluate(N, 3.0, rolling(3.0, -1e-3), 0.0, 0.0, 0.0)["in_range"]
 
 
 def test_strips_cover_the_patch_on_the_tread(new_wheel):
-    out = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 8000.0, 0.0)
+    out = new_wheel.evaluate(N, 3.0, rolling(3.0, -1e-3), 0.0, 0.0, 0.0)
     n = new_wheel.params.n_strips
     y = np.array([out[f"strip_y[{j}]"] for j in range(n)])
     w = np.array([out[f"strip_w[{j}]"] for j in range(n)])
@@ -139,16 +111,16 @@ def test_strips_cover_the_patch_on_the_tread(new_wheel):
     np.testing.assert_allclose(p, out["p0"] * np.sqrt(1.0 - ((y - out["yc"]) / out["b"]) ** 2), rtol=1e-2)
     assert all(out[f"strip_{s}[{j}]"] == 0.0 for s in ("y", "w", "work", "p", "vs") for j in range(n, MAX_STRIPS))
     work = np.array([out[f"strip_work[{j}]"] for j in range(n)])
-    # friction power = mu |V| sum_j W_j w_j (the strips' work under the traction bound)
-    assert np.sum(work * w) * 0.2 * 3.0 == pytest.approx(out["P_fric"], rel=1e-9)
+    # friction power = mu |V|_eps sum_j W_j w_j (the strips' work under the traction bound)
+    assert np.sum(work * w) * 0.2 * math.hypot(3.0, new_wheel.params.v_eps) == pytest.approx(out["P_fric"], rel=1e-9)
 
 
 def test_groove_gives_two_points_or_a_wider_conformal_patch(new_wheel, grooved_wheel):
-    new = new_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)
-    worn = grooved_wheel.evaluate(N, 3.0, 0.0, 0.0, 5000.0, 0.0)
+    new = new_wheel.evaluate(N, 3.0, rolling(3.0, -3e-4), 0.0, 0.0, 0.0)
     point = grooved_wheel.table.lookup(0.0)
+    worn = grooved_wheel.evaluate(N, 3.0, rolling(3.0, -3e-4, point.r_roll), 0.0, 0.0, 0.0)
     assert point.two_point or worn["b"] > new["b"]
-    assert worn["Fx_c"] == pytest.approx(5000.0, rel=1e-4)  # creep.DEMAND_TOLERANCE
+    assert worn["Fx_c"] > 0.0 and new["Fx_c"] > 0.0
     if point.two_point:
         assert worn["Fy_c"] == pytest.approx(0.0, abs=1e-6 * N)
 
@@ -156,31 +128,25 @@ def test_groove_gives_two_points_or_a_wider_conformal_patch(new_wheel, grooved_w
 def test_outputs_are_continuous_in_the_offset(grooved_wheel):
     """Across the change from two points to one, outputs follow the contact table continuously."""
     dys = np.linspace(-0.0015, 0.0015, 121)
-    outs = [grooved_wheel.evaluate(N, 3.0, d, 0.0, 4000.0, 0.0) for d in dys]
-    for name, scale in (("Fx_c", 4000.0), ("Fy_c", 0.2 * N), ("xi", abs(outs[0]["xi"])), ("P_fric", outs[0]["P_fric"])):
+    outs = [grooved_wheel.evaluate(N, 3.0, rolling(3.0, -3e-4), d, 0.0, 0.0) for d in dys]
+    for name, scale in (("Fx_c", outs[0]["Fx_c"]), ("Fy_c", 0.2 * N), ("xi", abs(outs[0]["xi"])),
+                        ("P_fric", outs[0]["P_fric"]), ("dFx_dxi", outs[0]["f11"])):
         values = np.array([o[name] for o in outs])
         assert np.max(np.abs(np.diff(values))) < 0.1 * scale, name
 
 
-def test_step_warm_starts_and_agrees_with_a_cold_start():
-    model = ContactModel(HERTZ)
-    for demand in np.linspace(2000.0, 2600.0, 7):
-        warm = model.step(N, 3.0, 0.0005, 0.0, demand, 1e-4)
-        cold = ContactModel(HERTZ).evaluate(N, 3.0, 0.0005, 0.0, demand, 1e-4)
-        # both within creep.DEMAND_TOLERANCE (1e-4) of the demand, so their creepages within 2e-4
-        assert warm["xi"] == pytest.approx(cold["xi"], rel=2e-4)
-        assert warm["Fx_c"] == pytest.approx(demand, abs=max(1e-4 * abs(demand), 1e-6 * 0.2 * N))
-
-
 def test_nan_input_is_refused_naming_it(new_wheel):
     with pytest.raises(ValueError, match="eta"):
-        new_wheel.evaluate(N, 3.0, 0.0, 0.0, 0.0, math.nan)
+        new_wheel.evaluate(N, 3.0, rolling(3.0), 0.0, 0.0, math.nan)
+    with pytest.raises(ValueError, match="omega"):
+        new_wheel.evaluate(N, 3.0, math.inf, 0.0, 0.0, 0.0)
 
 
 def test_bad_parameters_are_all_reported_at_once():
     with pytest.raises(ValueError) as err:
-        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": 40, "normal": 3, "bound": 0.5, "wheel_dr[3]": math.inf})
-    for field in ("mu", "nu", "n_strips", "normal", "bound", "wheel_dr[3]"):
+        ContactModel({"mu": 0.0, "nu": 0.6, "n_strips": 40, "normal": 3, "bound": 0.5, "wheel_dr[3]": math.inf,
+                      "v_eps": -0.01})
+    for field in ("mu", "nu", "n_strips", "normal", "bound", "wheel_dr[3]", "v_eps"):
         assert field in str(err.value)
     with pytest.raises(ValueError, match="mass"):
         ContactParameters.from_mapping({"mass": 1.0})
