@@ -171,6 +171,32 @@ def test_fmu_grid_parameters_and_unused_strips(contact_fmu):
         slave.close()
 
 
+@pytest.mark.parametrize("profile", ["new", "worn"])
+def test_fmu_gross_slip_is_set_at_linear_theorys_full_slip_limit(contact_fmu, profile):
+    """Just below and above sqrt((f11 xi)^2 + (f22 eta)^2) = 3 mu N (f11, f22 the FMU's own)."""
+    wheel_dr = np.zeros(TREAD_POINTS) if profile == "new" else WORN
+    reals = {f"wheel_dr[{k}]": wheel_dr[k] for k in range(TREAD_POINTS)}
+    model = ContactModel({"wheel_dr": wheel_dr})
+    slave = Slave(contact_fmu, reals)
+    base = dict(N=68000.0, V=2.0, omega=2.0 / R0, dy=0.0, yaw=0.0, eta=0.0)
+    try:
+        slave.initialize(base)
+        slave.step(base)
+        first = slave.read()
+        v_norm = math.hypot(2.0, 0.01)
+        for factor, expected in ((0.999, False), (1.001, True)):
+            for share in (1.0, 0.6):
+                xi = -factor * share * 3.0 * 0.2 * 68000.0 / first["f11"]
+                eta = factor * math.sqrt(1.0 - share ** 2) * 3.0 * 0.2 * 68000.0 / first["f22"]
+                inp = dict(base, omega=(2.0 - xi * v_norm) / first["r_roll"], eta=eta)
+                slave.step(inp)
+                out = slave.read()
+                assert out["gross_slip"] is expected, (factor, share)
+                assert_outputs_match(out, model.evaluate(**inp), inp)
+    finally:
+        slave.close()
+
+
 def test_nan_input_makes_do_step_fail_with_a_message(contact_fmu):
     slave = Slave(contact_fmu)
     try:
