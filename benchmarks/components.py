@@ -3,13 +3,21 @@
 The master's native loop times every doStep (clock_gettime around the FMU's own fmi2DoStep,
 so master overhead is excluded) at H = 5 ms over one FEM 9.851 double cycle of the paper
 crane with all six instances.  Medians: over all steps for motion and crane, over the steps in
-which the crane moves for contact and wear (inverse creep and wear stamping included; at
-standstill they do almost nothing).  Prints one line per FMU, ``doStep <fmu>: X us``, and
-``doStep wear fine: Y us`` for cells of 0.5 x 0.5 mm, and ``doStep contact worn: Z us`` with
-both wheels on the worn profile that the paper study (studies/paper.toml, N = 100 with profile
-update) hands to its second iteration, kept in ``benchmarks/data/worn_profile_iteration2.csv``
-(the median again over moving steps; the normal-contact table's nodes, solved when first needed,
-are in the mean, printed beside it).
+which the crane moves for wear (wear stamping included; at standstill it does almost nothing).
+Prints one line per FMU, ``doStep <fmu>: X us``, and ``doStep wear fine: Y us`` for cells of
+0.5 x 0.5 mm.
+
+The contact lines (``python benchmarks/components.py contact`` prints only them) drive the
+contact FMU alone, through ctypes calls of its fmi2DoStep timed one by one (the call overhead,
+printed, is included), with the inputs of both wheels over the double cycle: N, V, dy, yaw, eta
+recorded from motion + crane, and omega = (V - xi |V|_eps) / R0 turning the wheel at linear
+theory's creepage xi = -Fx / f11 (f11 at the static load) of the crane's traction demand (the drive train is not in the
+crane yet).  Each step is three strip-exact tangential solutions (the forces and two for the
+Jacobian).  ``doStep contact: X us`` (new wheels) and ``doStep contact worn: Z us`` with both
+wheels on the worn profile that the paper study (studies/paper.toml, N = 100 with profile
+update) hands to its second iteration, kept in ``benchmarks/data/worn_profile_iteration2.csv``:
+medians over the moving steps; the normal-contact table's nodes, solved when first needed, are
+in the mean, printed beside it.
 """
 
 from __future__ import annotations
@@ -21,7 +29,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from components.contact import nominal_creep_coefficients  # noqa: E402
+from components.contact.geometry import N_REF  # noqa: E402
 from components.crane import crane_parameters  # noqa: E402
+from components.crane_params import PAPER_CRANE  # noqa: E402
 from components.motion import schedule  # noqa: E402
 from fmus.build import build_all  # noqa: E402
 from orchestrator.crane_system import crane_system  # noqa: E402
@@ -56,21 +67,112 @@ def double_cycle(wear_params: dict, instances=None, contact: dict | None = None)
     return r.step_times, moving, r.wall_time
 
 
+#: The contact's inputs as the crane gives them today (the traction demand Fx stands in for omega).
+CRANE_SIGNALS = ("N", "V", "dy", "yaw", "eta", "Fx")
+CONTACT_INPUTS = ("N", "V", "omega", "dy", "yaw", "eta")
+
+
+def wheel_inputs() -> list[np.ndarray]:
+    """Per wheel, rows of the contact inputs (CONTACT_INPUTS) over one double cycle."""
+    stop = np.ceil(schedule(n_cycles=1).duration / H) * H
+    names = [f"crane.{s}_{w}" for w in ("front", "rear") for s in CRANE_SIGNALS]
+    system = crane_system({"n_cycles": 1}, crane_parameters(), {"front": {}, "rear": {}}, {"front": {}, "rear": {}},
+                          stop=stop, step=H, record=names, every=1)
+    system["instances"] = {k: v for k, v in system["instances"].items() if k in ("motion", "crane")}
+    system["connections"] = [c for c in system["connections"]
+                             if c["src"].split(".")[0] in system["instances"] and c["dst"].split(".")[0] in system["instances"]]
+    m = Master(system)
+    m.initialize()
+    r = m.run()
+    m.free()
+    f11, _ = nominal_creep_coefficients(N_REF)
+    R0, v_eps = PAPER_CRANE["R0"].value, PAPER_CRANE["v_eps"].value
+    out = []
+    for w in range(2):
+        cols = {s: r.data[1:, 1 + 6 * w + k] for k, s in enumerate(CRANE_SIGNALS)}
+        xi = -cols["Fx"] / f11
+        omega = (cols["V"] - xi * np.hypot(cols["V"], v_eps)) / R0
+        out.append(np.column_stack([cols["N"], cols["V"], omega, cols["dy"], cols["yaw"], cols["eta"]]))
+    return out
+
+
+def contact_step_times(inputs: list[np.ndarray], parameters: dict | None = None) -> tuple[np.ndarray, float]:
+    """Wall time (s) of each doStep of one contact instance per wheel over its input rows, and
+    the median cost of a ctypes call that does nothing (fmi2GetReal of no variable)."""
+    import ctypes
+    import time
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    fmu = str(Path(__file__).resolve().parent.parent / "fmus" / "build" / "contact.fmu")
+    md = read_model_description(fmu)
+    unzipped = extract(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    times, overhead = [], []
+    for rows in inputs:
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                          instanceName="contact")
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        for name, value in (parameters or {}).items():
+            slave.setReal([vr[name]], [float(value)])
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        do_step = slave.dll.fmi2DoStep
+        do_step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+        get_real = slave.dll.fmi2GetReal
+        refs = (ctypes.c_uint * 6)(*[vr[n] for n in CONTACT_INPUTS])
+        values = (ctypes.c_double * 6)()
+        nothing = (ctypes.c_double * 1)()
+        component = slave.component
+        for k, row in enumerate(rows):
+            values[:] = [float(v) for v in row]
+            slave.dll.fmi2SetReal(component, refs, 6, values)
+            t0 = time.perf_counter_ns()
+            status = do_step(component, k * H, H, 1)
+            t1 = time.perf_counter_ns()
+            get_real(component, refs, 0, nothing)
+            t2 = time.perf_counter_ns()
+            if status != 0:
+                raise RuntimeError(f"contact doStep at t = {k * H:g} s: status {status}")
+            times.append((t1 - t0) * 1e-9)
+            overhead.append((t2 - t1) * 1e-9)
+        slave.terminate()
+        slave.freeInstance()
+    return np.array(times), float(np.median(overhead))
+
+
+def contact_lines() -> None:
+    inputs = wheel_inputs()
+    moving = np.concatenate([np.abs(rows[:, 1]) > 1e-6 for rows in inputs])
+    contact_step_times(inputs)  # warm up: extraction, library load
+    times, call = contact_step_times(inputs)
+    worn, _ = contact_step_times(inputs, worn_profile())
+    us = 1e6
+    print(f"contact alone: {len(moving)} steps of two wheels, {moving.mean() * 100:.0f} % moving; "
+          f"ctypes call overhead {call * us:.2f} us (included)")
+    print(f"doStep contact: {float(np.median(times[moving])) * us:.2f} us")
+    print(f"doStep contact worn: {float(np.median(worn[moving])) * us:.2f} us")
+    print(f"mean doStep contact, table nodes included: {float(np.mean(times[moving])) * us:.2f} us new, "
+          f"{float(np.mean(worn[moving])) * us:.2f} us worn")
+
+
 def main() -> None:
     build_all()
+    contact_lines()
+    if sys.argv[1:] == ["contact"]:
+        return
     double_cycle({"method": 1})  # warm up: extraction, library loads, caches
     times, moving, wall = double_cycle({"method": 1})
     fine, moving_f, _ = double_cycle({"method": 1, "cell": 5e-4})
     paper, moving_p, _ = double_cycle({"method": 0})
-    worn, moving_w, _ = double_cycle({"method": 1}, contact=worn_profile())
     _, _, wall_mc = double_cycle({"method": 1}, instances={"motion", "crane"})
     us = 1e6
 
     def med(t, mask=None):
         return float(np.median(t if mask is None else t[mask])) * us
 
-    contact = np.concatenate([times["contact_front"][moving], times["contact_rear"][moving]])
-    contact_worn = np.concatenate([worn["contact_front"][moving_w], worn["contact_rear"][moving_w]])
     wear = np.concatenate([times["wear_front"][moving], times["wear_rear"][moving]])
     wear_fine = np.concatenate([fine["wear_front"][moving_f], fine["wear_rear"][moving_f]])
     wear_paper = np.concatenate([paper["wear_front"][moving_p], paper["wear_rear"][moving_p]])
@@ -81,10 +183,6 @@ def main() -> None:
     print(f"doStep wear paper method: {float(np.median(wear_paper)) * us:.2f} us")
     print(f"doStep motion: {med(times['motion']):.2f} us")
     print(f"doStep crane: {med(times['crane']):.2f} us")
-    print(f"doStep contact: {float(np.median(contact)) * us:.2f} us")
-    print(f"doStep contact worn: {float(np.median(contact_worn)) * us:.2f} us")
-    print(f"mean doStep contact, table nodes included: {float(np.mean(contact)) * us:.2f} us new, "
-          f"{float(np.mean(contact_worn)) * us:.2f} us worn")
     print(f"doStep wear: {float(np.median(wear)) * us:.2f} us")
     print(f"doStep wear fine: {float(np.median(wear_fine)) * us:.2f} us")
 
