@@ -11,6 +11,7 @@ import pytest
 from components.contact.fastsim import flexibilities
 from components.contact.model import JACOBIAN_STEP_ABS, ContactModel
 from components.contact.strip_tangential import strip_tangential
+from components.crane_params import PAPER_CRANE
 
 N = 68000.0
 MU = 0.2
@@ -151,7 +152,7 @@ def test_creepages_come_from_the_wheels_motion(worn, V, omega):
     assert out["r_roll"] == q.r_roll and abs(q.r_roll - R0) < 2e-3
     assert out["xi"] == pytest.approx((V - omega * q.r_roll) / v_norm, rel=1e-12)
     assert out["phi"] == pytest.approx(omega * math.sin(q.gamma) / v_norm, rel=1e-12, abs=1e-15)
-    assert worn.params.v_eps == 0.01  # the crane's v_eps (components.crane_params)
+    assert worn.params.v_eps == PAPER_CRANE["v_eps"].value  # one regularisation speed, the crane's
     assert out["P_fric"] > 0.0
 
 
