@@ -10,8 +10,9 @@ asking to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation
 cleanly with its final values recorded.  FMI 2 log messages are formatted in C
 (orchestrator/native/fmi2_logger.c).  The hot loop calls the FMI 2 functions through ctypes with
 preallocated arrays: an upstream ``fmi2GetReal`` writes straight into the array that the
-downstream ``fmi2SetReal`` reads, so no value is copied in Python.  FMI 3.0 FMUs and non-Real
-connections take a general path through fmpy's methods.
+downstream ``fmi2SetReal`` reads, so no value is copied in Python; Boolean connections between
+FMI 2 FMUs likewise (``fmi2GetBoolean`` into a C int buffer that ``fmi2SetBoolean`` reads).
+Other non-Real connections and recorded signals take a general path through fmpy's methods.
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ import numpy as np
 from .errors import SimulationError
 from .system import FmuInfo, System, load_system, read_system_file, record_columns, record_types
 
+#: Kinds of a connection group of the fast loops (orchestrator/native/master_loop.c ml_pair.kind).
+REAL, BOOLEAN = 0, 1
 _UNZIPPED: dict[tuple[str, float], str] = {}
 _SCRATCH: list[Path] = []  # this process's folder of extracted FMUs (orchestrator.outdir.scratch)
 
@@ -141,6 +144,9 @@ class FmuInstance:
             self.c_do_step = f["fmi2DoStep"]
             self.c_get_real = f["fmi2GetReal"]
             self.c_set_real = f["fmi2SetReal"]
+            # Boolean connections of FMI 2 FMUs in the fast loops (fmi2Boolean is a C int)
+            self.c_get_boolean = f["fmi2GetBoolean"]
+            self.c_set_boolean = f["fmi2SetBoolean"]
         self.component = self.fmu.component
 
     def c_name(self, call: str) -> str:
@@ -420,8 +426,10 @@ class Master:
     # ---- stepping ---------------------------------------------------------------------------
 
     def _fast_path_ok(self) -> bool:
-        """Only scalar Real (FMI 2) / Float64 (FMI 3) connections and recorded signals; FMI 3
-        FMUs only in the native loop (the Python fast loop calls the FMI 2 signatures)."""
+        """Only scalar Real (FMI 2) / Float64 (FMI 3) connections and recorded signals, and
+        Boolean connections between two FMI 2 FMUs (fmi2GetBoolean / fmi2SetBoolean on a C int
+        buffer); FMI 3 FMUs only in the native loop (the Python fast loop calls the FMI 2
+        signatures)."""
         if not self.native and any(i.fmi3 for i in self.instances.values()):
             return False
         fmus = self.system.fmus
@@ -432,7 +440,10 @@ class Master:
             fmi3 = fmus[inst].fmi_version.startswith("3.")
             return not v.shape and (v.fmi_type == "Float64" if fmi3 else v.type == "Real")
 
-        return all(real(c.src) for c in self.spec.connections) and all(real(r) for r in self.spec.record.signals)
+        def fast(c) -> bool:
+            return real(c.src) or all(_fmi2_boolean(fmus, ref) for ref in (c.src, c.dst))
+
+        return all(fast(c) for c in self.spec.connections) and all(real(r) for r in self.spec.record.signals)
 
     def run(self, recorder=None, stop: float | None = None, progress: Callable[[float], None] | None = None) -> RunResult:
         """Step from the current time to ``stop`` (default: the spec's stop time).
@@ -511,6 +522,13 @@ class Master:
             error.result = result
             raise error
         return result
+
+
+def _fmi2_boolean(fmus, ref: str) -> bool:
+    """Whether ``instance.variable`` is a scalar Boolean of an FMI 2 FMU."""
+    inst, var = ref.split(".", 1)
+    v = fmus[inst].variables[var]
+    return fmus[inst].fmi_version.startswith("2.") and not v.shape and v.type == "Boolean"
 
 
 def _accepts(method, keyword: str) -> bool:
@@ -620,24 +638,31 @@ class _FastLoop:
         spec = master.spec
         instances = master.instances
         order = master.system.order
-        pairs: dict[tuple[str, str], list[tuple[int, int, str]]] = {}
+        # connection groups by source, destination and kind (BOOLEAN: FMI 2 Booleans, C ints)
+        pairs: dict[tuple[str, str, int], list[tuple[int, int, str]]] = {}
         for c in spec.connections:
             si, sv = c.src.split(".", 1)
             di, dv = c.dst.split(".", 1)
-            pairs.setdefault((si, di), []).append((instances[si].vr(sv), instances[di].vr(dv), sv))
-        total = sum(len(v) for v in pairs.values())
+            kind = BOOLEAN if _fmi2_boolean(master.system.fmus, c.src) else REAL
+            pairs.setdefault((si, di, kind), []).append((instances[si].vr(sv), instances[di].vr(dv), sv))
+        total = sum(len(v) for (_, _, kind), v in pairs.items() if kind == REAL)
         self.exchange = (ctypes.c_double * max(total, 1))()
         self.exchange_np = np.frombuffer(self.exchange, dtype=float)
-        self.pair_info: list[tuple[str, list[str], int]] = []  # source, variable names, offset
+        self.pair_info: list[tuple[str, list[str], int]] = []  # source, variable names, offset (Real groups)
         out_of: dict[str, list] = {n: [] for n in order}
         offset = 0
-        for (si, di), links in pairs.items():
+        for (si, di, kind), links in pairs.items():
             n = len(links)
             src_vr = (ctypes.c_uint * n)(*[a for a, _, _ in links])
             dst_vr = (ctypes.c_uint * n)(*[b for _, b, _ in links])
-            buf = (ctypes.c_double * n).from_buffer(self.exchange, offset * 8)
             a, b = instances[si], instances[di]
-            out_of[si].append((a.c_get_real, a.component, src_vr, n, buf, b.c_set_real, b.component, dst_vr, di))
+            if kind == BOOLEAN:  # not finite-checked: a Boolean has no NaN
+                buf = (ctypes.c_int * n)()
+                out_of[si].append((a.c_get_boolean, a.component, src_vr, n, buf, b.c_set_boolean, b.component, dst_vr, di,
+                                   kind))
+                continue
+            buf = (ctypes.c_double * n).from_buffer(self.exchange, offset * 8)
+            out_of[si].append((a.c_get_real, a.component, src_vr, n, buf, b.c_set_real, b.component, dst_vr, di, kind))
             self.pair_info.append((si, [s for _, _, s in links], offset))
             offset += n
         self.seq = [(n, instances[n].c_do_step, instances[n].component, out_of[n]) for n in order]
@@ -698,14 +723,14 @@ class _FastLoop:
         def exchange(name, outs, t_next):
             """Each output group of ``name`` into its destination, checked for NaN first
             (as the native loop does); values not yet updated this step were checked before."""
-            for get, cs, vs, n, buf, put, cd, vd, dname in outs:
+            for get, cs, vs, n, buf, put, cd, vd, dname, kind in outs:
                 if get(cs, vs, n, buf) > 1:
-                    self._fail(name, t_next, 3, "fmi2GetReal")
+                    self._fail(name, t_next, 3, "fmi2GetBoolean" if kind == BOOLEAN else "fmi2GetReal")
                 v = reduce(ex)
                 if v != v:
                     self._nan_source(t_next)
                 if put(cd, vd, n, buf) > 1:
-                    self._fail(dname, t_next, 3, "fmi2SetReal")
+                    self._fail(dname, t_next, 3, "fmi2SetBoolean" if kind == BOOLEAN else "fmi2SetReal")
 
         try:
             for k in range(k0, points.k_end):
@@ -754,9 +779,10 @@ class _NativeLoop(_FastLoop):
         fmi3 = {name: int(inst.fmi3) for name, inst in master.instances.items()}
         for name, do, comp, outs in self.seq:
             first = len(pairs)
-            for get, cs, vs, n, buf, put, cd, vd, dname in outs:
+            for get, cs, vs, n, buf, put, cd, vd, dname, kind in outs:
                 pairs.append(native.MlPair(cs, addr(get), cd, addr(put), ctypes.addressof(vs), ctypes.addressof(vd),
-                                           ctypes.addressof(buf), n, index[name], index[dname], fmi3[name], fmi3[dname]))
+                                           ctypes.addressof(buf), n, index[name], index[dname], fmi3[name], fmi3[dname],
+                                           kind))
             insts.append(native.MlInst(comp, addr(do), first, len(outs), fmi3[name]))
         self.c_insts = (native.MlInst * len(insts))(*insts)
         self.c_pairs = (native.MlPair * max(len(pairs), 1))(*pairs)
@@ -812,7 +838,8 @@ class _NativeLoop(_FastLoop):
             self._nan_source(t_next)
             raise SimulationError(name, t_next, "non-finite output", log, what="output")
         c_name = self.m.instances[name].c_name
-        what = {2: c_name("GetReal"), 3: c_name("SetReal"), 5: f"{c_name('GetReal')} (recording)"}.get(kind, "call")
+        what = {2: c_name("GetReal"), 3: c_name("SetReal"), 5: f"{c_name('GetReal')} (recording)",
+                6: "fmi2GetBoolean", 7: "fmi2SetBoolean"}.get(kind, "call")
         raise SimulationError(name, t_next, status, log, what=what)
 
 

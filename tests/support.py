@@ -140,11 +140,12 @@ class RegionPatch:
 @dataclass(frozen=True)
 class Phase:
     """``steps`` communication steps at rolling speed ``speed`` (m/s) under ``patches`` (patch i
-    in slot i, its strips in slots i STRIPS_PER_PATCH ..)."""
+    in slot i, its strips in slots i STRIPS_PER_PATCH ..), the contact in gross slip or not."""
 
     steps: int
     speed: float
     patches: tuple[RegionPatch, ...]
+    gross_slip: bool = False
 
 
 P_LIMIT = 0.8 * 2.55e9  # Pa, the default map's region 4 boundary
@@ -158,10 +159,11 @@ def _strips(y0, regions_p_vs, w=1e-3, work=1.5e4):
 #: h = 0.01 s) at a pressure no later step reaches, three patches in regions 1, 2, 4 (their
 #: strips in regions 1, 2, 1 and 4, boundary values included), a standstill with a high-pressure
 #: patch (no wear: no sliding, no rolling), one patch in region 3 (one strip in region 2), and a
-#: two-patch contact whose second patch is loaded but does not slide.
+#: two-patch contact whose second patch is loaded but does not slide.  The contact is in gross
+#: slip in the warm-up (not counted), the standstill (counted, wearing nothing) and region 3.
 JENDEL_RUN = (
     Phase(5, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 3.0e9, 0.05, 4,
-                               _strips(0.017, [(3.0e9, 0.05, 4)] * 4)),)),
+                               _strips(0.017, [(3.0e9, 0.05, 4)] * 4)),), gross_slip=True),
     Phase(10, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 0.6e9, 0.012, 1,
                                 _strips(0.016, [(0.6e9, 0.012, 1)] * 8)),
                     RegionPatch(2e4, 0.035, 4e-3, 3e-3, 0.9e9, 0.4, 2,
@@ -169,9 +171,11 @@ JENDEL_RUN = (
                     RegionPatch(2.5e4, 0.05, 3e-3, 2e-3, 2.2e9, 0.05, 4,
                                 _strips(0.048, [(1.9e9, 0.05, 1), (2.2e9, 0.05, 4), (2.2e9, 0.05, 4),
                                                 (P_LIMIT, 0.05, 4)])))),
-    Phase(5, 0.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 2.8e9, 0.0, 4, _strips(0.017, [(2.8e9, 0.0, 4)] * 4)),)),
+    Phase(5, 0.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 2.8e9, 0.0, 4, _strips(0.017, [(2.8e9, 0.0, 4)] * 4)),),
+          gross_slip=True),
     Phase(10, 2.0, (RegionPatch(4e4, 0.03, 7e-3, 5e-3, 0.5e9, 1.0, 3,
-                                _strips(0.026, [(0.5e9, 1.0, 3)] * 6 + [(0.5e9, 0.7, 3), (0.5e9, 0.5, 2)])),)),
+                                _strips(0.026, [(0.5e9, 1.0, 3)] * 6 + [(0.5e9, 0.7, 3), (0.5e9, 0.5, 2)])),),
+          gross_slip=True),
     Phase(5, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 0.6e9, 0.012, 1, _strips(0.016, [(0.6e9, 0.012, 1)] * 6)),
                    RegionPatch(1e4, 0.045, 3e-3, 2e-3, 1.0e9, 0.0, 2))),
 )
@@ -188,7 +192,7 @@ def jendel_run_inputs(phases=JENDEL_RUN, h=JENDEL_RUN_H):
         for _ in range(phase.steps):
             s += phase.speed * h
             inp = zero_inputs()
-            inp.update(s_roll=s, V=phase.speed)
+            inp.update(s_roll=s, V=phase.speed, gross_slip=phase.gross_slip)
             for i, patch in enumerate(phase.patches):
                 for name, value in (("patch_N", patch.normal_force), ("patch_yc", patch.yc), ("patch_a", patch.a),
                                     ("patch_b", patch.b), ("patch_p0", patch.p0), ("patch_v_slide", patch.v_slide)):

@@ -12,7 +12,8 @@
  * colsum[c] (sum over the rows of column c) is kept up to date, so the transverse profile costs
  * O(n_y) to read; the cell maxima, the profile update (from colsum) and the out-of-roundness (from
  * the amplified grid) are computed in cw_refresh when first read after a step, once per step.
- * What the contact did in the wearing steps (volume per Jendel region, peak pressures, patch sizes;
+ * What the contact did in the wearing steps (volume per Jendel region, peak pressures, patch sizes,
+ * the patches' lateral position and its spread, time and volume in gross slip;
  * components/wear/contact_stats.py) is summed in contact_stats and published after every step.
  */
 #include <math.h>
@@ -46,6 +47,9 @@ typedef struct {
     double volume_region[JENDEL_REGIONS]; /* Archard volume in region r + 1 */
     double volume, volume_multi;          /* Archard volume counted; of it, in steps with >= 2 loaded patches */
     double p0_max, p0_volume, a_volume, b_volume; /* largest p0; sums of p0_i V_i, a_i V_i, b_i V_i */
+    int yc_shifted;                       /* yc_shift (K) set: the first wearing patch's yc */
+    double yc_shift, yc_volume, yc2_volume; /* K; sums of V_i (yc_i - K), V_i (yc_i - K)^2 */
+    double gross_slip_time, volume_gross_slip; /* counted steps ending in gross slip: time, Archard volume */
 } contact_stats;
 
 typedef struct {
@@ -306,6 +310,21 @@ static void stats_add(wear_model *m, const double *r, const double *region_volum
         st->a_volume += patch_volume[i] * r[CW_R_patch_a + i];
         st->b_volume += patch_volume[i] * r[CW_R_patch_b + i];
     }
+    for (i = 0; i < CW_N_patch_N && !st->yc_shifted; i++)
+        if (patch_volume[i] != 0.0) {
+            st->yc_shift = r[CW_R_patch_yc + i];
+            st->yc_shifted = 1;
+        }
+    if (st->yc_shifted) {
+        double s1 = 0.0, s2 = 0.0; /* summed per step first, as numpy's dot over the patches does */
+        for (i = 0; i < CW_N_patch_N; i++) {
+            double offset = r[CW_R_patch_yc + i] - st->yc_shift;
+            s1 += patch_volume[i] * offset;
+            s2 += patch_volume[i] * (offset * offset);
+        }
+        st->yc_volume += s1;
+        st->yc2_volume += s2;
+    }
 }
 
 static void stats_publish(const wear_model *m, double *r) {
@@ -318,6 +337,13 @@ static void stats_publish(const wear_model *m, double *r) {
     r[CW_R_a_mean] = st->a_volume / weight;
     r[CW_R_b_mean] = st->b_volume / weight;
     r[CW_R_multi_patch_share] = st->volume_multi / weight;
+    {
+        double mean_offset = st->yc_volume / weight, var = st->yc2_volume / weight - mean_offset * mean_offset;
+        r[CW_R_yc_mean] = st->volume != 0.0 ? (st->yc_shifted ? st->yc_shift : 0.0) + mean_offset : 0.0;
+        r[CW_R_yc_std] = sqrt(var > 0.0 ? var : 0.0);
+    }
+    r[CW_R_gross_slip_time] = st->gross_slip_time;
+    r[CW_R_volume_gross_slip] = st->volume_gross_slip;
 }
 
 static double wrap_x(const wear_model *m, double x) {
@@ -378,7 +404,7 @@ static double paper_stamp(wear_model *m, double s, double y0, double a, double b
 }
 
 /* every patch i with N > 0 stamped at its own yc with its own a, b (paper.py paper_step) */
-static void paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
+static double paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
     double archard = 0.0, got = 0.0, region_volume[JENDEL_REGIONS] = {0.0}, patch_volume[CW_N_patch_N] = {0.0};
     int i, wore = 0;
     for (i = 0; i < CW_N_patch_N; i++) {
@@ -400,6 +426,7 @@ static void paper_step(wear_model *m, const double *r, double h, double s_start,
     m->volume_archard += archard;
     m->volume += got;
     if (wore) stats_add(m, r, region_volume, patch_volume);
+    return archard;
 }
 
 /* ---- method "strip" (components/wear/strip.py) ---- */
@@ -434,14 +461,15 @@ static void cover_interval(wear_model *m, double u, double v, int c_lo, int c_hi
     }
 }
 
-static void strip_step(wear_model *m, const double *r, double s_start, double s_end) {
+/* returns the step's Archard volume */
+static double strip_step(wear_model *m, const double *r, double s_start, double s_end) {
     const double *sy = r + CW_R_strip_y, *swidth = r + CW_R_strip_w, *sw = r + CW_R_strip_work;
     const double *sp = r + CW_R_strip_p, *sv = r + CW_R_strip_vs;
     double length = fabs(s_end - s_start), sum_dw = 0.0, sum_q = 0.0;
     double c = m->circumference, revolutions, rest, xa, xb, passes;
     double region_volume[JENDEL_REGIONS] = {0.0}, patch_volume[CW_N_patch_N] = {0.0};
     int j, col, c_lo = m->n_y, c_hi = -1, wore = 0;
-    if (length == 0.0) return;
+    if (length == 0.0) return 0.0;
     for (j = 0; j < CW_N_strip_y; j++) { /* every slot with its own width; unused: zero width and work (strip.py) */
         double d = jendel_k(m, sp[j], sv[j]) * sw[j] / m->hardness, lo, hi, width = swidth[j];
         int k_lo, k_hi;
@@ -468,7 +496,7 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
     }
     m->volume_archard += length * sum_dw;
     if (wore) stats_add(m, r, region_volume, patch_volume);
-    if (c_hi < c_lo) return;
+    if (c_hi < c_lo) return length * sum_dw;
 
     revolutions = floor(length / c);
     rest = length - revolutions * c;
@@ -488,6 +516,7 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
         m->lateral[col] = 0.0;
     }
     m->volume += length * sum_q * m->dy;
+    return length * sum_dw;
 }
 
 /* ---- step ---- */
@@ -525,18 +554,24 @@ static int check_inputs(cw_instance *inst) {
 
 int cw_step(cw_instance *inst, double h) {
     wear_model *m = (wear_model *)inst->model;
-    double s_end, s_start;
+    double s_end, s_start, archard;
     if (check_inputs(inst) != CW_OK) return CW_ERROR;
     s_start = m->s_prev;
     s_end = inst->r[CW_R_s_roll];
     m->s_prev = s_end;
     m->stepped = 1;
     if (inst->time + h <= inst->r[CW_R_wear_from] + 1e-12) return CW_OK; /* warm-up: nothing is counted */
-    if (m->method == STRIP) {
-        if (s_end == s_start) return CW_OK;
-        strip_step(m, inst->r, s_start, s_end);
-    } else {
-        paper_step(m, inst->r, h, s_start, s_end);
+    if (m->method == STRIP && s_end == s_start) {
+        if (inst->b[CW_B_gross_slip]) { /* counted, wearing nothing; the grid is unchanged */
+            m->stats.gross_slip_time += h;
+            stats_publish(m, inst->r);
+        }
+        return CW_OK;
+    }
+    archard = m->method == STRIP ? strip_step(m, inst->r, s_start, s_end) : paper_step(m, inst->r, h, s_start, s_end);
+    if (inst->b[CW_B_gross_slip]) { /* contact_stats.py ContactStatistics.add_slip */
+        m->stats.gross_slip_time += h;
+        m->stats.volume_gross_slip += archard;
     }
     inst->r[CW_R_volume_archard] = m->volume_archard;
     inst->r[CW_R_volume] = m->volume;

@@ -11,7 +11,8 @@ a run the grid is amplified (``amplify``, paper eq. (7)) and turned into the nex
 ``components/native/wear.c``; ``analysis`` evaluates the accumulated depth over iterations
 (fit, stage wear rates, cycles to a wear limit, profile centroid); ``contact_stats`` sums up what
 the contact did in the wearing steps (Archard volume per Jendel region, peak pressures and patch
-sizes weighted by the volume they wore, the share worn in multi-patch steps).
+sizes and the patch position weighted by the volume they wore, the share worn in multi-patch
+steps, the time and the volume in gross slip).
 """
 
 from __future__ import annotations
@@ -81,6 +82,8 @@ VARIABLES = table(
     array("strip_p", MAX_STRIPS, "input", unit="Pa", start=0.0, description="largest pressure in the strip"),
     array("strip_vs", MAX_STRIPS, "input", unit="m/s", start=0.0,
           description="mean sliding velocity in the strip"),
+    Variable("gross_slip", "input", type="Boolean", start=False,
+             description="the contact is in gross slip (the contact FMU's output of that name)"),
     Variable("volume_archard", "output", unit="m3", depends_on=_STATE_ONLY,
              description="Archard volume of the run, V = k F_N s / H summed"),
     Variable("volume", "output", unit="m3", depends_on=_STATE_ONLY,
@@ -116,4 +119,12 @@ VARIABLES = table(
              description="mean lateral semi-axis of the patches weighted by their Archard volume"),
     Variable("multi_patch_share", "output", depends_on=_STATE_ONLY,
              description="share of the Archard volume worn in steps with two or more loaded patches"),
+    Variable("yc_mean", "output", unit="m", depends_on=_STATE_ONLY,
+             description="mean tread position of the patch centres yc weighted by the patches' Archard volume"),
+    Variable("yc_std", "output", unit="m", depends_on=_STATE_ONLY,
+             description="standard deviation of the patch centres yc weighted by the patches' Archard volume (the measured sigma of eq. 7)"),
+    Variable("gross_slip_time", "output", unit="s", depends_on=_STATE_ONLY,
+             description="time of the counted steps (after wear_from) that ended in gross slip"),
+    Variable("volume_gross_slip", "output", unit="m3", depends_on=_STATE_ONLY,
+             description="Archard volume worn in the steps that ended in gross slip"),
 )

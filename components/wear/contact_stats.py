@@ -13,7 +13,18 @@ that wear (after ``wear_from``, some patch or strip with Archard volume) it accu
   weighted by the Archard volume each patch wore (strip method: the volume of its strip slots
   i STRIPS_PER_PATCH .. (i + 1) STRIPS_PER_PATCH - 1);
 - ``multi_patch_share``: the share of the Archard volume worn in steps with two or more loaded
-  patches (a two-point contact, e.g. on a grooved tread).
+  patches (a two-point contact, e.g. on a grooved tread);
+- ``yc_mean``, ``yc_std``: the mean and standard deviation of the patch centres' tread position
+  yc_i weighted by the Archard volume each patch wore (strip method: by the volume of its strip
+  slots, at the patch's yc, not at the strip positions, so that the spread is that of the
+  contact's lateral position and not the width of the patches).  ``yc_std`` is the measured
+  sigma of the paper's eq. (7): the spread of the lateral position at which the wheel wore.
+  The sums are shifted by the first wearing patch's yc (K), var = S2 / W - (S1 / W)^2 with
+  S1 = sum V_i (yc_i - K), S2 = sum V_i (yc_i - K)^2 (the shifted-data algorithm, Chan, Golub
+  and LeVeque 1983), so the variance of a spread of 1e-4 m around 3e-2 m keeps its digits;
+- ``gross_slip_time``, ``volume_gross_slip``: over the counted steps (after ``wear_from``,
+  whether they wore or not), the time of those that ended with the contact in gross slip
+  (input ``gross_slip``) and the Archard volume worn in them.
 
 Means and the share are 0 while nothing has worn.  ``components/native/wear.c`` accumulates the
 same sums in the same way.
@@ -52,8 +63,19 @@ class ContactStatistics:
         self.p0_volume = 0.0        # sum of p0_i V_i
         self.a_volume = 0.0
         self.b_volume = 0.0
+        self.yc_shift: float | None = None  # K: the first wearing patch's yc
+        self.yc_volume = 0.0        # S1 = sum V_i (yc_i - K)
+        self.yc2_volume = 0.0       # S2 = sum V_i (yc_i - K)^2
+        self.gross_slip_time = 0.0
+        self.volume_gross_slip = 0.0
 
-    def add(self, item_volume, item_region, patch_volume, patch_N, patch_a, patch_b, patch_p0) -> None:
+    def add_slip(self, h: float, gross_slip: bool, step_volume: float) -> None:
+        """Count one step after wear_from of length h (s) that wore ``step_volume`` (m^3)."""
+        if gross_slip:
+            self.gross_slip_time += h
+            self.volume_gross_slip += step_volume
+
+    def add(self, item_volume, item_region, patch_volume, patch_N, patch_a, patch_b, patch_p0, patch_yc) -> None:
         """Count one step: Archard volumes (m^3) of its wearing items (patches or strips) with
         their Jendel regions, and each patch's volume with its load, semi-axes and peak pressure.
         A step that wore nothing is not counted."""
@@ -72,10 +94,20 @@ class ContactStatistics:
         self.p0_volume += float(np.dot(patch_volume, patch_p0))
         self.a_volume += float(np.dot(patch_volume, patch_a))
         self.b_volume += float(np.dot(patch_volume, patch_b))
+        patch_yc = np.asarray(patch_yc, dtype=float)
+        if self.yc_shift is None and np.any(patch_volume != 0.0):
+            self.yc_shift = float(patch_yc[np.nonzero(patch_volume != 0.0)[0][0]])
+        if self.yc_shift is not None:
+            offset = patch_yc - self.yc_shift
+            self.yc_volume += float(np.dot(patch_volume, offset))
+            self.yc2_volume += float(np.dot(patch_volume, offset * offset))
 
     def outputs(self) -> dict[str, float | np.ndarray]:
-        """The FMU outputs volume_region, p0_max, p0_mean, a_mean, b_mean, multi_patch_share."""
+        """The FMU outputs volume_region, p0_max, p0_mean, a_mean, b_mean, multi_patch_share,
+        yc_mean, yc_std, gross_slip_time, volume_gross_slip."""
         weight = self.volume if self.volume != 0.0 else 1.0
+        mean_offset = self.yc_volume / weight
+        shift = self.yc_shift if self.yc_shift is not None and self.volume != 0.0 else 0.0
         return {
             "volume_region": self.volume_region.copy(),
             "p0_max": self.p0_max,
@@ -83,6 +115,10 @@ class ContactStatistics:
             "a_mean": self.a_volume / weight,
             "b_mean": self.b_volume / weight,
             "multi_patch_share": self.volume_multi / weight,
+            "yc_mean": shift + mean_offset if self.volume != 0.0 else 0.0,
+            "yc_std": float(np.sqrt(max(0.0, self.yc2_volume / weight - mean_offset * mean_offset))),
+            "gross_slip_time": self.gross_slip_time,
+            "volume_gross_slip": self.volume_gross_slip,
         }
 
 

@@ -104,6 +104,7 @@ def zero_inputs() -> dict[str, float | np.ndarray]:
         inputs[name] = np.zeros(MAX_PATCHES)
     for name in STRIP_INPUTS:
         inputs[name] = np.zeros(MAX_STRIPS)
+    inputs["gross_slip"] = False
     return inputs
 
 
@@ -134,6 +135,7 @@ class WearModel:
         self.time += h
         if self.time <= self.params.wear_from + 1e-12:
             return  # warm-up: the wheel rolls, nothing is counted
+        gross_slip = bool(inputs.get("gross_slip", False))
         if self.params.method == STRIP:
             archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end,
                                       *(inputs[name] for name in STRIP_INPUTS))
@@ -150,8 +152,9 @@ class WearModel:
             item_region = self.jendel.region(inputs["patch_p0"], inputs["patch_v_slide"])
         self.volume_archard += archard
         self.volume += got
+        self.statistics.add_slip(h, gross_slip, archard)
         self.statistics.add(item_volume, item_region, patch_volume, inputs["patch_N"], inputs["patch_a"],
-                            inputs["patch_b"], inputs["patch_p0"])
+                            inputs["patch_b"], inputs["patch_p0"], inputs["patch_yc"])
 
     def outputs(self) -> dict[str, float | np.ndarray | bool]:
         """All outputs of the FMU at the current state."""

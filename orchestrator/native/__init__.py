@@ -30,7 +30,7 @@ class MlPair(ctypes.Structure):
         ("src", ctypes.c_void_p), ("get", ctypes.c_void_p), ("dst", ctypes.c_void_p), ("set", ctypes.c_void_p),
         ("src_vr", ctypes.c_void_p), ("dst_vr", ctypes.c_void_p), ("buf", ctypes.c_void_p),
         ("n", ctypes.c_int), ("src_inst", ctypes.c_int), ("dst_inst", ctypes.c_int),
-        ("src_fmi3", ctypes.c_int), ("dst_fmi3", ctypes.c_int),
+        ("src_fmi3", ctypes.c_int), ("dst_fmi3", ctypes.c_int), ("kind", ctypes.c_int),
     ]
 
 

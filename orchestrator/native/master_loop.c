@@ -1,7 +1,8 @@
 /* Native inner loop of the fixed-step master: steps FMI 2.0 and 3.0 co-simulation FMUs through
  * their own exported C functions (fmi2DoStep, fmi2GetReal, fmi2SetReal; fmi3DoStep,
  * fmi3GetFloat64, fmi3SetFloat64), passed in as pointers, so it drives any such FMU, not only
- * ours, with scalar Real / Float64 connections.  An FMI 3 FMU setting terminateSimulation ends
+ * ours, with scalar Real / Float64 connections, and Boolean connections between FMI 2 FMUs
+ * (fmi2GetBoolean / fmi2SetBoolean on a buffer of fmi2Boolean = int, kind ML_BOOLEAN).  An FMI 3 FMU setting terminateSimulation ends
  * the loop after its step (ML_TERMINATED, its lastSuccessfulTime in *end_time).  Gauss-Seidel or Jacobi, values exchanged
  * through preallocated arrays, every exchanged value checked for NaN/Inf, recorded rows
  * written into a caller-owned block.  Returns when done, when the block is full, or at the
@@ -18,6 +19,8 @@
 typedef int (*do_step_fn)(void *, double, double, int);
 typedef int (*get_real_fn)(void *, const unsigned int *, size_t, double *);
 typedef int (*set_real_fn)(void *, const unsigned int *, size_t, const double *);
+typedef int (*get_boolean_fn)(void *, const unsigned int *, size_t, int *);
+typedef int (*set_boolean_fn)(void *, const unsigned int *, size_t, const int *);
 typedef int (*do_step3_fn)(void *, double, double, int, int *, int *, int *, double *);
 typedef int (*get_float64_fn)(void *, const unsigned int *, size_t, double *, size_t);
 typedef int (*set_float64_fn)(void *, const unsigned int *, size_t, const double *, size_t);
@@ -43,6 +46,7 @@ typedef struct {
     int dst_inst;
     int src_fmi3;     /* get is fmi3GetFloat64 */
     int dst_fmi3;     /* set is fmi3SetFloat64 */
+    int kind;         /* ML_REAL, or ML_BOOLEAN: get / set are fmi2GetBoolean / fmi2SetBoolean, buf an int array */
 } ml_pair;
 
 typedef struct {
@@ -56,7 +60,8 @@ typedef struct {
 } ml_rec;
 
 enum { ML_DONE = 0, ML_BLOCK_FULL = 1, ML_FAILED = 2, ML_TERMINATED = 3 };
-enum { FAIL_DOSTEP = 1, FAIL_GET = 2, FAIL_SET = 3, FAIL_NAN = 4, FAIL_RECORD = 5 };
+enum { FAIL_DOSTEP = 1, FAIL_GET = 2, FAIL_SET = 3, FAIL_NAN = 4, FAIL_RECORD = 5, FAIL_GET_BOOLEAN = 6, FAIL_SET_BOOLEAN = 7 };
+enum { ML_REAL = 0, ML_BOOLEAN = 1 };
 
 static int get_reals(void *fn, int fmi3, void *comp, const unsigned int *vr, int n, double *out) {
     return fmi3 ? ((get_float64_fn)fn)(comp, vr, (size_t)n, out, (size_t)n) : ((get_real_fn)fn)(comp, vr, (size_t)n, out);
@@ -67,8 +72,16 @@ static int set_reals(void *fn, int fmi3, void *comp, const unsigned int *vr, int
 }
 
 static int exchange(ml_pair *p, int *fail_inst, int *fail_status, int *fail_kind) {
-    int st = get_reals((void *)p->get, p->src_fmi3, p->src, p->src_vr, p->n, p->buf);
-    int k;
+    int st, k;
+    if (p->kind == ML_BOOLEAN) { /* no NaN in a Boolean */
+        int *flags = (int *)(void *)p->buf;
+        st = ((get_boolean_fn)(void *)p->get)(p->src, p->src_vr, (size_t)p->n, flags);
+        if (st > 1) { *fail_inst = p->src_inst; *fail_status = st; *fail_kind = FAIL_GET_BOOLEAN; return 0; }
+        st = ((set_boolean_fn)(void *)p->set)(p->dst, p->dst_vr, (size_t)p->n, flags);
+        if (st > 1) { *fail_inst = p->dst_inst; *fail_status = st; *fail_kind = FAIL_SET_BOOLEAN; return 0; }
+        return 1;
+    }
+    st = get_reals((void *)p->get, p->src_fmi3, p->src, p->src_vr, p->n, p->buf);
     if (st > 1) { *fail_inst = p->src_inst; *fail_status = st; *fail_kind = FAIL_GET; return 0; }
     for (k = 0; k < p->n; k++)
         if (!isfinite(p->buf[k])) { *fail_inst = p->src_inst; *fail_status = k; *fail_kind = FAIL_NAN; return 0; }

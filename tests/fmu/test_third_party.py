@@ -243,6 +243,40 @@ def test_integer_and_boolean_connections_between_vendor_fmus(vendor, scheme):
     assert 25 < frozen.sum() < 35 and exact[-1, 1] < 0  # frozen while x > 0, then it follows K x
 
 
+@pytest.mark.parametrize("native", [True, False])
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_boolean_connection_between_fmi2_fmus_takes_the_fast_loops(vendor, scheme, native):
+    """a.positive (x_a > 0, x_a falling by H per step) gates b's integrator (x_b rising by H
+    per step while the gate is true): a Boolean connection between FMI 2 FMUs stays in the
+    native (and the Python fast) loop, and b follows the exact recurrence with zero-order hold."""
+    system = {
+        "instances": {"a": {"fmu": vendor["vendor_integrator"], "parameters": {"k": 1.0, "x0": 0.3, "u": -1.0}},
+                      "b": {"fmu": vendor["vendor_integrator"], "parameters": {"k": 1.0, "x0": 0.0, "u": 1.0}}},
+        "connections": [{"src": "a.positive", "dst": "b.gate"}],
+        "step": H, "stop": 0.6, "scheme": scheme, "record": {"signals": ["a.x", "b.x"]},
+    }
+    m = Master(system, native=native)
+    try:
+        m.initialize()
+        assert m._fast_path_ok()
+        result = m.run()
+    finally:
+        m.free()
+    x_a, x_b, gate = 0.3, 0.0, True  # the gate as exchanged at initialization: 0.3 > 0
+    rows = [(0.0, x_a, x_b)]
+    for j in range(1, 61):
+        x_a = x_a - 1.0 * H
+        if scheme == "gauss-seidel":
+            gate = x_a > 0  # a steps first, its new output reaches b before b steps
+        x_b = x_b + 1.0 * H if gate else x_b
+        if scheme == "jacobi":
+            gate = x_a > 0
+        rows.append((j * H, x_a, x_b))
+    exact = np.array(rows)
+    np.testing.assert_allclose(result.data, exact, rtol=1e-12, atol=1e-12)
+    assert 0.25 < exact[-1, 2] < 0.35 and exact[-1, 1] < 0  # gated while x_a > 0, held after
+
+
 def test_general_loop_reads_every_vendor_type_after_initialization(vendor):
     m = Master(_third_party_only(vendor, "gauss-seidel"))
     try:

@@ -20,7 +20,8 @@ from support import (JENDEL_RUN_H, JENDEL_RUN_WEAR_FROM, Patch, jendel_run_input
                      rolling_inputs as _rolling_inputs)
 
 REALS = ("volume_archard", "volume", "volume_lost", "depth_max", "depth_max_y", "depth_max_cell", "out_of_roundness",
-         "p0_max", "p0_mean", "a_mean", "b_mean", "multi_patch_share")
+         "p0_max", "p0_mean", "a_mean", "b_mean", "multi_patch_share", "yc_mean", "yc_std", "gross_slip_time",
+         "volume_gross_slip")
 PROFILES = ("depth_profile", "depth_profile_max", "wheel_dr_new")
 ARRAYS = {"volume_region": JENDEL_REGIONS, **{name: TREAD_POINTS for name in PROFILES}}
 INTEGERS = ("method", "amplification", "N_amp", "seed")
@@ -67,6 +68,7 @@ class Slave:
     def set_inputs(self, inp):
         values = [float(inp[n]) for n in SCALAR_INPUTS] + [float(x) for a in PATCH_INPUTS + STRIP_INPUTS for x in inp[a]]
         self.fmu.setReal(self.inputs, values)
+        self.fmu.setBoolean([self.vr["gross_slip"]], [bool(inp.get("gross_slip", False))])
 
     def initialize(self, inp):
         self.fmu.enterInitializationMode()
@@ -163,6 +165,7 @@ def test_fmu_equals_python_through_all_jendel_regions(wear_fmu, method):
             slave.step(inp, JENDEL_RUN_H)
         py_out, fmu_out = model.outputs(), slave.outputs()
         assert np.all(py_out["volume_region"] > 0.0) and 0.0 < py_out["multi_patch_share"] < 1.0
+        assert 0.0 < py_out["volume_gross_slip"] < py_out["volume_archard"] and py_out["yc_std"] > 1e-3
         assert_same(fmu_out, py_out)
         assert float(np.sum(fmu_out["volume_region"])) == pytest.approx(fmu_out["volume_archard"], rel=1e-12)
     finally:
