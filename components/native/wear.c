@@ -67,6 +67,8 @@ typedef struct {
     double *scratch;                 /* n_y */
     int kernel_lo, kernel_n;         /* lateral amplification kernel: offsets lo .. lo + n - 1 */
     double *kernel;
+    int sigma_measured, seed;        /* sigma_measured: the kernel follows yc_std (remade when it changed) */
+    double kernel_sigma;             /* the sigma the kernel was made with */
     double s_prev;
     int stepped;
     double volume_archard, volume;
@@ -233,6 +235,9 @@ int cw_setup(cw_instance *inst) {
     m->amplification = amplification;
     m->n_amp = n_amp;
     m->volume_conserving = inst->b[CW_B_volume_conserving] != 0;
+    m->sigma_measured = inst->b[CW_B_sigma_measured] != 0;
+    m->seed = inst->i[CW_I_seed];
+    m->kernel_sigma = m->sigma_measured ? 0.0 : sigma;
     m->hardness = r[CW_R_hardness];
     m->k[0] = 0.0;
     m->k[1] = r[CW_R_k1];
@@ -266,7 +271,7 @@ int cw_setup(cw_instance *inst) {
     m->lateral = (double *)calloc((size_t)n_y, sizeof(double));
     m->scratch = (double *)calloc((size_t)n_y, sizeof(double));
     if (!m->grid || !m->amplified || (method == STRIP && !m->dense) || !m->colsum || !m->lateral || !m->scratch ||
-        make_kernel(m, sigma, inst->i[CW_I_seed])) {
+        make_kernel(m, m->sigma_measured ? 0.0 : sigma, inst->i[CW_I_seed])) {
         cw_log(inst, CW_ERROR, "wear: out of memory for a %ld x %ld grid", n_x, n_y);
         return CW_ERROR;
     }
@@ -327,6 +332,13 @@ static void stats_add(wear_model *m, const double *r, const double *region_volum
     }
 }
 
+/* standard deviation of the patch centres weighted by their volume (contact_stats.py) */
+static double stats_yc_std(const contact_stats *st) {
+    double weight = st->volume != 0.0 ? st->volume : 1.0;
+    double mean_offset = st->yc_volume / weight, var = st->yc2_volume / weight - mean_offset * mean_offset;
+    return sqrt(var > 0.0 ? var : 0.0);
+}
+
 static void stats_publish(const wear_model *m, double *r) {
     const contact_stats *st = &m->stats;
     double weight = st->volume != 0.0 ? st->volume : 1.0;
@@ -337,11 +349,8 @@ static void stats_publish(const wear_model *m, double *r) {
     r[CW_R_a_mean] = st->a_volume / weight;
     r[CW_R_b_mean] = st->b_volume / weight;
     r[CW_R_multi_patch_share] = st->volume_multi / weight;
-    {
-        double mean_offset = st->yc_volume / weight, var = st->yc2_volume / weight - mean_offset * mean_offset;
-        r[CW_R_yc_mean] = st->volume != 0.0 ? (st->yc_shifted ? st->yc_shift : 0.0) + mean_offset : 0.0;
-        r[CW_R_yc_std] = sqrt(var > 0.0 ? var : 0.0);
-    }
+    r[CW_R_yc_mean] = st->volume != 0.0 ? (st->yc_shifted ? st->yc_shift : 0.0) + st->yc_volume / weight : 0.0;
+    r[CW_R_yc_std] = stats_yc_std(st);
     r[CW_R_gross_slip_time] = st->gross_slip_time;
     r[CW_R_volume_gross_slip] = st->volume_gross_slip;
 }
@@ -650,6 +659,23 @@ static void refresh_cells(cw_instance *inst, wear_model *m) {
     m->fresh_cells = 1;
 }
 
+/* With sigma_measured the kernel of eq. (7) is made from the run's yc_std as it stands (remade
+ * only when it changed since); 1 when out of memory. */
+static int measured_kernel(cw_instance *inst, wear_model *m) {
+    double sigma;
+    if (!m->sigma_measured) return 0;
+    sigma = stats_yc_std(&m->stats);
+    if (sigma == m->kernel_sigma && m->kernel) return 0;
+    free(m->kernel);
+    m->kernel = NULL;
+    m->kernel_sigma = sigma;
+    if (make_kernel(m, sigma, m->seed)) {
+        cw_log(inst, CW_ERROR, "wear: out of memory for the amplification kernel (sigma %g m)", sigma);
+        return 1;
+    }
+    return 0;
+}
+
 /* The row mean of the amplified depth is the kernel applied to the row mean of the depth
  * (the amplification is linear and acts along y only): O(n_y kernel_n), no grid pass. */
 static void refresh_update(cw_instance *inst, wear_model *m) {
@@ -747,6 +773,7 @@ int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
     wear_model *m = (wear_model *)inst->model;
     size_t k;
     if (!m) return CW_OK;
+    if ((!m->fresh_update || !m->fresh_roundness) && measured_kernel(inst, m)) return CW_ERROR;
     for (k = 0; k < nvr; k++) {
         unsigned int v = vr[k];
         if (!m->fresh_profile && (v == CW_VR_depth_max || v == CW_VR_depth_max_y ||
@@ -762,11 +789,13 @@ int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
     return CW_OK;
 }
 
-static void refresh_all(cw_instance *inst, wear_model *m) {
+static int refresh_all(cw_instance *inst, wear_model *m) {
+    if ((!m->fresh_update || !m->fresh_roundness) && measured_kernel(inst, m)) return CW_ERROR;
     if (!m->fresh_profile) refresh_profile(inst, m);
     if (!m->fresh_cells) refresh_cells(inst, m);
     if (!m->fresh_update) refresh_update(inst, m);
     if (!m->fresh_roundness) refresh_roundness(inst, m);
+    return CW_OK;
 }
 
 int cw_outputs(cw_instance *inst) {
@@ -778,8 +807,7 @@ int cw_outputs(cw_instance *inst) {
         }
         m->s_prev = inst->r[CW_R_s_roll];
     }
-    refresh_all(inst, m);
-    return CW_OK;
+    return refresh_all(inst, m);
 }
 
 /* ---- terminate: the grid as .npy (NumPy format 1.0) ---- */
@@ -830,7 +858,7 @@ int cw_terminate(cw_instance *inst) {
     wear_model *m = (wear_model *)inst->model;
     const char *path = inst->s[CW_S_output_path];
     if (!m) return CW_OK;
-    refresh_all(inst, m);
+    if (refresh_all(inst, m) != CW_OK) return CW_ERROR;
     if (path && path[0]) return write_npy(inst, m, path);
     return CW_OK;
 }

@@ -51,6 +51,8 @@ VARIABLES = table(
     Variable("N_amp", "parameter", type="Integer", start=N_AMP, description="amplification factor N"),
     Variable("sigma", "parameter", unit="m", start=SIGMA,
              description="standard deviation of the lateral shift of the amplification (paper eq. 7)"),
+    Variable("sigma_measured", "parameter", type="Boolean", start=False,
+             description="amplify with the run's own yc_std (the measured sigma) instead of sigma"),
     Variable("seed", "parameter", type="Integer", start=0,
              description="seed of the lateral shifts of the normal amplification (splitmix64)"),
     Variable("smoothing", "parameter", unit="m", start=0.0,

@@ -2,7 +2,8 @@
 
 It accumulates the run's wear grid step by step (method "paper" or "strip") and computes the
 outputs of DESIGN 3.5 from it: unamplified depths and profiles, the amplified and smoothed
-profile update, out-of-roundness and the volumes; besides, what the contact did in the wearing
+profile update (eq. (7) with ``sigma``, or with ``sigma_measured`` the run's own ``yc_std`` as it
+stands when read), out-of-roundness and the volumes; besides, what the contact did in the wearing
 steps (``contact_stats``: volume per Jendel region, peak pressures, patch sizes).
 """
 
@@ -52,6 +53,7 @@ class WearParameters:
     amplification: int = _START["amplification"]
     N_amp: int = _START["N_amp"]
     sigma: float = _START["sigma"]
+    sigma_measured: bool = _START["sigma_measured"]
     seed: int = _START["seed"]
     smoothing: float = _START["smoothing"]
     volume_conserving: bool = _START["volume_conserving"]
@@ -162,7 +164,9 @@ class WearModel:
         mean = self.depth.mean(axis=0)
         colmax = self.depth.max(axis=0)
         j_max = int(np.argmax(mean))
-        amplified, lost = amplify(self.depth, grid, p.amplification, p.N_amp, p.sigma, p.seed)
+        statistics = self.statistics.outputs()
+        sigma = statistics["yc_std"] if p.sigma_measured else p.sigma
+        amplified, lost = amplify(self.depth, grid, p.amplification, p.N_amp, sigma, p.seed)
         update = profile_update(grid, amplified, np.array(p.wheel_dr), p.smoothing)
         return {
             "volume_archard": self.volume_archard,
@@ -176,7 +180,7 @@ class WearModel:
             "wheel_dr_new": update.wheel_dr_new,
             "out_of_roundness": update.out_of_roundness,
             "update_exceeds_limit": update.exceeds_limit,
-            **self.statistics.outputs(),
+            **statistics,
         }
 
 

@@ -54,7 +54,7 @@ class Slave:
                 self.fmu.setReal([self.vr[f"wheel_dr[{k}]"] for k in range(TREAD_POINTS)], list(value))
             elif name == "output_path":
                 self.fmu.setString([self.vr[name]], [value])
-            elif name == "volume_conserving":
+            elif name in ("volume_conserving", "sigma_measured"):
                 self.fmu.setBoolean([self.vr[name]], [bool(value)])
             elif name in INTEGERS:
                 self.fmu.setInteger([self.vr[name]], [int(value)])
@@ -168,6 +168,37 @@ def test_fmu_equals_python_through_all_jendel_regions(wear_fmu, method):
         assert 0.0 < py_out["volume_gross_slip"] < py_out["volume_archard"] and py_out["yc_std"] > 1e-3
         assert_same(fmu_out, py_out)
         assert float(np.sum(fmu_out["volume_region"])) == pytest.approx(fmu_out["volume_archard"], rel=1e-12)
+    finally:
+        slave.close()
+
+
+@pytest.mark.parametrize("amplification", [2, 3])
+@pytest.mark.parametrize("method", [PAPER, STRIP])
+def test_fmu_equals_python_amplifying_with_the_measured_sigma(wear_fmu, method, amplification):
+    """sigma_measured: eq. (7) with the run's own yc_std (four patch positions, yc_std about
+    10 mm), read twice (the kernel is made once per changed sigma) and after more steps."""
+    params = WearParameters(method=method, amplification=amplification, sigma_measured=True, sigma=5e-3, seed=3,
+                            wear_from=JENDEL_RUN_WEAR_FROM)
+    start, steps = jendel_run_inputs()
+    model = WearModel(params, s_roll=start["s_roll"])
+    slave = Slave(wear_fmu, params)
+    fixed = WearModel(WearParameters(method=method, amplification=amplification, sigma=5e-3, seed=3,
+                                     wear_from=JENDEL_RUN_WEAR_FROM), s_roll=start["s_roll"])
+    try:
+        slave.initialize(start)
+        for k, (_, inp) in enumerate(steps):
+            model.step(inp, JENDEL_RUN_H)
+            fixed.step(inp, JENDEL_RUN_H)
+            slave.step(inp, JENDEL_RUN_H)
+            if k in (12, 13, 30):
+                py_out = model.outputs()
+                assert_same(slave.outputs(), py_out)
+                assert_same(slave.outputs(), py_out)
+        py_out = model.outputs()
+        assert_same(slave.outputs(), py_out)
+        # the measured sigma is not the parameter's, and amplifying with it differs from amplifying with 5 mm
+        assert py_out["yc_std"] > 5e-3 * 1.5
+        assert np.max(np.abs(py_out["wheel_dr_new"] - fixed.outputs()["wheel_dr_new"])) > 1e-3 * np.max(py_out["wheel_dr_new"])
     finally:
         slave.close()
 
