@@ -77,7 +77,8 @@ def _run(args) -> int:
         if lock.note:
             print(lock.note, file=sys.stderr)
         build_all()
-        result = run_study(study, progress=not args.quiet, scheduler=args.scheduler, overwrite=args.overwrite)
+        result = run_study(study, progress=not args.quiet, scheduler=args.scheduler, overwrite=args.overwrite,
+                           resume=args.resume)
         report = write_report(study.output, result.wall_time, result.sim_time)
     _summary(result)
     print(f"results in {study.output} (report: {report})")
@@ -248,7 +249,10 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", default=None, help="output folder (default: [study] output of the file)")
     r.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (tcp://HOST:PORT)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--overwrite", action="store_true", help="replace an earlier run's results in the output folder")
+    how = r.add_mutually_exclusive_group()
+    how.add_argument("--overwrite", action="store_true", help="replace an earlier run's results in the output folder")
+    how.add_argument("--resume", action="store_true", help="continue the interrupted run in the output folder after its "
+                     "last finished iteration (the same study file and configuration; [study] iterations may grow)")
     r.set_defaults(func=_run)
 
     sw = sub.add_parser("sweep", help="run the [sweep] of a study file on dask (resumes: finished cases are skipped)")

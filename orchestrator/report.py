@@ -48,6 +48,11 @@ def _same_run(path: Path) -> bool:
     return not run or run_id_of(path) == run
 
 
+def _sigma_text(sigma) -> str:
+    """The [wear] sigma of a configuration: a number in m, or "measured"."""
+    return "measured (each iteration's yc_std per wheel)" if sigma == "measured" else f"{sigma * 1e3:g} mm"
+
+
 def _fmt_cycles(x: float | None) -> str:
     return "not reached" if x is None else f"{x:,.0f}"
 
@@ -64,7 +69,7 @@ def _fit(n: np.ndarray, z: np.ndarray):
 
 def write_report(folder: str | Path, wall_time: float | None = None, sim_time: float | None = None) -> Path:
     """Plots and report.md from the tables in ``folder``; returns the report's path."""
-    from components.wear.analysis import cycles_to_limit, stage_wear_rates
+    from components.wear.analysis import cycles_to_limit
 
     folder = Path(folder)
     plt = _plt()
@@ -84,7 +89,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
         f"(1 single, 2 double, 4 quadruple), communication step {study['step'] * 1e3:g} ms, {study['scheme']}",
         f"- {study['iterations']} iterations x {study['cycles_per_iteration']} simulated cycles, wear method "
         f"`{config['wear']['method']}`, amplification `{config['wear']['amplification']}` N = {config['wear']['N_amp']}, "
-        f"sigma = {config['wear']['sigma'] * 1e3:g} mm: one iteration stands for {per_it:,} real cycles",
+        f"sigma = {_sigma_text(config['wear']['sigma'])}: one iteration stands for {per_it:,} real cycles",
     ]
     if wall_time is not None:
         lines.append(f"- wall time {wall_time:.1f} s for {sim_time:,.0f} s of simulated crane time")
@@ -151,7 +156,8 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     fits = []
     planning = ["## Maintenance planning", "", f"Wear limit {limit * 1e3:g} mm of maximum depth.", "",
                 "| wheel | variant | real cycles to the limit | from |", "|---|---|---|---|"]
-    rates_lines = []
+    rates_lines: list[str] = []
+    stage_notes: list[str] = []
     for ax, wheel in zip(axes, ("front", "rear")):
         shade_paper_stages(ax, float(it[it["wheel"] == wheel]["real_cycles"].max()), per_it)
         for variant, g in it[it["wheel"] == wheel].groupby("variant"):
@@ -176,15 +182,9 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                 coef = " ".join(f"{c:+.4g} n^{k}" for k, c in enumerate(poly.coef) if k)
                 fits.append(f"- {wheel}, {variant}: z_accum(n) = {poly.coef[0]:.4g} {coef} mm (degree {degree}, n = iterations)")
             if len(cycles) >= 3:
-                bounds = [b for b in study["stage_bounds"] if b < cycles[-1]] + [math.inf]
-                try:
-                    for k, r in enumerate(stage_wear_rates(cycles, depth, bounds)):
-                        paper_rate = PAPER_TABLE2[k][2] if variant == "update" and k < len(PAPER_TABLE2) else None
-                        p = f"{paper_rate:g}" if paper_rate is not None else "-"
-                        rates_lines.append(f"| {wheel} | {variant} | {r.first_cycle:,.0f} - {r.last_cycle:,.0f} | "
-                                           f"{r.rate_mm_per_1e4_cycles:.3g} | {p} |")
-                except ValueError as e:
-                    rates_lines.append(f"| {wheel} | {variant} | - | {e} | - |")
+                rows, note = table2_rows(wheel, variant, cycles, depth, study["stage_bounds"])
+                rates_lines += rows
+                stage_notes.append(note)
         ax.set_title(f"{wheel} wheel")
         ax.set_xlabel(f"real work cycles / {per_it:,} (= iterations at the full N)")
         ax.set_ylabel("accumulated maximum wear depth / mm")
@@ -196,10 +196,13 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     plt.close(fig)
     lines += ["![Fig. 8](fig8_iterations.png)", "", "Fourth-degree fits (grey dotted):", "", *fits, ""]
     lines += ["## Table 2: wear rate by stage", "",
-              "Stages begin at the real cycles of `[study] stage_bounds` (paper: 0, 3e4, 7e4); a stage beyond the "
-              "simulated curve is left out.", "",
-              "| wheel | variant | real cycles | wear rate / (mm / 1e4 cycles) | paper (with update) |",
-              "|---|---|---|---|---|", *rates_lines, ""]
+              "Two stagings of each curve side by side: at the real cycles of `[study] stage_bounds` (paper: 0, 3e4, "
+              "7e4; a stage beyond the simulated curve is left out), and at the stages the curve shows itself: the "
+              "inflection points of its fourth-degree fit over real cycles inside the simulated range, where the wear "
+              "rate has an extremum. Rates in mm per 1e4 real cycles; the paper's (Table 2, with update) beside them.",
+              "", "| wheel | variant | stage | by the bounds: real cycles | rate | by the curve: real cycles | rate "
+              "| paper: real cycles | rate |", "|---|---|---|---|---|---|---|---|---|", *rates_lines, "",
+              *stage_notes, ""]
     lines += planning + [""]
 
     # ---- profile evolution ----------------------------------------------------------------
@@ -220,12 +223,55 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                   "peak pressure, the patches' mean equivalent semi-axes, the share of the volume worn with two or "
                   "more patches and in each of Jendel's regions (1 mild, 2 severe, 3 mild at high sliding speed, "
                   f"4 catastrophic above {config['wear']['p_ratio']:g} H = "
-                  f"{config['wear']['p_ratio'] * config['wear']['hardness'] * 1e-6:.0f} MPa).", "",
+                  f"{config['wear']['p_ratio'] * config['wear']['hardness'] * 1e-6:.0f} MPa); the measured sigma is "
+                  "the standard deviation of the patches' lateral position weighted by the volume they wore (what eq. "
+                  "(7)'s sigma stands for), beside the sigma the iteration was amplified with; the shares of the "
+                  "wearing time the contact was in gross slip and of the Archard volume worn then.", "",
                   _contact_table(it), ""]
     lines += [_differences(it, config, folder), ""]
     path = folder / "report.md"
     write_text(path, "\n".join(lines))
     return path
+
+
+def _stage_cells(rates, k: int) -> str:
+    if k >= len(rates):
+        return "- | -"
+    r = rates[k]
+    return f"{r.first_cycle:,.0f} - {r.last_cycle:,.0f} | {r.rate_mm_per_1e4_cycles:.3g}"
+
+
+def table2_rows(wheel: str, variant: str, cycles: np.ndarray, depth: np.ndarray, stage_bounds) -> tuple[list[str], str]:
+    """Table 2's rows of one curve (real cycles, depth in m, the origin included): the stage
+    rates at ``stage_bounds`` and at the curve's own stages (components.wear.analysis
+    .curve_stage_bounds), beside the paper's; and a line saying which stages the curve shows."""
+    from components.wear.analysis import curve_stage_bounds, stage_wear_rates
+
+    try:
+        by_bounds = stage_wear_rates(cycles, depth, [b for b in stage_bounds if b < cycles[-1]] + [math.inf])
+    except ValueError as e:
+        return [f"| {wheel} | {variant} | - | {e} | - | - | - | - | - |"], ""
+    if len(cycles) > 4:
+        found = curve_stage_bounds(cycles, depth)
+        by_curve = stage_wear_rates(cycles, depth, found)
+        inner = found[1:-1]
+        note = (f"- {wheel}, {variant}: the fit has {len(inner)} inflection point{'' if len(inner) == 1 else 's'} inside "
+                f"0 - {cycles[-1]:,.0f} real cycles, at {', '.join(f'{x:,.0f}' for x in inner)}: {len(inner) + 1} stages"
+                + (" as the paper's three regimes" if len(inner) == 2 else "")
+                if inner else
+                f"- {wheel}, {variant}: the fit has no inflection point inside 0 - {cycles[-1]:,.0f} real cycles: "
+                "one regime (the rate rises or falls throughout), not the paper's three.")
+    else:
+        by_curve = []
+        note = f"- {wheel}, {variant}: {len(cycles) - 1} iterations are too few for the fourth-degree fit's stages."
+    rows = []
+    for k in range(max(len(by_bounds), len(by_curve))):
+        paper = PAPER_TABLE2[k] if variant == "update" and k < len(PAPER_TABLE2) else None
+        cited = (f"{paper[0]:,.0f} - {paper[1]:,.0f} | {paper[2]:g}" if math.isfinite(paper[1])
+                 else f"above {paper[0]:,.0f} | {paper[2]:g}") if paper else "- | -"
+        rows.append(f"| {wheel} | {variant} | {('I', 'II', 'III')[k] if k < 3 else k + 1} | {_stage_cells(by_bounds, k)} | "
+                    f"{_stage_cells(by_curve, k)} | {cited} |")
+    return rows, note
 
 
 def plot_profile_evolution(ax, g: pd.DataFrame, title: str, depth: str = "wear", colour: str = "real_cycles"):
@@ -303,14 +349,21 @@ def _iteration_table(it: pd.DataFrame) -> str:
 
 
 def _contact_table(it: pd.DataFrame) -> str:
-    """The contact statistics of each iteration (runner.contact_statistics) as a Markdown table."""
+    """The contact statistics of each iteration (runner.contact_statistics) as a Markdown table;
+    with the measured sigma and the gross slip where the tables have them."""
+    spread = "yc_std_mm" in it.columns
+    extra = (" measured sigma / mm | sigma used / mm | time in gross slip | wear in gross slip |", "---|---|---|---|") \
+        if spread else ("", "")
     rows = ["| variant | wheel | iteration | depth per update / mm | p0 max / MPa | p0 mean / MPa | a mean / mm "
-            "| b mean / mm | two or more patches | Jendel 1 / 2 / 3 / 4 |", "|---|---|---|---|---|---|---|---|---|---|"]
+            f"| b mean / mm | two or more patches | Jendel 1 / 2 / 3 / 4 |{extra[0]}",
+            f"|---|---|---|---|---|---|---|---|---|---|{extra[1]}"]
     for r in it.sort_values(["variant", "wheel", "iteration"]).itertuples():
         shares = " / ".join(f"{100 * getattr(r, f'jendel_{k}_share'):.0f} %" for k in range(1, 5))
+        more = (f" {r.yc_std_mm:.3g} | {r.sigma_mm:.3g} | {100 * r.gross_slip_time_share:.2g} % | "
+                f"{100 * r.gross_slip_volume_share:.2g} % |") if spread else ""
         rows.append(f"| {r.variant} | {r.wheel} | {r.iteration} | {r.depth_increment_max * 1e3:.3g} | "
                     f"{r.p0_max_MPa:.0f} | {r.p0_mean_MPa:.0f} | {r.a_mean_mm:.2f} | {r.b_mean_mm:.2f} | "
-                    f"{100 * r.multi_patch_share:.0f} % | {shares} |")
+                    f"{100 * r.multi_patch_share:.0f} % | {shares} |{more}")
     return "\n".join(rows)
 
 

@@ -87,7 +87,8 @@ def metadata(study, complete: bool, error: str, run_id: str = "") -> dict[str, s
 
 #: What the contact did while the wheel wore, per iteration (runner.contact_statistics).
 CONTACT_COLUMNS = ("p0_max_MPa", "p0_mean_MPa", "a_mean_mm", "b_mean_mm", "multi_patch_share",
-                   *(f"jendel_{k}_share" for k in range(1, 5)))
+                   *(f"jendel_{k}_share" for k in range(1, 5)), "yc_mean_mm", "yc_std_mm", "gross_slip_time_share",
+                   "gross_slip_volume_share")
 
 
 def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str, run_id: str = "") -> None:
@@ -96,7 +97,7 @@ def write_tables(study, iterations: list[dict], profiles: list[dict], complete: 
     meta = metadata(study, complete, error, run_id)
     cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "amplification", "depth_max", "depth_max_mm", "depth_max_y",
             "depth_increment_max", "wear_rate_mm_per_1e4", "volume", "volume_unamplified", "volume_archard", "volume_lost",
-            "out_of_roundness", "update_exceeds_0_1mm", *CONTACT_COLUMNS]
+            "out_of_roundness", "update_exceeds_0_1mm", "sigma_mm", *CONTACT_COLUMNS]
     _write(pd.DataFrame(iterations, columns=cols), out / "iterations.parquet", meta)
     _write(pd.DataFrame(profiles, columns=["variant", "iteration", "wheel", "real_cycles", "y", "wheel_dr", "wear"]),
            out / "profiles.parquet", meta)
@@ -114,6 +115,27 @@ def write_first_iteration(study, first: dict, run_id: str = "") -> None:
     _write(pd.DataFrame(rows), study.output / "first_iteration.parquet", metadata(study, True, "", run_id))
     with atomic(study.output / "first_iteration_grids.npz") as tmp:
         np.savez_compressed(tmp, run_id=np.array(run_id), **{k: v["grid"] for k, v in first.items()})
+
+
+#: What ``cranewear run --resume`` continues from besides the tables: the accumulated amplified
+#: tread grid of each variant and wheel (for the out-of-roundness), after iteration ``iteration``.
+STATE_FILE = "resume_state.npz"
+
+
+def write_state(study, grids: dict[tuple[str, str], np.ndarray], iteration: int, run_id: str) -> None:
+    """The resume state after ``iteration`` (written after that iteration's tables: a run killed
+    between the two resumes from the iteration before)."""
+    arrays = {f"grid__{v}__{w}": g for (v, w), g in grids.items() if g is not None}
+    with atomic(study.output / STATE_FILE) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, run_id=np.array(run_id), iteration=np.array(iteration), **arrays)
+
+
+def read_state(path: str | Path) -> tuple[str, int, dict[tuple[str, str], np.ndarray]]:
+    """(run id, iteration, grids by (variant, wheel)) of a resume state file."""
+    with np.load(path) as f:
+        grids = {tuple(k.split("__")[1:3]): f[k] for k in f.files if k.startswith("grid__")}
+        return str(f["run_id"]), int(f["iteration"]), grids
 
 
 def run_id_of(path: str | Path) -> str | None:

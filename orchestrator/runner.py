@@ -36,9 +36,12 @@ SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_front", "crane.V_front", "c
           "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
           "contact_rear.yc", "wear_front.volume", "wear_rear.volume"]
 WEAR_OUTPUTS = ("volume", "volume_archard", "volume_lost", "depth_max_cell", "p0_max", "p0_mean", "a_mean", "b_mean",
-                "multi_patch_share", *(f"volume_region[{k}]" for k in range(4)))
+                "multi_patch_share", "yc_mean", "yc_std", "gross_slip_time", "volume_gross_slip",
+                *(f"volume_region[{k}]" for k in range(4)))
 #: Contact statistics of a run that the wear FMU weights by Archard volume (combined likewise).
-WEIGHTED_OUTPUTS = ("p0_mean", "a_mean", "b_mean", "multi_patch_share")
+WEIGHTED_OUTPUTS = ("p0_mean", "a_mean", "b_mean", "multi_patch_share", "yc_mean")
+#: Outputs of a run that add up over chunks (wearing_time: the chunk's time after wear_from).
+SUMMED_OUTPUTS = ("volume", "volume_archard", "volume_lost", "gross_slip_time", "volume_gross_slip", "wearing_time")
 
 
 class StudyError(RuntimeError):
@@ -99,6 +102,8 @@ def run_chunk(spec: ChunkSpec) -> ChunkResult:
             result.steps, result.sim_time = run.steps, run.time - spec.system.get("start", 0.0)
             for name in spec.wear_instances:
                 out = {k: float(master.get(f"{name}.{k}")) for k in WEAR_OUTPUTS}
+                wear_from = spec.system["instances"][name]["parameters"]["wear_from"]
+                out["wearing_time"] = max(0.0, run.time - wear_from)
                 out["depth_profile"] = master.get_array(name, "depth_profile", TREAD_POINTS)
                 out["wheel_dr_new"] = master.get_array(name, "wheel_dr_new", TREAD_POINTS)
                 out["exceeds"] = bool(master.get(f"{name}.update_exceeds_limit"))
@@ -291,9 +296,17 @@ def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, Wh
             wear, stop=stop, step=h, scheme=s.scheme, extra_wear=extra,
             record=SERIES if (series_path and c == 0) else None, every=20, fmu_dir=str(DEFAULT_OUT),
         )
+        system["connections"] += gross_slip_connections(system["instances"])
         specs.append(ChunkSpec(variant, iteration, c, system, stop, (*(f"wear_{w}" for w in WHEELS), *extra), str(grid_dir),
                                series_path if c == 0 else "", run_id))
     return specs
+
+
+def gross_slip_connections(instances: dict) -> list[dict]:
+    """contact_<w>.gross_slip -> every wear instance of wheel w (wear_<w>, wear_<w>_<tag>): the
+    contact's Boolean, carried by the native loop (orchestrator.master)."""
+    return [{"src": f"contact_{name.split('_')[1]}.gross_slip", "dst": f"{name}.gross_slip"}
+            for name in instances if name.startswith("wear_")]
 
 
 def study_system(study: Study) -> dict:
@@ -327,16 +340,27 @@ def _combine(study: Study, results: list[ChunkResult], name: str, profile: np.nd
 
     outs = [r.outputs[name] for r in results]
     new = combine_chunks(profile, [o["wheel_dr_new"] for o in outs])
-    return {
+    comb = {
         "increment": np.asarray(new) - profile,
         "depth_profile": np.sum([o["depth_profile"] for o in outs], axis=0),
         "grid": np.sum([r.grids[name] for r in results], axis=0),
-        **{k: float(sum(o[k] for o in outs)) for k in ("volume", "volume_archard", "volume_lost")},
+        **{k: float(sum(o[k] for o in outs)) for k in SUMMED_OUTPUTS},
         "depth_max_cell": max(o["depth_max_cell"] for o in outs),
         "p0_max": max(o["p0_max"] for o in outs),
         "volume_region": [float(sum(o[f"volume_region[{k}]"] for o in outs)) for k in range(4)],
         **{k: _volume_weighted(outs, k) for k in WEIGHTED_OUTPUTS},
     }
+    comb["yc_std"] = _pooled_std(outs, comb["yc_mean"])
+    return comb
+
+
+def _pooled_std(outs: list[dict], mean: float) -> float:
+    """The standard deviation of yc over all chunks from each chunk's mean and deviation, weighted
+    by its Archard volume: sum V_c (s_c^2 + (m_c - m)^2) / sum V_c (the parallel-axis rule)."""
+    total = sum(o["volume_archard"] for o in outs)
+    if not total > 0.0:
+        return 0.0
+    return math.sqrt(sum(o["volume_archard"] * (o["yc_std"] ** 2 + (o["yc_mean"] - mean) ** 2) for o in outs) / total)
 
 
 def _volume_weighted(outs: list[dict], name: str) -> float:
@@ -351,28 +375,36 @@ def _tread_grid(study: Study):
     return TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
 
 
-def _amplified_grid(study: Study, grid: np.ndarray, seed: int, n_amp: int) -> np.ndarray:
-    """The iteration's wear grid amplified by n_amp (paper eq. 7 for "normal")."""
+def sigma_of(study: Study, comb: dict[str, Any]) -> float:
+    """The sigma of eq. (7) an iteration amplifies with, m: the study's, or with sigma =
+    "measured" the wheel's wear-weighted spread of the contact position over the iteration (all
+    chunks pooled)."""
+    return float(comb["yc_std"]) if study.sigma_measured else study.sigma_fixed
+
+
+def _amplified_grid(study: Study, grid: np.ndarray, seed: int, n_amp: int, sigma: float) -> np.ndarray:
+    """The iteration's wear grid amplified by n_amp (paper eq. 7 with sigma for "normal")."""
     from components.wear.amplify import amplify
 
-    amplified, _lost = amplify(grid, _tread_grid(study), AMPLIFICATIONS[study.wear.amplification], n_amp, study.wear.sigma, seed)
+    amplified, _lost = amplify(grid, _tread_grid(study), AMPLIFICATIONS[study.wear.amplification], n_amp, sigma, seed)
     return amplified
 
 
-def amplified_profile(study: Study, grid: np.ndarray, seed: int, n_amp: int) -> np.ndarray:
+def amplified_profile(study: Study, grid: np.ndarray, seed: int, n_amp: int, sigma: float) -> np.ndarray:
     """The circumferential mean of an iteration's grid amplified by n_amp (the study's
     amplification, unsmoothed), at the profile points: Fig. 7's curve at the study's N whatever
     N an iteration ran with."""
-    return _tread_grid(study).at_profile_points(_amplified_grid(study, grid, seed, n_amp).mean(axis=0))
+    return _tread_grid(study).at_profile_points(_amplified_grid(study, grid, seed, n_amp, sigma).mean(axis=0))
 
 
-def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, seed: int) -> np.ndarray:
-    """Profile increment of an iteration amplified by n_amp instead of N: the wear FMU's math
-    (components.wear) on the chunks' summed grid."""
+def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, seed: int, sigma: float) -> np.ndarray:
+    """Profile increment of an iteration amplified by n_amp with sigma: the wear FMU's math
+    (components.wear) on the chunks' summed grid (where N was capped, or sigma is the pooled
+    measured one: each chunk's FMU amplified with its own)."""
     from components.wear.profile import profile_update
 
     g = _tread_grid(study)
-    new = profile_update(g, _amplified_grid(study, grid, seed, n_amp), profile, study.wear.smoothing).wheel_dr_new
+    new = profile_update(g, _amplified_grid(study, grid, seed, n_amp, sigma), profile, study.wear.smoothing).wheel_dr_new
     return np.asarray(new) - profile
 
 
@@ -387,15 +419,24 @@ def _capped_amplification(study: Study, variant: str, combs: dict[str, dict]) ->
     return max(1, int(n * cap / worst))
 
 
+def _share(part: float, whole: float) -> float:
+    return part / whole if whole > 0.0 else 0.0
+
+
 def contact_statistics(comb: dict[str, Any]) -> dict[str, float]:
     """What the contact did while the wheel wore in one iteration (the wear FMU's statistics):
     peak and mean peak pressure, mean patch semi-axes, the share of the Archard volume worn with
-    two or more patches and in each of Jendel's regions."""
+    two or more patches and in each of Jendel's regions, the mean and spread of the wear-weighted
+    contact position (the measured sigma), the shares of the wearing time spent and of the
+    Archard volume worn in gross slip."""
     total = sum(comb["volume_region"])
     return {
         "p0_max_MPa": comb["p0_max"] * 1e-6, "p0_mean_MPa": comb["p0_mean"] * 1e-6,
         "a_mean_mm": comb["a_mean"] * 1e3, "b_mean_mm": comb["b_mean"] * 1e3,
         "multi_patch_share": comb["multi_patch_share"],
+        "yc_mean_mm": comb["yc_mean"] * 1e3, "yc_std_mm": comb["yc_std"] * 1e3,
+        "gross_slip_time_share": _share(comb["gross_slip_time"], comb["wearing_time"]),
+        "gross_slip_volume_share": _share(comb["volume_gross_slip"], comb["volume_archard"]),
         **{f"jendel_{k + 1}_share": (v / total if total > 0.0 else 0.0) for k, v in enumerate(comb["volume_region"])},
     }
 
@@ -417,14 +458,117 @@ def preflight(study: Study) -> None:
         shutil.rmtree(root, ignore_errors=True)
 
 
+#: Fields of the resolved configuration a resumed run may change: they do not change the results
+#: (workers, the output folder's spelling) or extend the run (iterations, at least those done).
+RESUMABLE_CHANGES = {"study": ("iterations", "workers", "output")}
+
+
+@dataclass
+class ResumePoint:
+    """What a study folder holds after its last finished iteration (``cranewear run --resume``)."""
+
+    run_id: str
+    done: int
+    iterations: list[dict]
+    profiles: list[dict]
+    states: dict[str, dict[str, WheelState]]
+    cycles: dict[str, int]
+
+
+def _comparable(config: dict) -> dict:
+    """A resolved configuration as JSON sees it, without the fields a resume may change."""
+    import json
+
+    from .results import json_default
+
+    plain = json.loads(json.dumps(config, default=json_default))
+    for section, names in RESUMABLE_CHANGES.items():
+        for name in names:
+            plain.get(section, {}).pop(name, None)
+    return plain
+
+
+def _differences(was, now, place: str = "") -> list[str]:
+    """The places where two JSON-like values differ, e.g. ``[wear] N_amp: 100 in the run, 14 now``."""
+    if isinstance(was, dict) and isinstance(now, dict):
+        out = []
+        for key in sorted(set(was) | set(now), key=str):
+            where = f"[{key}]" if not place else f"{place} {key}"
+            if key not in now:
+                out.append(f"{where}: {was[key]!r} in the run, not set now")
+            elif key not in was:
+                out.append(f"{where}: not in the run, {now[key]!r} now")
+            else:
+                out += _differences(was[key], now[key], where)
+        return out
+    return [] if was == now else [f"{place}: {was!r} in the run, {now!r} now"]
+
+
+def resume_point(study: Study) -> ResumePoint:
+    """The state of the study folder ``study.output`` after its last finished iteration, checked
+    against the study: the same run in every table and the state file, the same configuration
+    (but RESUMABLE_CHANGES) and FMUs, iterations left to run.  Anything else is a ConfigError
+    naming each problem (nothing is written)."""
+    import json
+
+    import pandas as pd
+
+    from . import results as results_io
+
+    out = study.output
+    needed = [out / "iterations.parquet", out / "profiles.parquet", out / results_io.STATE_FILE]
+    missing = [p.name for p in needed if not p.is_file()]
+    if missing:
+        raise ConfigError([f"--resume: {out} holds no finished iteration of a study to resume (missing "
+                           f"{', '.join(missing)}); run without --resume"], study.source)
+    try:
+        meta = results_io.read_meta(needed[0])
+        table = pd.read_parquet(needed[0])
+        prof = pd.read_parquet(needed[1])
+        state_run, done, grids = results_io.read_state(needed[2])
+        was = json.loads(meta["cranewear.config"])
+    except (OSError, ValueError, KeyError) as e:
+        raise ConfigError([f"--resume: the results in {out} cannot be read ({e})"], study.source) from None
+    problems = []
+    run_id = meta.get("cranewear.run_id", "")
+    if results_io.run_id_of(needed[1]) != run_id or state_run != run_id:
+        problems.append(f"{out}: iterations.parquet, profiles.parquet and {results_io.STATE_FILE} are not of one run")
+    problems += [f"--resume: the study differs from the run in {out}: {d}"
+                 for d in _differences(_comparable(was), _comparable(study.resolved()))]
+    fmus_then, fmus_now = json.loads(meta.get("cranewear.fmus", "{}")), results_io.fmu_guids()
+    changed = sorted(k for k in set(fmus_then) | set(fmus_now) if fmus_then.get(k) != fmus_now.get(k))
+    if changed:
+        problems.append(f"--resume: the FMUs {', '.join(changed)} are not those the run in {out} used (rebuilt since)")
+    if not problems and done >= study.study.iterations:
+        problems.append(f"--resume: the run in {out} has finished {done} of [study] iterations = "
+                        f"{study.study.iterations}: nothing to resume")
+    if problems:
+        raise ConfigError(problems, study.source)
+    table = table[table["iteration"] <= done]  # a run killed between the tables and the state: the state's iteration
+    prof = prof[prof["iteration"] <= done]
+    variants = variants_of(study)
+    states: dict[str, dict[str, WheelState]] = {}
+    cycles = {v: 0 for v in variants}
+    for v in variants:
+        states[v] = {}
+        for w in WHEELS:
+            last = prof[(prof["variant"] == v) & (prof["wheel"] == w) & (prof["iteration"] == done)].sort_values("y")
+            states[v][w] = WheelState(last["wheel_dr"].to_numpy(), last["wear"].to_numpy(), grids.get((v, w)))
+        rows = table[(table["variant"] == v) & (table["iteration"] == done)]
+        cycles[v] = int(rows["real_cycles"].iloc[0]) if len(rows) else 0
+    return ResumePoint(run_id, done, table.to_dict("records"), prof.to_dict("records"), states, cycles)
+
+
 def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True,
-              overwrite: bool = False) -> StudyResult:
+              overwrite: bool = False, resume: bool = False) -> StudyResult:
     """Run every iteration of every variant; write the results after each iteration.
 
     Before the first step: the system check (``preflight``), the dask scheduler, and with
     ``write`` the output folder's lock (orchestrator.outdir) and its earlier results (refused,
     or removed with ``overwrite``).  Every table carries this run's id.  SIGINT ends the study
-    with the finished iterations written and marked interrupted (``StudyInterrupted``).
+    with the finished iterations written and marked interrupted (``StudyInterrupted``).  With
+    ``resume`` the run continues the one in the output folder after its last finished iteration
+    (``resume_point``: the tables and the resume state are the state), under its run id.
     """
     from . import results as results_io
     from .outdir import OutputLock, prepare_folder, remove_stale_scratch, scratch
@@ -447,6 +591,9 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     first: dict[str, Any] = {}
     out = study.output
     run_id = uuid.uuid4().hex
+    done = 0
+    if resume and not write:
+        raise ValueError("resume needs write: the state is the output folder")
     executor = _Executor(s.workers, scheduler, study.source)
     lock = None
     if write:
@@ -454,10 +601,15 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             lock = OutputLock(out, "run").acquire()
             if lock.note:
                 warnings.warn(lock.note, stacklevel=2)
-            prepare_folder(out, overwrite)
-            # a run killed before its first iteration ends leaves these, marked as not finished
-            results_io.write_tables(study, [], profiles, complete=False, error="not finished (killed, or still running)",
-                                    run_id=run_id)
+            if resume:
+                point = resume_point(study)
+                run_id, done, iterations, profiles, states, cycles = (point.run_id, point.done, point.iterations,
+                                                                       point.profiles, point.states, point.cycles)
+            else:
+                prepare_folder(out, overwrite)
+                # a run killed before its first iteration ends leaves these, marked as not finished
+                results_io.write_tables(study, [], profiles, complete=False,
+                                        error="not finished (killed, or still running)", run_id=run_id)
         except BaseException:
             executor.close()
             if lock is not None:
@@ -471,9 +623,9 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=s.iterations, desc=f"{s.name}: iterations", unit="it")
+        bar = tqdm(total=s.iterations, initial=done, desc=f"{s.name}: iterations", unit="it")
     try:
-        for it in range(s.iterations):
+        for it in range(done, s.iterations):
             specs: list[ChunkSpec] = []
             shared = it == 0 and variants == ["update", "no_update"]  # identical first iteration: run it once
             for v in variants:
@@ -492,11 +644,17 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             for v in variants:
                 mine = [r for r in results if r.spec.variant == (variants[0] if shared else v)]
                 combs = {w: _combine(study, mine, f"wear_{w}", states[v][w].profile) for w in WHEELS}
-                n_eff = _capped_amplification(study, v, combs)
                 seed = study.wear.seed + it
+                sigmas = {w: sigma_of(study, combs[w]) for w in WHEELS}
+                if study.sigma_measured and s.chunks > 1:  # each chunk's FMU amplified with its own yc_std
+                    for w in WHEELS:
+                        combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_amp, seed,
+                                                           sigmas[w])
+                n_eff = _capped_amplification(study, v, combs)
                 if n_eff != n_amp:
                     for w in WHEELS:
-                        combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_eff, seed)
+                        combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_eff, seed,
+                                                           sigmas[w])
                 cycles[v] += s.cycles_per_iteration * n_eff
                 for w in WHEELS:
                     st = states[v][w]
@@ -509,7 +667,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                                       f"limits it)", stacklevel=2)
                     previous = float(st.accumulated.max())
                     st.accumulated = st.accumulated + inc
-                    amp = _amplified_grid(study, comb["grid"], seed, n_eff)
+                    amp = _amplified_grid(study, comb["grid"], seed, n_eff, sigmas[w])
                     st.grid = amp if st.grid is None else st.grid + amp
                     if v == "update":
                         st.profile = st.profile + inc
@@ -526,6 +684,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                         "volume_unamplified": comb["volume"], "volume_archard": comb["volume_archard"],
                         "volume_lost": comb["volume_lost"], "out_of_roundness": float((st.grid.max(axis=0) - mean).max()),
                         "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
+                        "sigma_mm": sigmas[w] * 1e3,
                         **contact_statistics(comb),
                     })
                     profiles += [
@@ -538,9 +697,14 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                         names = [f"wear_{w}"] + ([f"wear_{w}_{other}"] if s.compare_methods else [])
                         for name in names:
                             c = comb if name == f"wear_{w}" else _combine(study, mine, name, np.zeros(TREAD_POINTS))
-                            first[name] = {**c, "amplified_n_amp": amplified_profile(study, c["grid"], seed, n_amp)}
+                            first[name] = {**c, "amplified_n_amp": amplified_profile(study, c["grid"], seed, n_amp,
+                                                                                     sigma_of(study, c))}
             if write:
+                if first and it == 0:  # now, so that a resumed run has it too
+                    results_io.write_first_iteration(study, first, run_id)
                 results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id)
+                results_io.write_state(study, {(v, w): states[v][w].grid for v in variants for w in WHEELS}, it + 1,
+                                       run_id)
             if bar is not None:
                 bar.update(1)
     except KeyboardInterrupt:
@@ -556,8 +720,6 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error)
             if write:
                 results_io.write_tables(study, iterations, profiles, complete=not error, error=error, run_id=run_id)
-                if first:
-                    results_io.write_first_iteration(study, first, run_id)
     finally:
         if lock is not None:
             lock.release()

@@ -12,7 +12,7 @@ Sections (every field optional but those marked; units SI):
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, v_slip_drive, N_ref
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
-              "gaussian"), N_amp, sigma, seed, smoothing, volume_conserving, hardness, k1..k4,
+              "gaussian"), N_amp, sigma (m, or "measured"), seed, smoothing, volume_conserving, hardness, k1..k4,
               vs_12, vs_23, p_ratio, cell
 
 ``load_study`` checks the whole file before anything runs and raises one ConfigError that
@@ -25,7 +25,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -102,7 +102,9 @@ class WearSection(_Section):
     method: Literal["paper", "strip"] = "paper"
     amplification: Literal["none", "linear", "normal", "gaussian"] = "normal"
     N_amp: int = Field(_WEAR["N_amp"], ge=1, le=INT32_MAX)
-    sigma: float = Field(_WEAR["sigma"], ge=0.0, description="m")
+    sigma: Annotated[float, Field(ge=0.0)] | Literal["measured"] = Field(
+        _WEAR["sigma"], description='m, or "measured": each iteration amplifies with its own wear-weighted spread of the '
+                                    'contact position (yc_std of each wheel)')
     seed: int = Field(1, ge=-INT32_MAX - 1, le=INT32_MAX - 1000, description="the seed of iteration k is seed + k (32-bit)")
     smoothing: float = Field(_WEAR["smoothing"], ge=0.0, description="volume-kept smoothing window, m (0: off)")
     volume_conserving: bool = False
@@ -139,6 +141,16 @@ class Study:
     def output(self) -> Path:
         return Path(self.study.output)
 
+    @property
+    def sigma_measured(self) -> bool:
+        """Whether eq. (7) amplifies with each iteration's measured yc_std ([wear] sigma = "measured")."""
+        return self.wear.sigma == "measured"
+
+    @property
+    def sigma_fixed(self) -> float:
+        """The fixed sigma of eq. (7), m (0 with sigma = "measured": the wear FMU then uses its yc_std)."""
+        return 0.0 if self.sigma_measured else float(self.wear.sigma)
+
     def crane_parameters(self) -> dict[str, float]:
         from components.crane import crane_parameters
 
@@ -161,7 +173,7 @@ class Study:
                         wear_from: float = 0.0) -> dict[str, Any]:
         w = self.wear
         p = {"wear_from": float(wear_from), "method": METHODS[method or w.method], "amplification": AMPLIFICATIONS[w.amplification], "N_amp": w.N_amp,
-             "sigma": w.sigma, "seed": int(seed), "smoothing": w.smoothing, "volume_conserving": w.volume_conserving,
+             "sigma": self.sigma_fixed, "sigma_measured": self.sigma_measured, "seed": int(seed), "smoothing": w.smoothing, "volume_conserving": w.volume_conserving,
              "hardness": w.hardness, "k1": w.k1, "k2": w.k2, "k3": w.k3, "k4": w.k4, "vs_12": w.vs_12,
              "vs_23": w.vs_23, "p_ratio": w.p_ratio, "cell": w.cell, "R0": self.wheel.R0,
              "tread_width": self.wheel.tread_width, "output_path": output_path}

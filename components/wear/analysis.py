@@ -2,8 +2,9 @@
 
 The study records the accumulated maximum wear depth after each iteration; one iteration stands
 for cycles_per_iteration * N real work cycles (paper: 100 * 100 = 10^4).  From that curve:
-a fourth-degree polynomial fit z_accum(n), the wear rate of each stage in mm per 10^4 cycles,
-and the number of cycles until a wear limit is reached (maintenance planning).
+a fourth-degree polynomial fit z_accum(n), the wear rate of each stage in mm per 10^4 cycles
+(stages at the paper's bounds, or found from the fit's inflection points), and the number of
+cycles until a wear limit is reached (maintenance planning).
 """
 
 from __future__ import annotations
@@ -68,6 +69,39 @@ def stage_wear_rates(cycles: Sequence[float], depth_m: Sequence[float],
         rise = float(np.interp(hi_c, x, z) - np.interp(lo_c, x, z))
         out.append(StageRate(lo_c, hi_c, rise * 1e3 * RATE_CYCLES / (hi_c - lo_c)))
     return out
+
+
+def inflection_points(poly: Polynomial, lo: float, hi: float, rel_tol: float = 1e-9) -> list[float]:
+    """The points strictly inside (lo, hi) where the curvature of ``poly`` changes sign: the
+    real roots of its second derivative (a double root, where it touches zero, is none).  A
+    curvature that changes the slope over the range by less than ``rel_tol`` of the slope (a
+    straight line fitted with rounding-level higher terms) has none."""
+    second = poly.deriv(2)
+    width = hi - lo
+    xs = np.linspace(lo, hi, 201)
+    if not np.max(np.abs(second(xs))) * width > rel_tol * np.max(np.abs(poly.deriv(1)(xs))):
+        return []
+    out = []
+    for r in np.sort_complex(second.roots()):
+        x = float(r.real)
+        if abs(r.imag) > 1e-9 * max(1.0, abs(x)) or not lo < x < hi:
+            continue
+        eps = 1e-6 * width
+        if second(x - eps) * second(x + eps) < 0.0:
+            out.append(x)
+    return out
+
+
+def curve_stage_bounds(cycles: Sequence[float], depth: Sequence[float], degree: int = 4) -> list[float]:
+    """Wear stages found from the curve itself: the ``degree`` fit of depth over cycles (in
+    units of RATE_CYCLES, so that the power basis stays well conditioned) and its inflection
+    points inside the data range, where the wear rate has an extremum (paper Fig. 8: the
+    regimes of Table 2).  Returns the bounds [first cycle, inflection points..., inf] for
+    :func:`stage_wear_rates`; one stage (no inflection point in range) means one regime."""
+    x, z = _curve(cycles, depth)
+    poly = fit_max_depth(x / RATE_CYCLES, z, degree)
+    inner = [p * RATE_CYCLES for p in inflection_points(poly, x[0] / RATE_CYCLES, x[-1] / RATE_CYCLES)]
+    return [float(x[0]), *inner, math.inf]
 
 
 def cycles_to_limit(cycles: Sequence[float], depth: Sequence[float], limit: float) -> float | None:

@@ -60,12 +60,20 @@ def test_braghins_limit_lowers_n_and_the_real_cycles_with_it():
     assert c["depth_increment_max"] == pytest.approx(f["depth_increment_max"] * c["amplification"] / 100, rel=0.15)
 
 
-def test_the_runner_recomputes_the_fmus_own_increment_when_n_is_not_lowered():
+@pytest.mark.parametrize("sigma", [1e-3, "measured"])
+def test_the_runner_recomputes_the_fmus_own_increment_when_n_is_not_lowered(sigma):
     """runner._increment (components.wear on the summed grid) equals what the wear FMUs gave:
-    the amplification and profile update math exists once."""
-    study = _study(wear={"smoothing": 0.004})
+    the amplification and profile update math exists once.  With sigma = "measured" the FMU
+    amplified at terminate with its own yc_std and the runner with the iteration's: on one chunk
+    the same number, so both paths agree."""
+    study = _study(wear={"smoothing": 0.004, "sigma": sigma})
     result = run_study(study, progress=False, write=False)
     for w in WHEELS:
         comb = result.first[f"wear_{w}"]
-        again = runner._increment(study, comb["grid"], np.zeros_like(comb["increment"]), study.wear.N_amp, study.wear.seed)
+        used = runner.sigma_of(study, comb)
+        assert used == (comb["yc_std"] if sigma == "measured" else sigma) and used > 0.0
+        again = runner._increment(study, comb["grid"], np.zeros_like(comb["increment"]), study.wear.N_amp, study.wear.seed,
+                                  used)
         np.testing.assert_allclose(again, comb["increment"], rtol=1e-9, atol=1e-15)
+        row = next(r for r in result.iterations if r["wheel"] == w)
+        assert row["sigma_mm"] == pytest.approx(used * 1e3, rel=1e-15)

@@ -1,17 +1,20 @@
 """The crane system feeds every input of every wear instance exactly once: rolled distance and
-speed from the crane, every patch slot and every strip slot from its wheel's contact (same names
-on both sides, components.variables MAX_PATCHES and MAX_STRIPS)."""
+speed from the crane, every patch slot and every strip slot and gross_slip from its wheel's contact
+(same names on both sides, components.variables MAX_PATCHES and MAX_STRIPS; gross_slip added by
+the study runner, orchestrator.runner.gross_slip_connections)."""
 
 from collections import Counter
 
 from components.variables import MAX_PATCHES, MAX_STRIPS
 from components.wear import VARIABLES as WEAR
 from orchestrator.crane_system import crane_system
+from orchestrator.runner import gross_slip_connections
 
 
 def test_every_wear_input_is_connected_once_to_its_wheels_contact_or_the_crane():
     system = crane_system({}, {}, {"front": {}, "rear": {}}, {"front": {}, "rear": {}}, stop=1.0,
                           extra_wear={"wear_front_paper": {}})
+    system["connections"] += gross_slip_connections(system["instances"])
     inputs = {v.name for v in WEAR if v.causality == "input"}
     assert sum(v.name.startswith("patch_") for v in WEAR if v.causality == "input") == 6 * MAX_PATCHES
     assert sum(v.name.startswith("strip_") for v in WEAR if v.causality == "input") == 5 * MAX_STRIPS

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from components.wear.analysis import (PAPER_STAGE_BOUNDS, cycles_of_iterations, cycles_to_limit, fit_max_depth,
-                                      stage_wear_rates)
+from components.wear.analysis import (PAPER_STAGE_BOUNDS, curve_stage_bounds, cycles_of_iterations, cycles_to_limit,
+                                      fit_max_depth, inflection_points, stage_wear_rates)
 
 
 def test_fourth_degree_fit_recovers_a_quartic():
@@ -29,6 +29,51 @@ def test_stage_rates_of_a_three_regime_curve():
     rates = stage_wear_rates(cycles, depth, PAPER_STAGE_BOUNDS)
     assert [r.rate_mm_per_1e4_cycles for r in rates] == pytest.approx([0.73, 2.8, 0.56], rel=1e-12)
     assert (rates[2].first_cycle, rates[2].last_cycle) == (7e4, 15e4)
+
+
+def _quartic_with_inflections(x1, x2, a=-2e-6, b=1e-3):
+    """z(x) (m, x in 1e4 cycles) with z'' = a (x - x1)(x - x2) and z'(0) = b: integrated by hand,
+    z = a (x^4 / 12 - (x1 + x2) x^3 / 6 + x1 x2 x^2 / 2) + b x."""
+    return lambda x: a * (x ** 4 / 12 - (x1 + x2) * x ** 3 / 6 + x1 * x2 * x ** 2 / 2) + b * x
+
+
+@pytest.mark.parametrize("x1, x2", [(3.0, 7.0), (2.2, 11.5)])
+def test_stages_from_the_curve_are_the_inflection_points_of_a_known_quartic(x1, x2):
+    """The fit of a sampled quartic is the quartic; its stages begin where z'' = 0 (analytic)."""
+    cycles = cycles_of_iterations(np.arange(0, 16))
+    z = _quartic_with_inflections(x1, x2)(cycles / 1e4)
+    assert np.all(np.diff(z) > 0)
+    bounds = curve_stage_bounds(cycles, z)
+    assert bounds[0] == 0.0 and bounds[-1] == np.inf
+    assert bounds[1:-1] == pytest.approx([x1 * 1e4, x2 * 1e4], rel=1e-7)
+    rates = stage_wear_rates(cycles, z, bounds)
+    assert len(rates) == 3
+    if (x1, x2) == (3.0, 7.0):  # bounds on samples: each stage's rate is the quartic's mean slope there
+        f = _quartic_with_inflections(x1, x2)
+        for r, (lo, hi) in zip(rates, [(0.0, 3.0), (3.0, 7.0), (7.0, 15.0)]):
+            assert r.rate_mm_per_1e4_cycles == pytest.approx((f(hi) - f(lo)) * 1e3 / (hi - lo), rel=1e-6)
+
+
+def test_one_inflection_inside_the_range_gives_two_stages():
+    cycles = cycles_of_iterations(np.arange(0, 16))
+    z = _quartic_with_inflections(5.0, 40.0, a=-1e-7, b=1e-3)(cycles / 1e4)
+    assert curve_stage_bounds(cycles, z)[1:-1] == pytest.approx([5e4], rel=1e-7)
+
+
+@pytest.mark.parametrize("curve", [lambda x: 1e-4 * x, lambda x: 1e-4 * x + 2e-6 * x ** 2,
+                                   lambda x: 1e-4 * x + 1e-6 * (x - 7.0) ** 4])
+def test_a_curve_without_inflection_in_range_is_one_regime(curve):
+    """A line, a parabola and a quartic whose z'' = 12e-6 (x - 7)^2 only touches zero."""
+    cycles = cycles_of_iterations(np.arange(0, 16))
+    assert curve_stage_bounds(cycles, curve(cycles / 1e4)) == [0.0, np.inf]
+
+
+def test_inflection_points_keep_sign_changes_inside_the_range_only():
+    poly = np.polynomial.Polynomial.fromroots([1.0, 2.0, 4.0, 9.0])  # z'' has two real roots
+    second = poly.deriv(2)
+    inside = [float(r) for r in second.roots() if 0.0 < r < 5.0]
+    assert inflection_points(poly, 0.0, 5.0) == pytest.approx(sorted(inside))
+    assert inflection_points(poly, 0.0, 0.5) == []
 
 
 def test_stage_rates_interpolate_inside_intervals():

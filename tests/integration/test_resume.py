@@ -1,0 +1,128 @@
+"""``cranewear run STUDY --resume`` (issue 13 item 5): a study interrupted after iteration k
+resumes from its last finished iteration and gives the tables of an uninterrupted run, bit for
+bit (the runs are deterministic: one seed per iteration); a folder that does not hold the run
+of this study is refused with every difference named, before anything is written.
+
+The study: both variants (the first iteration shared), eq. (7) with the measured sigma, three
+iterations of one double cycle each, in this process."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+import orchestrator.runner as runner
+from orchestrator.errors import ConfigError
+from orchestrator.results import STATE_FILE, read_meta, read_state
+from orchestrator.runner import StudyInterrupted, resume_point, run_study
+from orchestrator.study import parse_study
+
+TABLES = ("iterations.parquet", "profiles.parquet", "first_iteration.parquet")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fmus(fmu_path):
+    return {name: fmu_path(name) for name in ("motion", "crane", "contact", "wear")}
+
+
+def _study(out, **wear):
+    raw = {"study": {"name": "resumable", "output": str(out), "iterations": 3, "cycles_per_iteration": 1, "chunks": 1,
+                     "workers": 0, "profile_update": "both"},
+           "motion": {"mode": "double"},
+           "wear": {"method": "strip", "amplification": "normal", "N_amp": 20, "sigma": "measured", **wear}}
+    return parse_study(raw)
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("whole") / "out"
+    run_study(_study(out), progress=False)
+    return out
+
+
+def _interrupt_at(monkeypatch, iteration: int):
+    """The chunks of ``iteration`` (1-based) end in SIGINT, as a Ctrl-C would."""
+    real = runner.run_chunk
+
+    def chunk(spec):
+        if spec.iteration + 1 == iteration:
+            raise KeyboardInterrupt
+        return real(spec)
+
+    monkeypatch.setattr(runner, "run_chunk", chunk)
+
+
+def test_an_interrupted_study_resumed_gives_the_tables_of_an_uninterrupted_run(monkeypatch, tmp_path, uninterrupted):
+    out = tmp_path / "out"
+    study = _study(out)
+    _interrupt_at(monkeypatch, 3)
+    with pytest.raises(StudyInterrupted, match="interrupted at iteration 3"):
+        run_study(study, progress=False)
+    meta = read_meta(out / "iterations.parquet")
+    assert meta["cranewear.complete"] == "false"
+    assert read_state(out / STATE_FILE)[1] == 2
+    state_after_2 = (out / STATE_FILE).read_bytes()
+    assert pd.read_parquet(out / "iterations.parquet")["iteration"].max() == 2
+    monkeypatch.undo()
+
+    resumed = run_study(study, progress=False, resume=True)
+    assert resumed.complete
+    after = read_meta(out / "iterations.parquet")
+    assert after["cranewear.complete"] == "true" and after["cranewear.run_id"] == meta["cranewear.run_id"]
+    _same_tables(out, uninterrupted)
+    it = pd.read_parquet(out / "iterations.parquet")
+    assert len(it) == 3 * 2 * 2 and (it["sigma_mm"] == it["yc_std_mm"]).all() and (it["sigma_mm"] > 0).all()
+
+    # killed between the tables of iteration 3 and its state: the state's iteration 2 is run on
+    (out / STATE_FILE).write_bytes(state_after_2)
+    again = run_study(study, progress=False, resume=True)
+    assert again.complete
+    _same_tables(out, uninterrupted)
+
+
+def _same_tables(a, b):
+    for name in TABLES:
+        pd.testing.assert_frame_equal(pd.read_parquet(a / name), pd.read_parquet(b / name), check_exact=True, obj=name)
+
+
+def test_refused_resumes_name_every_difference_and_write_nothing(tmp_path, uninterrupted):
+    before = {p.name: p.stat().st_mtime_ns for p in uninterrupted.iterdir()}
+    cases = [
+        (_study(uninterrupted), ["has finished 3 of [study] iterations = 3: nothing to resume"]),
+        (_study(uninterrupted, N_amp=10, seed=4),
+         ["[wear] N_amp: 20 in the run, 10 now", "[wear] seed: 1 in the run, 4 now"]),
+        (_study(tmp_path / "empty"), ["holds no finished iteration of a study to resume (missing iterations.parquet, "
+                                      f"profiles.parquet, {STATE_FILE})"]),
+    ]
+    for study, expected in cases:
+        with pytest.raises(ConfigError) as info:
+            run_study(study, progress=False, resume=True)
+        assert len(info.value.problems) == len(expected), info.value.problems
+        for problem, text in zip(info.value.problems, expected):
+            assert text in problem
+    assert {p.name: p.stat().st_mtime_ns for p in uninterrupted.iterdir()} == before
+    assert not (tmp_path / "empty" / "iterations.parquet").exists()
+
+
+def test_more_iterations_continue_a_finished_run(uninterrupted):
+    """[study] iterations may grow: the resume point of a finished run with one more iteration
+    is its last iteration, with the state of every variant and wheel."""
+    study = _study(uninterrupted)
+    study.study = study.study.model_copy(update={"iterations": 4})
+    point = resume_point(study)
+    assert point.done == 3 and point.cycles == {"update": 60, "no_update": 60}
+    assert all(point.states[v][w].grid is not None for v in ("update", "no_update") for w in ("front", "rear"))
+    assert len(point.iterations) == 12
+
+
+def test_cranewear_run_resume_of_a_folder_without_a_run_is_a_bad_input(tmp_path):
+    from support import cranewear
+
+    path = tmp_path / "study.toml"
+    path.write_text(f'[study]\noutput = "{tmp_path / "nothing"}"\nworkers = 0\n')
+    done = cranewear("run", str(path), "--resume", "--quiet", cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert "--resume:" in done.stderr and "holds no finished iteration" in done.stderr
+    assert not (tmp_path / "nothing" / "iterations.parquet").exists()
+    both = cranewear("run", str(path), "--resume", "--overwrite", cwd=tmp_path)
+    assert both.returncode == 2 and "not allowed with argument" in both.stderr
