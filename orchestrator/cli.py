@@ -148,6 +148,17 @@ def _summary(result) -> None:
         print(f"{r['variant']:<10} {r['wheel']:<6} {r['real_cycles']:>12,} {r['depth_max_mm']:>15.4g} {r['depth_max_y'] * 1e3:>10.1f}")
 
 
+def _compare(args) -> int:
+    from .compare import read_curves, write_comparison
+    from .outdir import check_output_folder
+
+    read_curves(args.results, args.wheel)  # every bad folder listed before anything is written
+    check_output_folder(args.out, "--out")
+    path = write_comparison(args.results, args.out, args.wheel)
+    print(f"comparison of {len(args.results)} results in {path.parent} ({path.name}, compare.csv, compare.png)")
+    return 0
+
+
 def _report(args) -> int:
     from pathlib import Path
 
@@ -270,6 +281,13 @@ def main(argv: list[str] | None = None) -> int:
     rep = sub.add_parser("report", help="redo the plots and report.md of a study's or a sweep's results folder")
     rep.add_argument("results")
     rep.set_defaults(func=_report)
+
+    cmp = sub.add_parser("compare", help="several studies' max depth over real cycles in one plot and one table")
+    cmp.add_argument("results", nargs="+", help="study results folders; ratios are to the first")
+    cmp.add_argument("--out", default="results/compare", help="output folder (default results/compare)")
+    cmp.add_argument("--wheel", choices=["front", "rear"], default="front", help="the wheel compared (default front, "
+                     "the driven one)")
+    cmp.set_defaults(func=_compare)
 
     sh = sub.add_parser("show", help="print the resolved configuration of a study file")
     sh.add_argument("study")

@@ -14,7 +14,7 @@ import numpy as np
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 
-from components.variables import STRIPS_PER_PATCH
+from components.variables import STRIPS_PER_PATCH, TREAD_POINTS
 from components.wear.model import zero_inputs
 
 THIRD_PARTY = Path(__file__).resolve().parent / "fmu" / "third_party"
@@ -211,3 +211,37 @@ def cranewear(*args, cwd, timeout: float = 600) -> subprocess.CompletedProcess:
     exe = Path(sys.executable).with_name("cranewear")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "orchestrator.cli"]
     return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd, timeout=timeout)
+
+
+def synthetic_results(folder, depths: dict, cycles, name: str = "synthetic", amplification: str = "normal",
+                      n_amp=100, cycles_per_iteration: int = 100):
+    """A study results folder (orchestrator.results.write_tables) whose accumulated maximum depth
+    after iteration k is ``depths[variant][k]`` (m) at ``cycles[k]`` real cycles (k = 0: 0, 0),
+    the same for both wheels; ``n_amp`` the N of every iteration (a number or one per iteration)."""
+    from orchestrator import results as results_io
+    from orchestrator.study import parse_study
+
+    n_it = len(cycles) - 1
+    study = parse_study({"study": {"name": name, "output": str(folder), "iterations": n_it,
+                                   "cycles_per_iteration": cycles_per_iteration,
+                                   "profile_update": "both" if len(depths) == 2 else "update" in depths},
+                         "wear": {"amplification": amplification, "N_amp": int(np.max(n_amp))}})
+    n_amp = np.broadcast_to(n_amp, (n_it,))
+    y = np.linspace(0.0, study.wheel.tread_width, TREAD_POINTS)
+    rows, profiles = [], []
+    for variant, depth in depths.items():
+        for wheel in ("front", "rear"):
+            for it in range(1, n_it + 1):
+                rise = depth[it] - depth[it - 1]
+                rows.append({"variant": variant, "iteration": it, "wheel": wheel, "real_cycles": int(cycles[it]),
+                             "simulated_cycles": cycles_per_iteration * it, "amplification": int(n_amp[it - 1]),
+                             "depth_max": depth[it], "depth_max_mm": depth[it] * 1e3, "depth_max_y": 0.03,
+                             "depth_increment_max": rise,
+                             "wear_rate_mm_per_1e4": rise * 1e7 / (cycles[it] - cycles[it - 1]), "volume": 1e-9,
+                             "volume_unamplified": 1e-11, "volume_archard": 1e-11, "volume_lost": 0.0,
+                             "out_of_roundness": 0.0, "update_exceeds_0_1mm": False})
+            for it in range(0, n_it + 1):
+                profiles += [{"variant": variant, "iteration": it, "wheel": wheel, "real_cycles": int(cycles[it]),
+                              "y": float(yk), "wheel_dr": 0.0, "wear": depth[it]} for yk in y]
+    results_io.write_tables(study, rows, profiles, complete=True, error="", run_id=name)
+    return folder

@@ -10,11 +10,9 @@ import re
 import numpy as np
 import pytest
 
-from orchestrator import results as results_io
 from orchestrator.report import write_report
-from orchestrator.study import parse_study
+from support import synthetic_results
 
-Y = np.linspace(0.0, 0.060, 61)
 CYCLES = np.arange(0, 16) * 1e4  # 15 iterations of 100 cycles at N = 100
 
 
@@ -23,26 +21,8 @@ def _quartic(x1, x2, a=-2e-6, b=1e-3):
     return lambda x: a * (x ** 4 / 12 - (x1 + x2) * x ** 3 / 6 + x1 * x2 * x ** 2 / 2) + b * x
 
 
-def _folder(tmp_path, curves: dict[str, callable]):
-    study = parse_study({"study": {"name": "synthetic", "output": str(tmp_path), "iterations": 15,
-                                   "cycles_per_iteration": 100, "profile_update": "both"}})
-    rows, profiles = [], []
-    for variant, curve in curves.items():
-        depth = curve(CYCLES / 1e4)
-        for wheel in ("front", "rear"):
-            for it in range(1, 16):
-                rows.append({"variant": variant, "iteration": it, "wheel": wheel, "real_cycles": int(CYCLES[it]),
-                             "simulated_cycles": 100 * it, "amplification": 100, "depth_max": depth[it],
-                             "depth_max_mm": depth[it] * 1e3, "depth_max_y": 0.03,
-                             "depth_increment_max": depth[it] - depth[it - 1],
-                             "wear_rate_mm_per_1e4": (depth[it] - depth[it - 1]) * 1e3, "volume": 1e-9,
-                             "volume_unamplified": 1e-11, "volume_archard": 1e-11, "volume_lost": 0.0,
-                             "out_of_roundness": 0.0, "update_exceeds_0_1mm": False})
-            for it in range(0, 16):
-                profiles += [{"variant": variant, "iteration": it, "wheel": wheel, "real_cycles": int(CYCLES[it]),
-                              "y": y, "wheel_dr": 0.0, "wear": depth[it]} for y in Y]
-    results_io.write_tables(study, rows, profiles, complete=True, error="", run_id="synthetic")
-    return tmp_path
+def _folder(tmp_path, curves):
+    return synthetic_results(tmp_path, {v: f(CYCLES / 1e4) for v, f in curves.items()}, CYCLES)
 
 
 def _table2(report: str) -> list[list[str]]:

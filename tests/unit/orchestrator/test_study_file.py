@@ -215,6 +215,23 @@ def test_out_overrides_the_output_of_the_file(tmp_path):
     assert not (tmp_path / "here").exists()
 
 
+def test_the_brute_force_study_is_the_paper_study_without_amplification_updated_every_100_cycles():
+    """studies/brute_force.toml (issue 13): N = 1, no amplification, an update every 100 real
+    cycles, at least 20,000 real cycles, every other physics setting as studies/paper.toml."""
+    brute = load_study(ROOT / "studies" / "brute_force.toml")
+    paper = load_study(ROOT / "studies" / "paper.toml")
+    assert brute.wear.amplification == "none" and brute.wear.N_amp == 1
+    assert brute.study.cycles_per_iteration == 100 and brute.study.profile_update is True
+    assert brute.study.iterations * brute.study.cycles_per_iteration >= 20_000
+    a, b = brute.resolved(), paper.resolved()
+    for section in ("crane", "motion", "wheel", "contact"):
+        assert a[section] == b[section], section
+    differ = {k for k in a["wear"] if a["wear"][k] != b["wear"][k]}
+    assert differ == {"amplification", "N_amp"}
+    same_study = {"cycles_per_iteration", "chunks", "step", "scheme", "warmup", "wear_limit", "stage_bounds"}
+    assert {k: a["study"][k] for k in same_study} == {k: b["study"][k] for k in same_study}
+
+
 @pytest.mark.parametrize("name", ["quick.toml", "paper.toml"])
 def test_the_shipped_studies_load(name):
     s = load_study(ROOT / "studies" / name)
