@@ -93,14 +93,15 @@ def read_curves(folders: list[str | Path], wheel: str = "front") -> list[Curve]:
 
 
 def common_cycles(curves: list[Curve], points: int = 10) -> np.ndarray:
-    """Round real cycle counts (1, 2 or 5 times a power of ten apart, at least ``points`` of them)
+    """Round real cycle counts (1, 2 or 5 times a power of ten apart, whole cycles, at least
+    ``points`` of them where the range has as many cycles)
     inside the range every curve covers, with MARKS where they fall inside it."""
     top = min(float(c.cycles[-1]) for c in curves)
     if not top > 0.0:
         return np.array([0.0])
     raw = top / points
     power = 10.0 ** math.floor(math.log10(raw))
-    step = max(m * power for m in (1, 2, 5) if m * power <= raw)
+    step = max(1.0, max(m * power for m in (1, 2, 5) if m * power <= raw))  # whole cycles
     grid = np.arange(step, top * (1 + 1e-12), step)
     return np.unique(np.concatenate([grid, [m for m in MARKS if m <= top]]))
 

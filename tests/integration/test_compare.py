@@ -60,6 +60,13 @@ def test_common_cycles_are_round_and_inside_every_curve(folders):
     np.testing.assert_array_equal(cycles, np.arange(1, 13) * 2000.0)
 
 
+def test_short_curves_are_read_at_whole_cycles(tmp_path):
+    cycles = np.array([0.0, 2.0, 4.0, 6.0, 8.0])
+    short = [synthetic_results(tmp_path / n, {"update": _line(r, cycles)}, cycles, name=n, n_amp=1)
+             for n, r in (("a", 0.8), ("b", 0.4))]
+    np.testing.assert_array_equal(common_cycles(read_curves(short)), np.arange(1.0, 9.0))
+
+
 def test_bad_folders_are_each_named_and_nothing_is_written(folders, tmp_path):
     (tmp_path / "a_file").write_text("x")
     (tmp_path / "empty").mkdir()
