@@ -386,6 +386,30 @@ def _update_story(up: pd.DataFrame, config: dict) -> str:
     return text
 
 
+def _spread_and_slip(front: pd.DataFrame, config: dict) -> list[str]:
+    """The front wheel's measured sigma against the one eq. (7) used, and its gross slip."""
+    if "yc_std_mm" not in front.columns or front["yc_std_mm"].isna().all():
+        return []
+    def span(column: str, scale: float, digits: str) -> str:
+        lo, hi = (format(scale * front[column].min(), digits), format(scale * front[column].max(), digits))
+        return lo if lo == hi else f"{lo} - {hi}"
+
+    sigma, mode = config["wear"]["sigma"], config["wear"]["amplification"]
+    if mode not in ("normal", "gaussian"):
+        used = f"is not used (amplification `{mode}`)"
+    else:
+        used = ("used each iteration's own (`sigma = \"measured\"`)" if sigma == "measured"
+                else f"used the assumed {sigma * 1e3:g} mm")
+    return [
+        f"- The wear-weighted spread of the front wheel's contact position (the measured sigma) is "
+        f"{span('yc_std_mm', 1.0, '.3g')} mm over the iterations; eq. (7) {used}. The paper gives no sigma, only "
+        "that the lateral shift follows the movement-induced excitation.",
+        f"- The driven front wheel was in gross slip in {span('gross_slip_time_share', 100.0, '.2g')} % of its wearing "
+        f"time, which wore {span('gross_slip_volume_share', 100.0, '.2g')} % of its Archard volume: the wear of those "
+        "steps is set by the slip speed the contact model gives them.",
+    ]
+
+
 def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
     """Where and why our figures differ from the paper's, with the numbers of this study."""
     out = ["## Where and why our figures differ from the paper's", ""]
@@ -417,6 +441,7 @@ def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
                    f"cycles, not {len(up) * cpi * config['wear']['N_amp']:,}.")
     elif len(up):
         out.append(_update_story(up, config))
+    out += _spread_and_slip(it[it["wheel"] == "front"], config)
     rear = it[it["wheel"] == "rear"]["depth_max"].max() if len(it) else 0.0
     front = it[it["wheel"] == "front"]["depth_max"].max() if len(it) else 0.0
     share = f" ({100 * rear / front:.2g} % of the front wheel's)" if front > 0 else ""

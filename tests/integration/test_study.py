@@ -415,6 +415,13 @@ def test_the_iterations_say_what_the_contact_did(method):
     assert row["multi_patch_share"] == 0.0
     shares = [row[f"jendel_{k}_share"] for k in range(1, 5)]
     assert sum(shares) == pytest.approx(1.0, rel=1e-12) and shares[0] == pytest.approx(1.0)
+    # the contact sat where the wear is, spread by less than the patch's half-width; the driven
+    # wheel slipped in a few steps of the cycle (the wiring contact -> wear carries gross_slip),
+    # the idle wheel, which only rolls against its rolling resistance, never
+    rear = next(x for x in r.iterations if x["wheel"] == "rear")
+    assert row["yc_mean_mm"] == pytest.approx(row["depth_max_y"] * 1e3, abs=1.0) and 0.0 < row["yc_std_mm"] < b * 1e3
+    assert 0.0 < row["gross_slip_time_share"] < 0.05 and row["gross_slip_time_share"] < row["gross_slip_volume_share"] < 1.0
+    assert rear["gross_slip_time_share"] == rear["gross_slip_volume_share"] == 0.0
 
 
 def test_fig7_shows_the_studys_n_whatever_n_the_first_update_ran_with(tmp_path):
