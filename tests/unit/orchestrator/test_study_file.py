@@ -50,6 +50,9 @@ BAD = {
     "unknown parameter set": ('[crane]\nparameter_set = "big_crane"\n', "[crane] parameter_set", ("'big_crane'", "paper_crane")),
     "wrong type in [study]": ('[study]\niterations = "many"\n', "[study] iterations", ("integer", "'many'")),
     "wrong type in [wear]": ("[wear]\nsigma = [1, 2]\n", "[wear] sigma", ("number",)),
+    "sigma neither a number nor measured": ('[wear]\nsigma = "measure"\n', "[wear] sigma",
+                                           ("valid number", "'measured'", "'measure'")),
+    "negative sigma": ("[wear]\nsigma = -1e-3\n", "[wear] sigma", ("greater than or equal to 0",)),
     "wrong type in [crane]": ('[crane]\nEI_mast = "stiff"\n', "[crane] EI_mast", ("must be a number",)),
     "wrong type in [motion]": ("[motion]\nseed = 1.5\n", "[motion] seed", ("integer", "1.5")),
     "range in [study]": ("[study]\nstep = 0.0\n", "[study] step", ("greater than 0",)),
@@ -205,6 +208,17 @@ def test_the_runner_hands_the_resolved_parameters_to_the_fmus(tmp_path):
             assert wear["output_path"].startswith(sp.grid_dir)
             assert inst[f"wear_{w}_paper"]["parameters"]["method"] == 0
         assert sp.wear_instances == ("wear_front", "wear_rear", "wear_front_paper", "wear_rear_paper")
+
+
+@pytest.mark.parametrize("sigma, fixed, measured", [(2e-3, 2e-3, False), ("measured", 0.0, True)])
+def test_sigma_is_a_number_or_measured_and_reaches_the_wear_fmus(sigma, fixed, measured, tmp_path):
+    s = parse_study({"wear": {"sigma": sigma}})
+    states = {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in ("front", "rear")}
+    inst = chunk_specs(s, "update", 0, states, tmp_path, compare=False)[0].system["instances"]
+    for w in ("front", "rear"):
+        p = inst[f"wear_{w}"]["parameters"]
+        assert (p["sigma"], p["sigma_measured"]) == (fixed, measured)
+    assert s.resolved()["wear"]["sigma"] == sigma
 
 
 def test_out_overrides_the_output_of_the_file(tmp_path):
