@@ -61,6 +61,7 @@ quick: build
 bench: build
 	$(BIN)/python benchmarks/master_overhead.py
 	$(BIN)/python benchmarks/components.py
+	$(BIN)/python benchmarks/boolean_connection.py
 
 clean:
 	rm -rf fmus/build results
