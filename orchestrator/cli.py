@@ -77,7 +77,8 @@ def _run(args) -> int:
         if lock.note:
             print(lock.note, file=sys.stderr)
         build_all()
-        result = run_study(study, progress=not args.quiet, scheduler=args.scheduler, overwrite=args.overwrite)
+        result = run_study(study, progress=not args.quiet, scheduler=args.scheduler, overwrite=args.overwrite,
+                           resume=args.resume)
         report = write_report(study.output, result.wall_time, result.sim_time)
     _summary(result)
     print(f"results in {study.output} (report: {report})")
@@ -145,6 +146,17 @@ def _summary(result) -> None:
     print(f"{'variant':<10} {'wheel':<6} {'real cycles':>12} {'max depth / mm':>15} {'at y / mm':>10}")
     for r in rows:
         print(f"{r['variant']:<10} {r['wheel']:<6} {r['real_cycles']:>12,} {r['depth_max_mm']:>15.4g} {r['depth_max_y'] * 1e3:>10.1f}")
+
+
+def _compare(args) -> int:
+    from .compare import read_curves, write_comparison
+    from .outdir import check_output_folder
+
+    read_curves(args.results, args.wheel)  # every bad folder listed before anything is written
+    check_output_folder(args.out, "--out")
+    path = write_comparison(args.results, args.out, args.wheel)
+    print(f"comparison of {len(args.results)} results in {path.parent} ({path.name}, compare.csv, compare.png)")
+    return 0
 
 
 def _report(args) -> int:
@@ -248,7 +260,10 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", default=None, help="output folder (default: [study] output of the file)")
     r.add_argument("--scheduler", default=None, help="address of an existing dask scheduler (tcp://HOST:PORT)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
-    r.add_argument("--overwrite", action="store_true", help="replace an earlier run's results in the output folder")
+    how = r.add_mutually_exclusive_group()
+    how.add_argument("--overwrite", action="store_true", help="replace an earlier run's results in the output folder")
+    how.add_argument("--resume", action="store_true", help="continue the interrupted run in the output folder after its "
+                     "last finished iteration (the same study file and configuration; [study] iterations may grow)")
     r.set_defaults(func=_run)
 
     sw = sub.add_parser("sweep", help="run the [sweep] of a study file on dask (resumes: finished cases are skipped)")
@@ -266,6 +281,13 @@ def main(argv: list[str] | None = None) -> int:
     rep = sub.add_parser("report", help="redo the plots and report.md of a study's or a sweep's results folder")
     rep.add_argument("results")
     rep.set_defaults(func=_report)
+
+    cmp = sub.add_parser("compare", help="several studies' max depth over real cycles in one plot and one table")
+    cmp.add_argument("results", nargs="+", help="study results folders; ratios are to the first")
+    cmp.add_argument("--out", default="results/compare", help="output folder (default results/compare)")
+    cmp.add_argument("--wheel", choices=["front", "rear"], default="front", help="the wheel compared (default front, "
+                     "the driven one)")
+    cmp.set_defaults(func=_compare)
 
     sh = sub.add_parser("show", help="print the resolved configuration of a study file")
     sh.add_argument("study")

@@ -7,7 +7,7 @@
     contact_w --(the local creep law: Fx_c, Fy_c, Mz, dFx_dxi, dFx_deta, dFy_dxi, dFy_deta,
                  F_max, r_roll, xi, eta_c)--> crane      (the one delayed feedback)
     contact_w --(per patch: patch_N, patch_yc, patch_a, patch_b, patch_p0, patch_v_slide;
-                 per strip slot: strip_y, strip_w, strip_work, strip_p, strip_vs)--> wear_w
+                 per strip slot: strip_y, strip_w, strip_work, strip_p, strip_vs; gross_slip)--> wear_w
     crane --(s_roll_w, V_w)--> wear_w
 
 Extra wear instances (``wear_<w>_<tag>``) may listen to the same contact, for example the other
@@ -27,6 +27,8 @@ CONTACT_TO_CRANE = tuple((output, base) for output, base, _, _, _ in CONTACT_LAW
 #: Per contact patch (MAX_PATCHES slots) and per strip (MAX_STRIPS slots), same names on both sides.
 PATCH_ARRAYS = ("patch_N", "patch_yc", "patch_a", "patch_b", "patch_p0", "patch_v_slide")
 STRIP_ARRAYS = ("strip_y", "strip_w", "strip_work", "strip_p", "strip_vs")
+#: Scalars of the contact the wear FMU counts with (gross_slip: a Boolean, carried by the native loop).
+CONTACT_TO_WEAR = ("gross_slip",)
 CRANE_TO_WEAR = ("s_roll", "V")
 
 
@@ -37,6 +39,7 @@ def _c(src: str, dst: str) -> dict:
 def wear_connections(wheel: str, contact: str, wear: str) -> list[dict]:
     out = [_c(f"{contact}.{a}[{i}]", f"{wear}.{a}[{i}]") for a in PATCH_ARRAYS for i in range(MAX_PATCHES)]
     out += [_c(f"{contact}.{a}[{j}]", f"{wear}.{a}[{j}]") for a in STRIP_ARRAYS for j in range(MAX_STRIPS)]
+    out += [_c(f"{contact}.{v}", f"{wear}.{v}") for v in CONTACT_TO_WEAR]
     out += [_c(f"crane.{v}_{wheel}", f"{wear}.{v}") for v in CRANE_TO_WEAR]
     return out
 

@@ -14,7 +14,7 @@ import numpy as np
 from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
 
-from components.variables import STRIPS_PER_PATCH
+from components.variables import STRIPS_PER_PATCH, TREAD_POINTS
 from components.wear.model import zero_inputs
 
 THIRD_PARTY = Path(__file__).resolve().parent / "fmu" / "third_party"
@@ -140,11 +140,12 @@ class RegionPatch:
 @dataclass(frozen=True)
 class Phase:
     """``steps`` communication steps at rolling speed ``speed`` (m/s) under ``patches`` (patch i
-    in slot i, its strips in slots i STRIPS_PER_PATCH ..)."""
+    in slot i, its strips in slots i STRIPS_PER_PATCH ..), the contact in gross slip or not."""
 
     steps: int
     speed: float
     patches: tuple[RegionPatch, ...]
+    gross_slip: bool = False
 
 
 P_LIMIT = 0.8 * 2.55e9  # Pa, the default map's region 4 boundary
@@ -158,10 +159,11 @@ def _strips(y0, regions_p_vs, w=1e-3, work=1.5e4):
 #: h = 0.01 s) at a pressure no later step reaches, three patches in regions 1, 2, 4 (their
 #: strips in regions 1, 2, 1 and 4, boundary values included), a standstill with a high-pressure
 #: patch (no wear: no sliding, no rolling), one patch in region 3 (one strip in region 2), and a
-#: two-patch contact whose second patch is loaded but does not slide.
+#: two-patch contact whose second patch is loaded but does not slide.  The contact is in gross
+#: slip in the warm-up (not counted), the standstill (counted, wearing nothing) and region 3.
 JENDEL_RUN = (
     Phase(5, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 3.0e9, 0.05, 4,
-                               _strips(0.017, [(3.0e9, 0.05, 4)] * 4)),)),
+                               _strips(0.017, [(3.0e9, 0.05, 4)] * 4)),), gross_slip=True),
     Phase(10, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 0.6e9, 0.012, 1,
                                 _strips(0.016, [(0.6e9, 0.012, 1)] * 8)),
                     RegionPatch(2e4, 0.035, 4e-3, 3e-3, 0.9e9, 0.4, 2,
@@ -169,9 +171,11 @@ JENDEL_RUN = (
                     RegionPatch(2.5e4, 0.05, 3e-3, 2e-3, 2.2e9, 0.05, 4,
                                 _strips(0.048, [(1.9e9, 0.05, 1), (2.2e9, 0.05, 4), (2.2e9, 0.05, 4),
                                                 (P_LIMIT, 0.05, 4)])))),
-    Phase(5, 0.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 2.8e9, 0.0, 4, _strips(0.017, [(2.8e9, 0.0, 4)] * 4)),)),
+    Phase(5, 0.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 2.8e9, 0.0, 4, _strips(0.017, [(2.8e9, 0.0, 4)] * 4)),),
+          gross_slip=True),
     Phase(10, 2.0, (RegionPatch(4e4, 0.03, 7e-3, 5e-3, 0.5e9, 1.0, 3,
-                                _strips(0.026, [(0.5e9, 1.0, 3)] * 6 + [(0.5e9, 0.7, 3), (0.5e9, 0.5, 2)])),)),
+                                _strips(0.026, [(0.5e9, 1.0, 3)] * 6 + [(0.5e9, 0.7, 3), (0.5e9, 0.5, 2)])),),
+          gross_slip=True),
     Phase(5, 4.0, (RegionPatch(3e4, 0.02, 6e-3, 4e-3, 0.6e9, 0.012, 1, _strips(0.016, [(0.6e9, 0.012, 1)] * 6)),
                    RegionPatch(1e4, 0.045, 3e-3, 2e-3, 1.0e9, 0.0, 2))),
 )
@@ -188,7 +192,7 @@ def jendel_run_inputs(phases=JENDEL_RUN, h=JENDEL_RUN_H):
         for _ in range(phase.steps):
             s += phase.speed * h
             inp = zero_inputs()
-            inp.update(s_roll=s, V=phase.speed)
+            inp.update(s_roll=s, V=phase.speed, gross_slip=phase.gross_slip)
             for i, patch in enumerate(phase.patches):
                 for name, value in (("patch_N", patch.normal_force), ("patch_yc", patch.yc), ("patch_a", patch.a),
                                     ("patch_b", patch.b), ("patch_p0", patch.p0), ("patch_v_slide", patch.v_slide)):
@@ -207,3 +211,37 @@ def cranewear(*args, cwd, timeout: float = 600) -> subprocess.CompletedProcess:
     exe = Path(sys.executable).with_name("cranewear")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "orchestrator.cli"]
     return subprocess.run([*cmd, *args], capture_output=True, text=True, cwd=cwd, timeout=timeout)
+
+
+def synthetic_results(folder, depths: dict, cycles, name: str = "synthetic", amplification: str = "normal",
+                      n_amp=100, cycles_per_iteration: int = 100):
+    """A study results folder (orchestrator.results.write_tables) whose accumulated maximum depth
+    after iteration k is ``depths[variant][k]`` (m) at ``cycles[k]`` real cycles (k = 0: 0, 0),
+    the same for both wheels; ``n_amp`` the N of every iteration (a number or one per iteration)."""
+    from orchestrator import results as results_io
+    from orchestrator.study import parse_study
+
+    n_it = len(cycles) - 1
+    study = parse_study({"study": {"name": name, "output": str(folder), "iterations": n_it,
+                                   "cycles_per_iteration": cycles_per_iteration,
+                                   "profile_update": "both" if len(depths) == 2 else "update" in depths},
+                         "wear": {"amplification": amplification, "N_amp": int(np.max(n_amp))}})
+    n_amp = np.broadcast_to(n_amp, (n_it,))
+    y = np.linspace(0.0, study.wheel.tread_width, TREAD_POINTS)
+    rows, profiles = [], []
+    for variant, depth in depths.items():
+        for wheel in ("front", "rear"):
+            for it in range(1, n_it + 1):
+                rise = depth[it] - depth[it - 1]
+                rows.append({"variant": variant, "iteration": it, "wheel": wheel, "real_cycles": int(cycles[it]),
+                             "simulated_cycles": cycles_per_iteration * it, "amplification": int(n_amp[it - 1]),
+                             "depth_max": depth[it], "depth_max_mm": depth[it] * 1e3, "depth_max_y": 0.03,
+                             "depth_increment_max": rise,
+                             "wear_rate_mm_per_1e4": rise * 1e7 / (cycles[it] - cycles[it - 1]), "volume": 1e-9,
+                             "volume_unamplified": 1e-11, "volume_archard": 1e-11, "volume_lost": 0.0,
+                             "out_of_roundness": 0.0, "update_exceeds_0_1mm": False})
+            for it in range(0, n_it + 1):
+                profiles += [{"variant": variant, "iteration": it, "wheel": wheel, "real_cycles": int(cycles[it]),
+                              "y": float(yk), "wheel_dr": 0.0, "wear": depth[it]} for yk in y]
+    results_io.write_tables(study, rows, profiles, complete=True, error="", run_id=name)
+    return folder

@@ -12,7 +12,8 @@
  * colsum[c] (sum over the rows of column c) is kept up to date, so the transverse profile costs
  * O(n_y) to read; the cell maxima, the profile update (from colsum) and the out-of-roundness (from
  * the amplified grid) are computed in cw_refresh when first read after a step, once per step.
- * What the contact did in the wearing steps (volume per Jendel region, peak pressures, patch sizes;
+ * What the contact did in the wearing steps (volume per Jendel region, peak pressures, patch sizes,
+ * the patches' lateral position and its spread, time and volume in gross slip;
  * components/wear/contact_stats.py) is summed in contact_stats and published after every step.
  */
 #include <math.h>
@@ -46,6 +47,9 @@ typedef struct {
     double volume_region[JENDEL_REGIONS]; /* Archard volume in region r + 1 */
     double volume, volume_multi;          /* Archard volume counted; of it, in steps with >= 2 loaded patches */
     double p0_max, p0_volume, a_volume, b_volume; /* largest p0; sums of p0_i V_i, a_i V_i, b_i V_i */
+    int yc_shifted;                       /* yc_shift (K) set: the first wearing patch's yc */
+    double yc_shift, yc_volume, yc2_volume; /* K; sums of V_i (yc_i - K), V_i (yc_i - K)^2 */
+    double gross_slip_time, volume_gross_slip; /* counted steps ending in gross slip: time, Archard volume */
 } contact_stats;
 
 typedef struct {
@@ -63,6 +67,8 @@ typedef struct {
     double *scratch;                 /* n_y */
     int kernel_lo, kernel_n;         /* lateral amplification kernel: offsets lo .. lo + n - 1 */
     double *kernel;
+    int sigma_measured, seed;        /* sigma_measured: the kernel follows yc_std (remade when it changed) */
+    double kernel_sigma;             /* the sigma the kernel was made with */
     double s_prev;
     int stepped;
     double volume_archard, volume;
@@ -229,6 +235,9 @@ int cw_setup(cw_instance *inst) {
     m->amplification = amplification;
     m->n_amp = n_amp;
     m->volume_conserving = inst->b[CW_B_volume_conserving] != 0;
+    m->sigma_measured = inst->b[CW_B_sigma_measured] != 0;
+    m->seed = inst->i[CW_I_seed];
+    m->kernel_sigma = m->sigma_measured ? 0.0 : sigma;
     m->hardness = r[CW_R_hardness];
     m->k[0] = 0.0;
     m->k[1] = r[CW_R_k1];
@@ -262,7 +271,7 @@ int cw_setup(cw_instance *inst) {
     m->lateral = (double *)calloc((size_t)n_y, sizeof(double));
     m->scratch = (double *)calloc((size_t)n_y, sizeof(double));
     if (!m->grid || !m->amplified || (method == STRIP && !m->dense) || !m->colsum || !m->lateral || !m->scratch ||
-        make_kernel(m, sigma, inst->i[CW_I_seed])) {
+        make_kernel(m, m->sigma_measured ? 0.0 : sigma, inst->i[CW_I_seed])) {
         cw_log(inst, CW_ERROR, "wear: out of memory for a %ld x %ld grid", n_x, n_y);
         return CW_ERROR;
     }
@@ -306,6 +315,28 @@ static void stats_add(wear_model *m, const double *r, const double *region_volum
         st->a_volume += patch_volume[i] * r[CW_R_patch_a + i];
         st->b_volume += patch_volume[i] * r[CW_R_patch_b + i];
     }
+    for (i = 0; i < CW_N_patch_N && !st->yc_shifted; i++)
+        if (patch_volume[i] != 0.0) {
+            st->yc_shift = r[CW_R_patch_yc + i];
+            st->yc_shifted = 1;
+        }
+    if (st->yc_shifted) {
+        double s1 = 0.0, s2 = 0.0; /* summed per step first, as numpy's dot over the patches does */
+        for (i = 0; i < CW_N_patch_N; i++) {
+            double offset = r[CW_R_patch_yc + i] - st->yc_shift;
+            s1 += patch_volume[i] * offset;
+            s2 += patch_volume[i] * (offset * offset);
+        }
+        st->yc_volume += s1;
+        st->yc2_volume += s2;
+    }
+}
+
+/* standard deviation of the patch centres weighted by their volume (contact_stats.py) */
+static double stats_yc_std(const contact_stats *st) {
+    double weight = st->volume != 0.0 ? st->volume : 1.0;
+    double mean_offset = st->yc_volume / weight, var = st->yc2_volume / weight - mean_offset * mean_offset;
+    return sqrt(var > 0.0 ? var : 0.0);
 }
 
 static void stats_publish(const wear_model *m, double *r) {
@@ -318,6 +349,10 @@ static void stats_publish(const wear_model *m, double *r) {
     r[CW_R_a_mean] = st->a_volume / weight;
     r[CW_R_b_mean] = st->b_volume / weight;
     r[CW_R_multi_patch_share] = st->volume_multi / weight;
+    r[CW_R_yc_mean] = st->volume != 0.0 ? (st->yc_shifted ? st->yc_shift : 0.0) + st->yc_volume / weight : 0.0;
+    r[CW_R_yc_std] = stats_yc_std(st);
+    r[CW_R_gross_slip_time] = st->gross_slip_time;
+    r[CW_R_volume_gross_slip] = st->volume_gross_slip;
 }
 
 static double wrap_x(const wear_model *m, double x) {
@@ -378,7 +413,7 @@ static double paper_stamp(wear_model *m, double s, double y0, double a, double b
 }
 
 /* every patch i with N > 0 stamped at its own yc with its own a, b (paper.py paper_step) */
-static void paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
+static double paper_step(wear_model *m, const double *r, double h, double s_start, double s_end) {
     double archard = 0.0, got = 0.0, region_volume[JENDEL_REGIONS] = {0.0}, patch_volume[CW_N_patch_N] = {0.0};
     int i, wore = 0;
     for (i = 0; i < CW_N_patch_N; i++) {
@@ -400,6 +435,7 @@ static void paper_step(wear_model *m, const double *r, double h, double s_start,
     m->volume_archard += archard;
     m->volume += got;
     if (wore) stats_add(m, r, region_volume, patch_volume);
+    return archard;
 }
 
 /* ---- method "strip" (components/wear/strip.py) ---- */
@@ -434,14 +470,15 @@ static void cover_interval(wear_model *m, double u, double v, int c_lo, int c_hi
     }
 }
 
-static void strip_step(wear_model *m, const double *r, double s_start, double s_end) {
+/* returns the step's Archard volume */
+static double strip_step(wear_model *m, const double *r, double s_start, double s_end) {
     const double *sy = r + CW_R_strip_y, *swidth = r + CW_R_strip_w, *sw = r + CW_R_strip_work;
     const double *sp = r + CW_R_strip_p, *sv = r + CW_R_strip_vs;
     double length = fabs(s_end - s_start), sum_dw = 0.0, sum_q = 0.0;
     double c = m->circumference, revolutions, rest, xa, xb, passes;
     double region_volume[JENDEL_REGIONS] = {0.0}, patch_volume[CW_N_patch_N] = {0.0};
     int j, col, c_lo = m->n_y, c_hi = -1, wore = 0;
-    if (length == 0.0) return;
+    if (length == 0.0) return 0.0;
     for (j = 0; j < CW_N_strip_y; j++) { /* every slot with its own width; unused: zero width and work (strip.py) */
         double d = jendel_k(m, sp[j], sv[j]) * sw[j] / m->hardness, lo, hi, width = swidth[j];
         int k_lo, k_hi;
@@ -468,7 +505,7 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
     }
     m->volume_archard += length * sum_dw;
     if (wore) stats_add(m, r, region_volume, patch_volume);
-    if (c_hi < c_lo) return;
+    if (c_hi < c_lo) return length * sum_dw;
 
     revolutions = floor(length / c);
     rest = length - revolutions * c;
@@ -488,6 +525,7 @@ static void strip_step(wear_model *m, const double *r, double s_start, double s_
         m->lateral[col] = 0.0;
     }
     m->volume += length * sum_q * m->dy;
+    return length * sum_dw;
 }
 
 /* ---- step ---- */
@@ -525,18 +563,24 @@ static int check_inputs(cw_instance *inst) {
 
 int cw_step(cw_instance *inst, double h) {
     wear_model *m = (wear_model *)inst->model;
-    double s_end, s_start;
+    double s_end, s_start, archard;
     if (check_inputs(inst) != CW_OK) return CW_ERROR;
     s_start = m->s_prev;
     s_end = inst->r[CW_R_s_roll];
     m->s_prev = s_end;
     m->stepped = 1;
     if (inst->time + h <= inst->r[CW_R_wear_from] + 1e-12) return CW_OK; /* warm-up: nothing is counted */
-    if (m->method == STRIP) {
-        if (s_end == s_start) return CW_OK;
-        strip_step(m, inst->r, s_start, s_end);
-    } else {
-        paper_step(m, inst->r, h, s_start, s_end);
+    if (m->method == STRIP && s_end == s_start) {
+        if (inst->b[CW_B_gross_slip]) { /* counted, wearing nothing; the grid is unchanged */
+            m->stats.gross_slip_time += h;
+            stats_publish(m, inst->r);
+        }
+        return CW_OK;
+    }
+    archard = m->method == STRIP ? strip_step(m, inst->r, s_start, s_end) : paper_step(m, inst->r, h, s_start, s_end);
+    if (inst->b[CW_B_gross_slip]) { /* contact_stats.py ContactStatistics.add_slip */
+        m->stats.gross_slip_time += h;
+        m->stats.volume_gross_slip += archard;
     }
     inst->r[CW_R_volume_archard] = m->volume_archard;
     inst->r[CW_R_volume] = m->volume;
@@ -613,6 +657,23 @@ static void refresh_cells(cw_instance *inst, wear_model *m) {
     inst->r[CW_R_depth_max_cell] = best;
     for (k = 0; k < CW_N_depth_profile_max; k++) inst->r[CW_R_depth_profile_max + k] = at_point(m, colmax, k);
     m->fresh_cells = 1;
+}
+
+/* With sigma_measured the kernel of eq. (7) is made from the run's yc_std as it stands (remade
+ * only when it changed since); 1 when out of memory. */
+static int measured_kernel(cw_instance *inst, wear_model *m) {
+    double sigma;
+    if (!m->sigma_measured) return 0;
+    sigma = stats_yc_std(&m->stats);
+    if (sigma == m->kernel_sigma && m->kernel) return 0;
+    free(m->kernel);
+    m->kernel = NULL;
+    m->kernel_sigma = sigma;
+    if (make_kernel(m, sigma, m->seed)) {
+        cw_log(inst, CW_ERROR, "wear: out of memory for the amplification kernel (sigma %g m)", sigma);
+        return 1;
+    }
+    return 0;
 }
 
 /* The row mean of the amplified depth is the kernel applied to the row mean of the depth
@@ -712,6 +773,7 @@ int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
     wear_model *m = (wear_model *)inst->model;
     size_t k;
     if (!m) return CW_OK;
+    if ((!m->fresh_update || !m->fresh_roundness) && measured_kernel(inst, m)) return CW_ERROR;
     for (k = 0; k < nvr; k++) {
         unsigned int v = vr[k];
         if (!m->fresh_profile && (v == CW_VR_depth_max || v == CW_VR_depth_max_y ||
@@ -727,11 +789,13 @@ int cw_refresh(cw_instance *inst, const unsigned int vr[], size_t nvr) {
     return CW_OK;
 }
 
-static void refresh_all(cw_instance *inst, wear_model *m) {
+static int refresh_all(cw_instance *inst, wear_model *m) {
+    if ((!m->fresh_update || !m->fresh_roundness) && measured_kernel(inst, m)) return CW_ERROR;
     if (!m->fresh_profile) refresh_profile(inst, m);
     if (!m->fresh_cells) refresh_cells(inst, m);
     if (!m->fresh_update) refresh_update(inst, m);
     if (!m->fresh_roundness) refresh_roundness(inst, m);
+    return CW_OK;
 }
 
 int cw_outputs(cw_instance *inst) {
@@ -743,8 +807,7 @@ int cw_outputs(cw_instance *inst) {
         }
         m->s_prev = inst->r[CW_R_s_roll];
     }
-    refresh_all(inst, m);
-    return CW_OK;
+    return refresh_all(inst, m);
 }
 
 /* ---- terminate: the grid as .npy (NumPy format 1.0) ---- */
@@ -795,7 +858,7 @@ int cw_terminate(cw_instance *inst) {
     wear_model *m = (wear_model *)inst->model;
     const char *path = inst->s[CW_S_output_path];
     if (!m) return CW_OK;
-    refresh_all(inst, m);
+    if (refresh_all(inst, m) != CW_OK) return CW_ERROR;
     if (path && path[0]) return write_npy(inst, m, path);
     return CW_OK;
 }

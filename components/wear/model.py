@@ -2,7 +2,8 @@
 
 It accumulates the run's wear grid step by step (method "paper" or "strip") and computes the
 outputs of DESIGN 3.5 from it: unamplified depths and profiles, the amplified and smoothed
-profile update, out-of-roundness and the volumes; besides, what the contact did in the wearing
+profile update (eq. (7) with ``sigma``, or with ``sigma_measured`` the run's own ``yc_std`` as it
+stands when read), out-of-roundness and the volumes; besides, what the contact did in the wearing
 steps (``contact_stats``: volume per Jendel region, peak pressures, patch sizes).
 """
 
@@ -52,6 +53,7 @@ class WearParameters:
     amplification: int = _START["amplification"]
     N_amp: int = _START["N_amp"]
     sigma: float = _START["sigma"]
+    sigma_measured: bool = _START["sigma_measured"]
     seed: int = _START["seed"]
     smoothing: float = _START["smoothing"]
     volume_conserving: bool = _START["volume_conserving"]
@@ -104,6 +106,7 @@ def zero_inputs() -> dict[str, float | np.ndarray]:
         inputs[name] = np.zeros(MAX_PATCHES)
     for name in STRIP_INPUTS:
         inputs[name] = np.zeros(MAX_STRIPS)
+    inputs["gross_slip"] = False
     return inputs
 
 
@@ -134,6 +137,7 @@ class WearModel:
         self.time += h
         if self.time <= self.params.wear_from + 1e-12:
             return  # warm-up: the wheel rolls, nothing is counted
+        gross_slip = bool(inputs.get("gross_slip", False))
         if self.params.method == STRIP:
             archard, got = strip_step(self.depth, self.grid, self.jendel, s_start, s_end,
                                       *(inputs[name] for name in STRIP_INPUTS))
@@ -150,8 +154,9 @@ class WearModel:
             item_region = self.jendel.region(inputs["patch_p0"], inputs["patch_v_slide"])
         self.volume_archard += archard
         self.volume += got
+        self.statistics.add_slip(h, gross_slip, archard)
         self.statistics.add(item_volume, item_region, patch_volume, inputs["patch_N"], inputs["patch_a"],
-                            inputs["patch_b"], inputs["patch_p0"])
+                            inputs["patch_b"], inputs["patch_p0"], inputs["patch_yc"])
 
     def outputs(self) -> dict[str, float | np.ndarray | bool]:
         """All outputs of the FMU at the current state."""
@@ -159,7 +164,9 @@ class WearModel:
         mean = self.depth.mean(axis=0)
         colmax = self.depth.max(axis=0)
         j_max = int(np.argmax(mean))
-        amplified, lost = amplify(self.depth, grid, p.amplification, p.N_amp, p.sigma, p.seed)
+        statistics = self.statistics.outputs()
+        sigma = statistics["yc_std"] if p.sigma_measured else p.sigma
+        amplified, lost = amplify(self.depth, grid, p.amplification, p.N_amp, sigma, p.seed)
         update = profile_update(grid, amplified, np.array(p.wheel_dr), p.smoothing)
         return {
             "volume_archard": self.volume_archard,
@@ -173,7 +180,7 @@ class WearModel:
             "wheel_dr_new": update.wheel_dr_new,
             "out_of_roundness": update.out_of_roundness,
             "update_exceeds_limit": update.exceeds_limit,
-            **self.statistics.outputs(),
+            **statistics,
         }
 
 

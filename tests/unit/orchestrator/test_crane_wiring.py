@@ -1,6 +1,6 @@
 """The crane system feeds every input of every wear instance exactly once: rolled distance and
-speed from the crane, every patch slot and every strip slot from its wheel's contact (same names
-on both sides, components.variables MAX_PATCHES and MAX_STRIPS)."""
+speed from the crane, every patch slot and every strip slot and gross_slip from its wheel's contact
+(same names on both sides, components.variables MAX_PATCHES and MAX_STRIPS)."""
 
 from collections import Counter
 
