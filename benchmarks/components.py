@@ -9,11 +9,9 @@ Prints one line per FMU, ``doStep <fmu>: X us``, and ``doStep wear fine: Y us`` 
 
 The contact lines (``python benchmarks/components.py contact`` prints only them) drive the
 contact FMU alone, through ctypes calls of its fmi2DoStep timed one by one (the call overhead,
-printed, is included), with the inputs of both wheels over the double cycle: N, V, dy, yaw, eta
-recorded from motion + crane, and omega = (V - xi |V|_eps) / R0 turning the wheel at linear
-theory's creepage xi = -Fx / f11 (f11 at the static load) of the crane's traction demand (the drive train is not in the
-crane yet).  Each step is three strip-exact tangential solutions (the forces and two for the
-Jacobian).  ``doStep contact: X us`` (new wheels) and ``doStep contact worn: Z us`` with both
+printed, is included), with the inputs of both wheels over the double cycle: N, V, omega, dy,
+yaw, eta recorded from motion + crane (the crane's creep law at its start values).  Each step is
+three strip-exact tangential solutions (the forces and two for the Jacobian).  ``doStep contact: X us`` (new wheels) and ``doStep contact worn: Z us`` with both
 wheels on the worn profile that the paper study (studies/paper.toml, N = 100 with profile
 update) hands to its second iteration, kept in ``benchmarks/data/worn_profile_iteration2.csv``:
 medians over the moving steps; the normal-contact table's nodes, solved when first needed, are
@@ -29,10 +27,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from components.contact import nominal_creep_coefficients  # noqa: E402
-from components.contact.geometry import N_REF  # noqa: E402
 from components.crane import crane_parameters  # noqa: E402
-from components.crane_params import PAPER_CRANE  # noqa: E402
 from components.motion import schedule  # noqa: E402
 from fmus.build import build_all  # noqa: E402
 from orchestrator.crane_system import crane_system  # noqa: E402
@@ -67,15 +62,15 @@ def double_cycle(wear_params: dict, instances=None, contact: dict | None = None)
     return r.step_times, moving, r.wall_time
 
 
-#: The contact's inputs as the crane gives them today (the traction demand Fx stands in for omega).
-CRANE_SIGNALS = ("N", "V", "dy", "yaw", "eta", "Fx")
+#: The contact's inputs, as the crane gives them (orchestrator.crane_system.CRANE_TO_CONTACT).
 CONTACT_INPUTS = ("N", "V", "omega", "dy", "yaw", "eta")
 
 
 def wheel_inputs() -> list[np.ndarray]:
-    """Per wheel, rows of the contact inputs (CONTACT_INPUTS) over one double cycle."""
+    """Per wheel, rows of the contact inputs (CONTACT_INPUTS) over one double cycle of motion and
+    crane (the crane's creep law at its start values: a new wheel)."""
     stop = np.ceil(schedule(n_cycles=1).duration / H) * H
-    names = [f"crane.{s}_{w}" for w in ("front", "rear") for s in CRANE_SIGNALS]
+    names = [f"crane.{s}_{w}" for w in ("front", "rear") for s in CONTACT_INPUTS]
     system = crane_system({"n_cycles": 1}, crane_parameters(), {"front": {}, "rear": {}}, {"front": {}, "rear": {}},
                           stop=stop, step=H, record=names, every=1)
     system["instances"] = {k: v for k, v in system["instances"].items() if k in ("motion", "crane")}
@@ -85,15 +80,8 @@ def wheel_inputs() -> list[np.ndarray]:
     m.initialize()
     r = m.run()
     m.free()
-    f11, _ = nominal_creep_coefficients(N_REF)
-    R0, v_eps = PAPER_CRANE["R0"].value, PAPER_CRANE["v_eps"].value
-    out = []
-    for w in range(2):
-        cols = {s: r.data[1:, 1 + 6 * w + k] for k, s in enumerate(CRANE_SIGNALS)}
-        xi = -cols["Fx"] / f11
-        omega = (cols["V"] - xi * np.hypot(cols["V"], v_eps)) / R0
-        out.append(np.column_stack([cols["N"], cols["V"], omega, cols["dy"], cols["yaw"], cols["eta"]]))
-    return out
+    n = len(CONTACT_INPUTS)
+    return [r.data[1:, 1 + n * w: 1 + n * (w + 1)] for w in range(2)]
 
 
 def contact_step_times(inputs: list[np.ndarray], parameters: dict | None = None) -> tuple[np.ndarray, float]:

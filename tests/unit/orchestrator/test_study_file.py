@@ -246,7 +246,7 @@ def test_the_brute_force_study_is_the_paper_study_without_amplification_updated_
     assert {k: a["study"][k] for k in same_study} == {k: b["study"][k] for k in same_study}
 
 
-@pytest.mark.parametrize("name", ["quick.toml", "paper.toml"])
+@pytest.mark.parametrize("name", ["quick.toml", "paper.toml", "paper_capped.toml", "paper_long.toml", "brute_force.toml"])
 def test_the_shipped_studies_load(name):
     s = load_study(ROOT / "studies" / name)
     assert s.motion["mode"] == 2 and s.wear.method == "paper"
