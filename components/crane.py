@@ -58,7 +58,7 @@ which each law's secant F_max tanh(|u|)/|u| is frozen at the previous pass (a Pi
 on the saturation, exact Newton on everything else, which never reverses a sliding wheel's
 slip), then NEWTON_PASSES exact Newton passes, each kept only if no wheel's u reverses (in gross
 slip the secant converges slowly, Newton at once): L-stable for the stiff creep (time constant
-~25 us against a 5 ms step).
+~70 us at 1 m/s against a 5 ms step).
 """
 
 from __future__ import annotations
