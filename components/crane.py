@@ -240,7 +240,6 @@ CONTACT_LAW = (
     ("xi", "xi_c", "", 0.0, "longitudinal creepage the contact evaluated (the law's matching point)"),
     ("eta_c", "eta_c", "", 0.0, "lateral creepage the contact evaluated (the law's matching point)"),
 )
-_LAW_BASES = tuple(base for _, base, _, _, _ in CONTACT_LAW)
 
 _INPUTS = (
     Variable("x_ref", "input", unit="m", start=0.0, description="travel position reference of the traverse centre"),
@@ -572,7 +571,8 @@ class _Crane:
 
 
 def _split(x):
-    return {name: x[k] for k, name in enumerate(STATE_NAMES)}
+    """The state vector by name."""
+    return {name: x[k] for name, k in _I.items()}
 
 
 def _step_residual(crane: _Crane, x0, w1, frozen, h):

@@ -22,7 +22,7 @@ H = 0.005
 SIGNALS = ["motion.a_ref", "motion.v_ref", "motion.m_payload", "motion.az_ref", "crane.N_front", "crane.N_rear",
            "crane.Fx_law_front", "crane.Fx_law_rear", "crane.Fy_law_front", "crane.Fy_law_rear", "crane.V_front",
            "crane.x", "crane.tracking_error", "crane.dy_front", "contact_front.Fx_c", "contact_rear.Fx_c",
-           "contact_front.Fy_c", "contact_rear.Fy_c", "contact_front.F_max", "contact_front.dFx_dxi", "contact_front.xi", "contact_front.f11",
+           "contact_front.Fy_c", "contact_rear.Fy_c", "contact_front.F_max", "contact_front.xi", "contact_front.f11",
            "contact_front.p0", "wear_front.volume"]
 
 
