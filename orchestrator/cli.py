@@ -142,10 +142,15 @@ def _sweep(args) -> int:
 
 
 def _summary(result) -> None:
-    rows = [r for r in result.iterations if r["iteration"] == max(x["iteration"] for x in result.iterations)]
-    print(f"{'variant':<10} {'wheel':<6} {'real cycles':>12} {'max depth / mm':>15} {'at y / mm':>10}")
-    for r in rows:
-        print(f"{r['variant']:<10} {r['wheel']:<6} {r['real_cycles']:>12,} {r['depth_max_mm']:>15.4g} {r['depth_max_y'] * 1e3:>10.1f}")
+    last: dict[tuple[str, str], dict] = {}
+    for r in result.iterations:  # the last row of each variant and wheel
+        last[(r["variant"], r["wheel"])] = r
+    print(f"{'variant':<16} {'wheel':<6} {'real cycles':>12} {'max depth / mm':>15} {'at y / mm':>10}")
+    for r in last.values():
+        print(f"{r['variant']:<16} {r['wheel']:<6} {r['real_cycles']:>12,.0f} {r['depth_max_mm']:>15.4g} "
+              f"{r['depth_max_y'] * 1e3:>10.1f}")
+    for variant, why in getattr(result, "stopped", {}).items():
+        print(f"{variant} stopped: {why}")
 
 
 def _compare(args) -> int:

@@ -160,12 +160,16 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     stage_notes: list[str] = []
     for ax, wheel in zip(axes, ("front", "rear")):
         shade_paper_stages(ax, float(it[it["wheel"] == wheel]["real_cycles"].max()), per_it)
+        converged = it[(it["wheel"] == wheel) & ~it["variant"].str.startswith("paper_")]["depth_max_mm"]
         for variant, g in it[it["wheel"] == wheel].groupby("variant"):
             g = g.sort_values("iteration")
             n = g["real_cycles"].to_numpy(float) / per_it  # = iterations, unless max_update lowered N
             z = g["depth_max_mm"].to_numpy()
-            style = "o-" if variant == "update" else "s--"
-            ax.plot(n, z, style, label=f"{'with' if variant == 'update' else 'without'} profile update")
+            style = ("o-" if "no_update" not in variant else "s--") if len(g) < 40 else ("-" if "no_update" not in variant else "--")
+            label = variant_label(variant, config)
+            if len(converged) and variant.startswith("paper_") and z.max() > 1.5 * converged.max():
+                label += f" (runs away: {z.max():.3g} mm at {n[int(np.argmax(z))] * per_it:,.0f} cycles)"
+            ax.plot(n, z, style, ms=3, label=label)
             cycles = np.concatenate([[0.0], g["real_cycles"].to_numpy(float)])
             depth = np.concatenate([[0.0], g["depth_max"].to_numpy()])
             reach = cycles_to_limit(cycles, depth, limit)
@@ -185,6 +189,8 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                 rows, note = table2_rows(wheel, variant, cycles, depth, study["stage_bounds"])
                 rates_lines += rows
                 stage_notes.append(note)
+        if len(converged) and it[it["wheel"] == wheel]["depth_max_mm"].max() > 1.5 * converged.max():
+            ax.set_ylim(0.0, 1.3 * max(converged.max(), limit * 1e3))  # a runaway curve is cut, its peak in the legend
         ax.set_title(f"{wheel} wheel")
         ax.set_xlabel(f"real work cycles / {per_it:,} (= iterations at the full N)")
         ax.set_ylabel("accumulated maximum wear depth / mm")
@@ -216,7 +222,10 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     lines += ["## Worn profile evolution", "", "![profiles](profiles.png)", ""]
     lines += _tread_map(folder, plt, config)
 
-    lines += ["## Iterations", "", _iteration_table(it), ""]
+    lines += _evolution_section(it, config, meta, folder, plt)
+    paper_rows = it[it["scheme"].fillna("paper") == "paper"] if "scheme" in it.columns else it
+    lines += ["## Iterations", "", _iteration_table(paper_rows), ""]
+    it_all, it = it, paper_rows
     if "p0_max_MPa" in it.columns:
         lines += ["## Contact on the tread, per iteration", "",
                   "What the contact did while the wheel wore (every step that wore, weighted by its Archard volume): "
@@ -228,10 +237,93 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                   "(7)'s sigma stands for), beside the sigma the iteration was amplified with; the shares of the "
                   "wearing time the contact was in gross slip and of the Archard volume worn then.", "",
                   _contact_table(it), ""]
-    lines += [_differences(it, config, folder), ""]
+    lines += [_differences(it_all, config, folder), ""]
     path = folder / "report.md"
     write_text(path, "\n".join(lines))
     return path
+
+
+def variant_label(variant: str, config: dict) -> str:
+    """What a variant is, in the words of a figure's legend."""
+    ev = config.get("evolution", {})
+    scheme = ev.get("scheme", "paper")
+    n_amp = config["wear"]["N_amp"]
+    base = {"update": "with profile update", "no_update": "without profile update"}
+    if variant in base:
+        return base[variant] if scheme == "paper" else f"converged ({scheme}), {base[variant]}"
+    if variant == "update_sigma":
+        return f"converged, with update, eq. (7) sigma = {ev.get('sensitivity_sigma', 0.0) * 1e3:g} mm"
+    if variant.startswith("paper_"):
+        return f"paper scheme N = {n_amp}, {base.get(variant[6:], variant[6:])}"
+    return variant
+
+
+def _evolution_section(it: pd.DataFrame, config: dict, meta: dict, folder: Path, plt) -> list[str]:
+    """The integrator of each fixed or adaptive life (orchestrator.evolution): steps, rejections,
+    evaluations, the measured errors of the cycle jump and of the multi-rate split, and the
+    contact (p0, patch, Jendel's region 4, measured sigma) per stage; the variants stopped early."""
+    lines: list[str] = []
+    stopped = json.loads(meta.get("cranewear.stopped", "{}") or "{}")
+    if stopped:
+        lines += ["## Variants stopped before the end", ""] + [f"- `{v}`: {why}" for v, why in stopped.items()] + [""]
+    if "scheme" not in it.columns:
+        return lines
+    life = it[it["scheme"].isin(["fixed", "adaptive"]) & (it["wheel"] == "front")]
+    if not len(life):
+        return lines
+    ev = config["evolution"]
+    lines += ["## The wheel's life: the integrator", "",
+              f"Scheme `{ev['scheme']}` to {ev['cycles']:,.0f} real cycles, tolerance {ev['tolerance'] * 1e6:g} um of depth "
+              f"per step, largest step {ev['max_step']:,.0f} cycles, the crane re-simulated every {ev['resimulate']:,.0f} "
+              f"cycles and the contact and wear replayed from its kinematics in between (DESIGN 10). Cycle difference: the "
+              f"last co-simulated cycle's wear against the one before (the cycle jump's check, tolerance "
+              f"{ev['repeat_tolerance']:g}); multi-rate mismatch: the rate replayed on the old kinematics against the new "
+              f"co-simulation, both over the largest rate.", "",
+              "| variant | steps | rejected | step / cycles: min - median - max | co-simulated | replayed | largest cycle "
+              "difference | largest multi-rate mismatch | wall / s |", "|---|---|---|---|---|---|---|---|---|"]
+    for v, g in life.groupby("variant"):
+        h = g["step_cycles"]
+        ev_counts = g["evaluation"].value_counts()
+        lines.append(f"| {v} | {len(g)} | {int(g['rejected'].sum())} | {h.min():.3g} - {h.median():.3g} - {h.max():.4g} | "
+                     f"{int(ev_counts.get('cosim', 0))} | {int(ev_counts.get('replay', 0))} | "
+                     f"{g['cycle_difference'].max():.3g} | {g['multirate_mismatch'].max():.3g} | {g['wall_s'].max():.0f} |")
+    bounds = sorted({0.0, *map(float, config["study"]["stage_bounds"])}) + [math.inf]
+    lines += ["", "Front wheel, the contact per stage (the paper's bounds), weighted over the steps by their cycles:", "",
+              "| variant | stage | real cycles | depth at end / mm | rate / (mm / 1e4) | p0 max / MPa | p0 mean / MPa "
+              "| b mean / mm | Jendel 4 share | measured sigma / mm |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for v, g in life.groupby("variant"):
+        g = g.sort_values("real_cycles")
+        for k in range(len(bounds) - 1):
+            st = g[(g["real_cycles"] > bounds[k]) & (g["real_cycles"] <= bounds[k + 1])]
+            if not len(st):
+                continue
+            w = st["step_cycles"].to_numpy(float)
+            before = g[g["real_cycles"] <= bounds[k]]
+            d0, n0 = (before["depth_max_mm"].iloc[-1], before["real_cycles"].iloc[-1]) if len(before) else (0.0, 0.0)
+            rate = (st["depth_max_mm"].iloc[-1] - d0) / (st["real_cycles"].iloc[-1] - n0) * 1e4
+            avg = {c: float(np.average(st[c], weights=w)) for c in ("p0_mean_MPa", "b_mean_mm", "jendel_4_share", "yc_std_mm")}
+            lines.append(f"| {v} | {('I', 'II', 'III')[k] if k < 3 else k + 1} | {n0:,.0f} - {st['real_cycles'].iloc[-1]:,.0f} | "
+                         f"{st['depth_max_mm'].iloc[-1]:.4g} | {rate:.3g} | {st['p0_max_MPa'].max():.0f} | "
+                         f"{avg['p0_mean_MPa']:.0f} | {avg['b_mean_mm']:.3g} | {avg['jendel_4_share']:.2f} | {avg['yc_std_mm']:.3g} |")
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for v, g in life.groupby("variant"):
+        g = g.sort_values("real_cycles")
+        axes[0].semilogy(g["real_cycles"], g["step_cycles"], ".-", ms=2, lw=0.6, label=variant_label(v, config))
+        axes[1].plot(g["real_cycles"], g["p0_max_MPa"], ".-", ms=2, lw=0.6, label=variant_label(v, config))
+    axes[0].set_xlabel("real work cycles")
+    axes[0].set_ylabel("accepted step / real cycles")
+    axes[0].set_title("the integrator's steps (front wheel)")
+    axes[1].axhline(config["wear"]["hardness"] * 1e-6, color="red", lw=0.8, ls="-.", label="hardness")
+    axes[1].set_xlabel("real work cycles")
+    axes[1].set_ylabel("peak contact pressure p0 / MPa")
+    axes[1].set_title("front wheel: p0 of each step's first evaluation")
+    for ax in axes:
+        legend(ax)
+    fig.tight_layout()
+    save_figure(fig, folder / "life_steps.png")
+    plt.close(fig)
+    lines += ["", "![life](life_steps.png)", ""]
+    return lines
 
 
 def _stage_cells(rates, k: int) -> str:

@@ -74,8 +74,9 @@ def _write(frame: pd.DataFrame, path: Path, meta: dict[str, str]) -> None:
         pq.write_table(table, tmp)
 
 
-def metadata(study, complete: bool, error: str, run_id: str = "") -> dict[str, str]:
+def metadata(study, complete: bool, error: str, run_id: str = "", stopped: dict[str, str] | None = None) -> dict[str, str]:
     return {
+        "cranewear.stopped": json.dumps(stopped or {}),
         "cranewear.config": json.dumps(study.resolved(), default=json_default),
         "cranewear.versions": json.dumps(versions()),
         "cranewear.fmus": json.dumps(fmu_guids()),
@@ -91,13 +92,21 @@ CONTACT_COLUMNS = ("p0_max_MPa", "p0_mean_MPa", "a_mean_mm", "b_mean_mm", "multi
                    "gross_slip_volume_share")
 
 
-def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str, run_id: str = "") -> None:
+#: Per accepted step of a fixed or adaptive life (orchestrator.life), or per iteration of the paper scheme.
+EVOLUTION_COLUMNS = ("scheme", "step_cycles", "error_estimate_m", "rejected", "evaluation", "cycle_difference",
+                     "multirate_mismatch", "wall_s")
+
+
+def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str, run_id: str = "",
+                 stopped: dict[str, str] | None = None) -> None:
+    """iterations.parquet and profiles.parquet; ``stopped`` names the variants a failing FMU
+    stopped before the end, with why (``cranewear.stopped``)."""
     out = study.output
     out.mkdir(parents=True, exist_ok=True)
-    meta = metadata(study, complete, error, run_id)
+    meta = metadata(study, complete, error, run_id, stopped)
     cols = ["variant", "iteration", "wheel", "real_cycles", "simulated_cycles", "amplification", "depth_max", "depth_max_mm", "depth_max_y",
             "depth_increment_max", "wear_rate_mm_per_1e4", "volume", "volume_unamplified", "volume_archard", "volume_lost",
-            "out_of_roundness", "update_exceeds_0_1mm", "sigma_mm", *CONTACT_COLUMNS]
+            "out_of_roundness", "update_exceeds_0_1mm", "sigma_mm", *CONTACT_COLUMNS, *EVOLUTION_COLUMNS]
     _write(pd.DataFrame(iterations, columns=cols), out / "iterations.parquet", meta)
     _write(pd.DataFrame(profiles, columns=["variant", "iteration", "wheel", "real_cycles", "y", "wheel_dr", "wear"]),
            out / "profiles.parquet", meta)

@@ -19,7 +19,7 @@ import tempfile
 import time
 import uuid
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +31,7 @@ from components.wear.profile import UPDATE_LIMIT
 
 from .crane_system import WHEELS, crane_system
 from .errors import ConfigError, SimulationError
+from .life import run_life
 from .study import AMPLIFICATIONS, Study
 SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_law_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
           "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
@@ -123,6 +124,63 @@ def run_chunk(spec: ChunkSpec) -> ChunkResult:
     return result
 
 
+@dataclass(frozen=True)
+class JumpSpec:
+    """An iteration of the paper scheme by the cycle jump (DESIGN 10.2), as plain data."""
+
+    variant: str
+    iteration: int
+    profiles: dict
+    run_id: str = ""
+
+    @property
+    def chunk(self) -> int:
+        return 0
+
+
+def run_jump(study: Study, spec: JumpSpec) -> ChunkResult:
+    """Co-simulate the warm-up and the probe cycles on the iteration's profiles and count the
+    iteration's other cycles as repeats of the last one, each shifted round the wheel by its net
+    rotation (orchestrator.evolution.roll_sum); the wear FMU's amplification and profile update
+    then follow from that grid (``_increment``), as the FMU computes them from its own."""
+    from .cycles import cosimulate
+    from .evolution import roll_sum
+
+    result = ChunkResult(spec)
+    t0 = time.perf_counter()
+    count = study.study.cycles_per_iteration
+    g = _tread_grid(study)
+    try:
+        cw = cosimulate(study, spec.profiles, stride=study.evolution.stride, probe=study.evolution.probe)
+    except SimulationError as e:
+        result.error = str(e)
+        return result
+    n_amp = amplification_factor(study)
+    seed = study.wear.seed + spec.iteration
+    for w in WHEELS:
+        name = f"wear_{w}"
+        grid = roll_sum(cw.grid[w], cw.roll[w] / g.dx, count, 0.0)
+        stats = dict(cw.stats[w])
+        for k in SUMMED_OUTPUTS:
+            if k in stats:
+                stats[k] *= count
+        for k in range(4):
+            stats[f"volume_region[{k}]"] *= count
+        stats["volume_lost"] = 0.0
+        stats["wearing_time"] = count * (cw.kinematics.h * len(cw.kinematics.signals[w]["N"]))
+        stats["depth_profile"] = g.at_profile_points(grid.mean(axis=0))
+        sigma = float(stats["yc_std"]) if study.sigma_measured else study.sigma_fixed
+        inc = _increment(study, grid, spec.profiles[w], n_amp, seed, sigma)
+        stats["wheel_dr_new"] = spec.profiles[w] + inc
+        stats["exceeds"] = bool(inc.max() > UPDATE_LIMIT)
+        stats["cycle_difference"] = cw.difference
+        result.outputs[name] = stats
+        result.grids[name] = grid
+    result.steps = cw.simulated
+    result.wall_time = time.perf_counter() - t0
+    return result
+
+
 @dataclass
 class WheelState:
     """The worn state of one wheel in one variant: profile given to the contact, accumulated wear."""
@@ -142,6 +200,7 @@ class StudyResult:
     sim_time: float
     complete: bool
     error: str = ""
+    stopped: dict[str, str] = field(default_factory=dict)  # variant -> why it stopped before the end
 
 
 class _Executor:
@@ -160,11 +219,23 @@ class _Executor:
                 self.cluster = local_cluster(workers)
                 self.client = Client(self.cluster)
 
-    def map(self, specs: list[ChunkSpec]) -> list[ChunkResult]:
+    def map(self, specs: list, study: Study | None = None) -> list[ChunkResult]:
+        """Run chunk specs (run_chunk) and cycle-jump specs (run_jump, which need the study)."""
+        def task(s):
+            return (run_jump, study, s) if isinstance(s, JumpSpec) else (run_chunk, s)
+
         if self.client is None:
-            return [run_chunk(s) for s in specs]
-        futures = [self.client.submit(run_chunk, s, pure=False, retries=1) for s in specs]
+            return [fn(*args) for fn, *args in map(task, specs)]
+        futures = [self.client.submit(fn, *args, pure=False, retries=1) for fn, *args in map(task, specs)]
         return self.client.gather(futures)
+
+    def submit(self, fn, *args):
+        """A long task beside the iterations (a variant's life): a dask future, or serially a
+        thunk run when its result is asked for."""
+        if self.client is None:
+            return lambda: fn(*args)
+        future = self.client.submit(fn, *args, pure=False)
+        return future.result
 
     def close(self):
         """Shut the cluster down without a word (dask logs its closing comms as errors)."""
@@ -316,9 +387,37 @@ def study_system(study: Study) -> dict:
     return system
 
 
-def variants_of(study: Study) -> list[str]:
+def _update_variants(study: Study) -> list[str]:
     pu = study.study.profile_update
     return ["update", "no_update"] if pu == "both" else (["update"] if pu else ["no_update"])
+
+
+def variants_of(study: Study) -> list[str]:
+    """The variants the paper scheme's iterations run: update and no_update (as [study]
+    profile_update says), or, beside a fixed or adaptive life ([evolution] paper_beside), the
+    same as paper_update and paper_no_update."""
+    if study.evolution.scheme == "paper":
+        return _update_variants(study)
+    return [f"paper_{v}" for v in _update_variants(study)] if study.evolution.paper_beside else []
+
+
+def life_variants(study: Study):
+    """The variants integrated by orchestrator.evolution ([evolution] scheme fixed or adaptive):
+    update and no_update with [evolution] sigma, and update_sigma with sensitivity_sigma."""
+    from .life import LifeSpec
+
+    ev = study.evolution
+    if ev.scheme == "paper":
+        return []
+    specs = [LifeSpec(v, v == "update", ev.sigma) for v in _update_variants(study)]
+    if ev.sensitivity_sigma > 0.0 and study.study.profile_update in (True, "both"):
+        specs.append(LifeSpec("update_sigma", True, ev.sensitivity_sigma))
+    return specs
+
+
+def updates(variant: str) -> bool:
+    """Whether a variant updates the profile the contact sees (update, paper_update, update_sigma)."""
+    return "no_update" not in variant
 
 
 def amplification_factor(study: Study) -> int:
@@ -442,7 +541,8 @@ def preflight(study: Study) -> None:
     root = scratch("check")
     try:
         states = {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS}
-        spec = chunk_specs(study, variants_of(study)[0], 0, states, root, compare=study.study.compare_methods)[0]
+        spec = chunk_specs(study, (variants_of(study) or ["update"])[0], 0, states, root,
+                           compare=study.study.compare_methods)[0]
         load_system(spec.system, where="system ")
     except ConfigError as e:
         raise ConfigError(e.problems, study.source) from None
@@ -616,25 +716,37 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
         from tqdm import tqdm
 
         bar = tqdm(total=s.iterations, initial=done, desc=f"{s.name}: iterations", unit="it")
+    # the first life (the longest: update) starts now, beside the paper scheme's iterations; the others after them
+    life_specs = [replace(spec, scratch=str(grid_root)) for spec in life_variants(study)]
+    lives = [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[:1]]
+    stopped: dict[str, str] = {}  # variant -> why it stopped (a failing FMU); the other variants go on
     try:
-        for it in range(done, s.iterations):
-            specs: list[ChunkSpec] = []
-            shared = it == 0 and variants == ["update", "no_update"]  # identical first iteration: run it once
-            for v in variants:
-                if shared and v == "no_update":
+        for it in range(done, s.iterations if variants else done):
+            running = [v for v in variants if v not in stopped]
+            if not running:
+                break
+            specs: list = []
+            pair = [v for v in variants if updates(v)] and [v for v in variants if not updates(v)]
+            shared = it == 0 and len(running) == 2 and bool(pair)  # identical first iteration: run it once
+            for v in running:
+                if shared and not updates(v):
+                    continue
+                if it > 0 and study.evolution.cycle_jump:
+                    specs.append(JumpSpec(v, it, {w: states[v][w].profile for w in WHEELS}, run_id))
                     continue
                 series = str(out / "timeseries.parquet") if (write and it == 0 and v == variants[0]) else ""
                 specs += chunk_specs(study, v, it, states[v], grid_root, compare=(it == 0 and s.compare_methods),
                                      series_path=series, run_id=run_id)
-            results = executor.map(specs)
-            failed = [r for r in results if r.error]
-            if failed:
-                r = failed[0]
-                error = f"iteration {it + 1}, variant {r.spec.variant}, chunk {r.spec.chunk}: {r.error}"
-                break
+            results = executor.map(specs, study)
+            for r in results:
+                if r.error:
+                    for v in (running if shared else [r.spec.variant]):
+                        stopped.setdefault(v, f"iteration {it + 1}, variant {v}, chunk {r.spec.chunk}: {r.error}")
             sim_time += sum(r.sim_time for r in results)
-            for v in variants:
-                mine = [r for r in results if r.spec.variant == (variants[0] if shared else v)]
+            for v in running:
+                if v in stopped:
+                    continue
+                mine = [r for r in results if r.spec.variant == (running[0] if shared else v)]
                 combs = {w: _combine(study, mine, f"wear_{w}", states[v][w].profile) for w in WHEELS}
                 seed = study.wear.seed + it
                 sigmas = {w: sigma_of(study, combs[w]) for w in WHEELS}
@@ -661,11 +773,12 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                     st.accumulated = st.accumulated + inc
                     amp = _amplified_grid(study, comb["grid"], seed, n_eff, sigmas[w])
                     st.grid = amp if st.grid is None else st.grid + amp
-                    if v == "update":
+                    if updates(v):
                         st.profile = st.profile + inc
                     k = int(np.argmax(st.accumulated))
                     depth = float(st.accumulated[k])
                     mean = st.grid.mean(axis=0)
+                    jumped = [r.outputs[f"wear_{w}"].get("cycle_difference") for r in mine if isinstance(r.spec, JumpSpec)]
                     iterations.append({
                         "variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
                         "simulated_cycles": (it + 1) * s.cycles_per_iteration, "amplification": n_eff,
@@ -678,6 +791,8 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                         "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
                         "sigma_mm": sigmas[w] * 1e3,
                         **contact_statistics(comb),
+                        "scheme": "paper", "evaluation": "jump" if jumped else "cosim",
+                        "cycle_difference": jumped[0] if jumped else math.nan,
                     })
                     profiles += [
                         {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
@@ -694,14 +809,28 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             if write:
                 if first and it == 0:  # now, so that a resumed run has it too
                     results_io.write_first_iteration(study, first, run_id)
-                results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id)
+                results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id,
+                                        stopped=stopped)
                 results_io.write_state(study, {(v, w): states[v][w].grid for v in variants for w in WHEELS}, it + 1,
                                        run_id)
             if bar is not None:
                 bar.update(1)
+        lives += [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[1:]]
+        for spec, result in lives:
+            life = result()
+            iterations += life.iterations
+            profiles += life.profiles
+            sim_time += life.sim_time
+            if life.error:
+                stopped[spec.variant] = life.error
+            if bar is not None:
+                bar.write(f"{spec.variant}: {life.cycles:,.0f} real cycles in {len(life.iterations) // len(WHEELS)} steps, "
+                          f"{life.wall_time:.0f} s ({', '.join(f'{n} {k}' for k, n in life.evaluations.items())})")
+        if stopped and len(stopped) == len(variants) + len(life_specs):  # nothing finished: the study failed
+            error = next(iter(stopped.values()))
     except KeyboardInterrupt:
         interrupted = True  # at the iteration after the last one recorded
-        error = f"interrupted at iteration {len(iterations) // len(WHEELS) // len(variants) + 1}"
+        error = f"interrupted at iteration {len(iterations) // len(WHEELS) // max(1, len(variants)) + 1}"
     try:
         with sigint_ignored():
             if bar is not None:
@@ -709,14 +838,15 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             executor.close()
             shutil.rmtree(grid_root, ignore_errors=True)
             wall = time.perf_counter() - t_wall
-            result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error)
+            result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error, stopped)
             if write:
-                results_io.write_tables(study, iterations, profiles, complete=not error, error=error, run_id=run_id)
+                results_io.write_tables(study, iterations, profiles, complete=not error, error=error, run_id=run_id,
+                                        stopped=stopped)
     finally:
         if lock is not None:
             lock.release()
     if error:
-        done = len(iterations) // len(WHEELS) // len(variants)
+        done = max((r["iteration"] for r in iterations if r["variant"] in variants), default=0)
         kept = f"kept in {out}, marked incomplete" if write else "not written"
         finished = f"{done} iteration{'' if done == 1 else 's'} finished before, {kept}"
         if interrupted:

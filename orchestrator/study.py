@@ -11,6 +11,9 @@ Sections (every field optional but those marked; units SI):
               "random"), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
+``[evolution]`` scheme ("paper", "fixed", "adaptive"), cycles, step, tolerance (m), max_step,
+              resimulate, stride, probe, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
+              paper_beside (DESIGN 10)
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma (m, or "measured"), seed, smoothing, volume_conserving, hardness, k1..k4,
               vs_12, vs_23, p_ratio, cell
@@ -78,6 +81,32 @@ class StudySection(_Section):
     stage_bounds: list[float] = Field(default_factory=lambda: list(PAPER_STAGE_BOUNDS[:-1]), description="real cycles where the wear-rate stages begin")
 
 
+class EvolutionSection(_Section):
+    """How the wear evolves over real cycles (DESIGN 10): the paper's iterations, or the
+    profile ODE integrated with a fixed or an adaptive step (orchestrator.evolution)."""
+
+    scheme: Literal["paper", "fixed", "adaptive"] = Field(
+        "paper", description='"paper": [study] iterations of cycles_per_iteration cycles amplified by [wear] N_amp; '
+                             '"fixed" / "adaptive": the profile ODE in real cycles (orchestrator.evolution)')
+    cycles: float = Field(150_000.0, ge=1.0, le=1e9, description="real cycles to integrate to (fixed, adaptive)")
+    step: float = Field(100.0, ge=1.0, description="the fixed step, or the adaptive first step, real cycles")
+    tolerance: float = Field(2.0e-6, gt=0.0, description="adaptive: local error per step, m of depth")
+    max_step: float = Field(5000.0, ge=1.0, description="adaptive: the largest step, real cycles")
+    resimulate: float = Field(5000.0, ge=0.0, description="real cycles between co-simulations of the crane (multi-rate; "
+                                                          "0: every evaluation co-simulated)")
+    stride: int = Field(10, ge=1, le=200, description="communication steps per replay step")
+    probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last one counts")
+    repeat_tolerance: float = Field(2.0e-3, gt=0.0, description="largest change of a cycle's wear from the one before, "
+                                                                "relative to its largest depth, for the cycle jump")
+    cycle_jump: bool = Field(False, description='"paper" scheme: after its first iteration co-simulate the probe cycles '
+                                               'and count the rest of each iteration as repeats of the last')
+    sigma: float = Field(0.0, ge=0.0, description="eq. (7)'s spread on each step's increment, m (0: none)")
+    sensitivity_sigma: float = Field(0.0, ge=0.0, description="also the update curve with this sigma (variant "
+                                                              "update_sigma), m (0: off)")
+    paper_beside: bool = Field(False, description="fixed / adaptive: also run the paper scheme (variants paper_update, "
+                                                  "paper_no_update)")
+
+
 class WheelSection(_Section):
     R0: float = Field(crane_params.R0, gt=0.0, description="new wheel radius, m")
     tread_width: float = Field(crane_params.TREAD_WIDTH, gt=0.0, description="m")
@@ -118,8 +147,9 @@ class WearSection(_Section):
     cell: float = Field(_WEAR["cell"], gt=0.0)
 
 
-_SECTIONS = {"study": StudySection, "wheel": WheelSection, "contact": ContactSection, "wear": WearSection}
-_ALL = ("study", "crane", "motion", "wheel", "contact", "wear", "sweep")
+_SECTIONS = {"study": StudySection, "wheel": WheelSection, "contact": ContactSection, "wear": WearSection,
+             "evolution": EvolutionSection}
+_ALL = ("study", "crane", "motion", "wheel", "contact", "wear", "evolution", "sweep")
 
 
 @dataclass
@@ -135,6 +165,7 @@ class Study:
     crane: dict[str, float]
     motion: dict[str, Any]
     raw: dict = field(repr=False, default_factory=dict)
+    evolution: EvolutionSection = field(default_factory=EvolutionSection)
 
     @property
     def output(self) -> Path:
@@ -185,7 +216,7 @@ class Study:
         return {
             "study": self.study.model_dump(), "wheel": self.wheel.model_dump(), "contact": self.contact.model_dump(),
             "wear": self.wear.model_dump(), "crane": {"parameter_set": self.crane_set, **self.crane_parameters()},
-            "motion": self.motion,
+            "motion": self.motion, "evolution": self.evolution.model_dump(),
         }
 
 
@@ -373,9 +404,19 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
                             f"{' x 2 variants' if n_variants == 2 else ''} = {total:,} simulated work cycles, more than "
                             f"{MAX_SIMULATED_CYCLES:,} (about {total * 0.2 / 3600:,.0f} h at 0.2 s per cycle); "
                             "raise [wear] N_amp instead")
+    e = checkable("evolution", "scheme", "cycle_jump")
+    if e is not None and motion.get("placement") == PLACEMENTS["random"]:
+        if e.scheme != "paper":
+            problems.append(f"[evolution] scheme: {e.scheme!r} co-simulates one cycle per evaluation and counts the rest "
+                            "as its repeats (the cycle jump), but [motion] placement = \"random\" makes every cycle "
+                            "different; use placement = \"fem\" or scheme = \"paper\"")
+        if e.cycle_jump:
+            problems.append("[evolution] cycle_jump: [motion] placement = \"random\" makes every cycle different; "
+                            "the jump needs repeating cycles (placement = \"fem\")")
     if problems:
         raise ConfigError(problems, source)
-    return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw)
+    return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw,
+                 parsed["evolution"])
 
 
 def read_toml(path: str | Path) -> dict:

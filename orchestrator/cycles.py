@@ -1,0 +1,238 @@
+"""One work cycle's wear on a given wheel profile, the evaluation w(p) of the wear evolution
+(DESIGN 10): co-simulated with the cycle jump, or replayed from recorded contact kinematics.
+
+*Co-simulated* (``cosimulate``): the six instances of DESIGN 2.1 run a warm-up cycle from rest
+(uncounted) and then ``probe`` cycles.  Two wear instances listen to each contact: one counts
+the last two cycles, the other only the last, so the last cycle's wear and the one before it are
+both known; with the FEM 9.851 placement they repeat (DESIGN 10.2), and their measured
+difference says how well.  The crane's kinematics of each wheel in the last cycle (N, V, omega,
+dy, yaw, eta, s_roll: what the contact and the wear receive from the crane) are recorded every
+``stride`` communication steps.
+
+*Replayed* (``replay``): a contact and a wear instance per wheel, initialised on the profile to
+evaluate, step through the recorded kinematics with a step of ``stride`` H (the rectangle rule in
+time; the wear is stamped along the arc the wheel rolled in that step, as in the co-simulation).
+The crane is not re-simulated: this is the fast rate of the multi-rate scheme, valid while the
+kinematics the crane produces on the worn profile stay what they were when recorded; the
+evolution measures that (the co-simulated wear against the replayed one at every
+re-simulation).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS
+
+from .crane_system import CONTACT_TO_WEAR, CRANE_TO_CONTACT, PATCH_ARRAYS, STRIP_ARRAYS, WHEELS, crane_system
+from .errors import SimulationError
+from .study import Study
+
+#: What the crane gives each wheel's contact and wear (crane_system): the recorded kinematics.
+KINEMATICS = (*CRANE_TO_CONTACT, "s_roll")
+#: Wear FMU outputs of an evaluation (orchestrator.runner.WEAR_OUTPUTS, less the totals).
+STAT_OUTPUTS = ("volume", "volume_archard", "depth_max_cell", "p0_max", "p0_mean", "a_mean", "b_mean",
+                "multi_patch_share", "yc_mean", "yc_std", "gross_slip_time", "volume_gross_slip",
+                *(f"volume_region[{k}]" for k in range(4)))
+
+
+@dataclass
+class Kinematics:
+    """The crane's kinematics of each wheel over recorded cycles, sampled every ``stride`` H."""
+
+    h: float                                  # replay step, s (stride x H)
+    cycles: int                               # work cycles the samples cover
+    signals: dict[str, dict[str, np.ndarray]]  # wheel -> KINEMATICS name -> samples
+
+
+@dataclass
+class CycleWear:
+    """The wear of one work cycle on each wheel (a mean cycle where several were counted)."""
+
+    grid: dict[str, np.ndarray]        # wheel -> the cycle's wear on the tread grid, m
+    stats: dict[str, dict[str, float]]  # wheel -> the wear FMU's contact statistics of the cycle
+    roll: dict[str, float]             # wheel -> the distance it rolled in the cycle, m (s_roll advance)
+    path: str                          # "cosim" or "replay"
+    difference: float = math.nan       # largest |last cycle - the one before| / the last's largest depth
+    kinematics: Kinematics | None = None
+    wall: float = 0.0
+    simulated: int = 0                 # co-simulated cycles, the warm-up included
+    sim_time: float = 0.0              # co-simulated time, s
+
+    def depth(self, wheel: str) -> np.ndarray:
+        """The cycle's circumferential-mean wear over the tread columns, m."""
+        return self.grid[wheel].mean(axis=0)
+
+
+def _grid(study: Study):
+    from components.wear.grid import TreadGrid
+
+    return TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
+
+
+def _wear_params(study: Study, profile, path: Path, wear_from: float) -> dict:
+    """A wear instance that counts unamplified wear from ``wear_from`` (the evolution amplifies)."""
+    p = study.wear_parameters(profile, seed=0, output_path=str(path), wear_from=wear_from)
+    p.update(amplification=0, N_amp=1, sigma=0.0, sigma_measured=False)
+    return p
+
+
+def _outputs(master, name: str) -> dict[str, float]:
+    return {k: float(master.get(f"{name}.{k}")) for k in STAT_OUTPUTS}
+
+
+def _difference(both: dict[str, np.ndarray], last: dict[str, np.ndarray]) -> float:
+    """Largest change of any wheel's circumferential-mean wear from the cycle before the last to
+    the last, over the cycle's largest depth on any wheel (``both`` counts the two cycles)."""
+    top = max(float(np.max(np.abs(v))) for v in last.values())
+    change = max(float(np.max(np.abs(last[w] - (both[w] - last[w])))) for w in last)
+    return change / top if top > 0.0 else 0.0
+
+
+def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, probe: int = 2,
+               first_cycle: int = 0, scratch: Path | None = None) -> CycleWear:
+    """Co-simulate a warm-up cycle and ``probe`` >= 2 cycles on ``profiles`` (wheel -> radius
+    loss at the profile points); the last cycle's wear, its difference from the one before and
+    its kinematics (module docstring).  An FMU failing raises its SimulationError."""
+    from components.motion import schedule
+    from components.wear.grid import read_grid
+
+    from fmus.build import DEFAULT_OUT
+
+    from .master import Master
+
+    if probe < 2:
+        raise ValueError(f"probe = {probe}: the cycle jump compares two cycles at least")
+    t0 = time.perf_counter()
+    h = study.study.step
+    motion = study.motion_parameters(first_cycle, probe + 1)
+    plan = schedule(**motion)
+    starts = [math.ceil(float(t) / h - 1e-9) * h for t in plan.cycle_starts]
+    stop = math.ceil(plan.duration / h - 1e-9) * h
+    tmp = Path(tempfile.mkdtemp(prefix="cycle-", dir=scratch))
+    wear = {w: _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", float(plan.cycle_starts[probe - 1])) for w in WHEELS}
+    last = {f"wear_{w}_last": _wear_params(study, profiles[w], tmp / f"wear_{w}_last.npy", float(plan.cycle_starts[probe]))
+            for w in WHEELS}
+    record = [f"crane.{k}_{w}" for w in WHEELS for k in KINEMATICS]
+    system = crane_system(motion, study.crane_parameters(), {w: study.contact_parameters(profiles[w]) for w in WHEELS},
+                          wear, stop=stop, step=h, scheme=study.study.scheme, extra_wear=last, record=record,
+                          every=stride, fmu_dir=str(DEFAULT_OUT))
+    master = Master(system)
+    try:
+        master.initialize()
+        master.run(stop=starts[probe])
+        s_start = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
+        run = master.run(stop=stop)
+        stats = {w: _outputs(master, f"wear_{w}_last") for w in WHEELS}
+        master.terminate()
+        frame = run.frame()
+        rows = frame  # the samples after the last cycle's start (a run records its start only at t = 0)
+        signals = {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}
+        grids = {w: read_grid(tmp / f"wear_{w}_last.npy") for w in WHEELS}
+        diff = _difference({w: read_grid(tmp / f"wear_{w}.npy").mean(axis=0) for w in WHEELS},
+                           {w: g.mean(axis=0) for w, g in grids.items()})
+        roll = {w: float(signals[w]["s_roll"][-1]) - s_start[w] for w in WHEELS}
+    finally:
+        master.free()
+        shutil.rmtree(tmp, ignore_errors=True)
+    kin = Kinematics(stride * h, 1, {w: {**signals[w], "s_start": np.array([s_start[w]])} for w in WHEELS})
+    return CycleWear(grids, stats, roll, "cosim", diff, kin, time.perf_counter() - t0, probe + 1, stop)
+
+
+#: Contact outputs the wear reads (crane_system.wear_connections), in the order they are copied.
+_TO_WEAR = [f"{a}[{i}]" for a in PATCH_ARRAYS for i in range(MAX_PATCHES)] + \
+           [f"{a}[{j}]" for a in STRIP_ARRAYS for j in range(MAX_STRIPS)]
+
+
+class _Wheel:
+    """One wheel's contact and wear instance, stepped by raw FMI 2 calls on preallocated arrays."""
+
+    def __init__(self, master, wheel: str):
+        c, w = master.instances[f"contact_{wheel}"], master.instances[f"wear_{wheel}"]
+        self.c, self.w = c, w
+        n = len(_TO_WEAR)
+        self.kin_vr = (ctypes.c_uint * len(CRANE_TO_CONTACT))(*[c.vr(k) for k in CRANE_TO_CONTACT])
+        self.kin = (ctypes.c_double * len(CRANE_TO_CONTACT))()
+        self.src_vr = (ctypes.c_uint * n)(*[c.vr(k) for k in _TO_WEAR])
+        self.dst_vr = (ctypes.c_uint * n)(*[w.vr(k) for k in _TO_WEAR])
+        self.buf = (ctypes.c_double * n)()
+        self.n = n
+        self.slip_src = (ctypes.c_uint * 1)(c.vr(CONTACT_TO_WEAR[0]))
+        self.slip_dst = (ctypes.c_uint * 1)(w.vr(CONTACT_TO_WEAR[0]))
+        self.slip = (ctypes.c_int * 1)()
+        self.roll_vr = (ctypes.c_uint * 2)(w.vr("s_roll"), w.vr("V"))
+        self.roll = (ctypes.c_double * 2)()
+
+    def step(self, t: float, h: float, kin: np.ndarray, s_roll: float) -> None:
+        c, w = self.c, self.w
+        for k in range(len(kin)):
+            self.kin[k] = kin[k]
+        calls = ((c, "fmi2SetReal", c.c_set_real(c.component, self.kin_vr, len(kin), self.kin)),
+                 (c, "fmi2DoStep", c.c_do_step(c.component, t, h, 1)),
+                 (c, "fmi2GetReal", c.c_get_real(c.component, self.src_vr, self.n, self.buf)),
+                 (c, "fmi2GetBoolean", c.c_get_boolean(c.component, self.slip_src, 1, self.slip)))
+        for inst, what, status in calls:
+            if status > 1:
+                raise SimulationError(inst.name, t, status, inst.log, what=what)
+        self.roll[0], self.roll[1] = s_roll, kin[1]
+        calls = ((w, "fmi2SetReal", w.c_set_real(w.component, self.dst_vr, self.n, self.buf)),
+                 (w, "fmi2SetBoolean", w.c_set_boolean(w.component, self.slip_dst, 1, self.slip)),
+                 (w, "fmi2SetReal", w.c_set_real(w.component, self.roll_vr, 2, self.roll)),
+                 (w, "fmi2DoStep", w.c_do_step(w.component, t, h, 1)))
+        for inst, what, status in calls:
+            if status > 1:
+                raise SimulationError(inst.name, t, status, inst.log, what=what)
+
+
+def replay(study: Study, profiles: dict[str, np.ndarray], kin: Kinematics, scratch: Path | None = None) -> CycleWear:
+    """The wear of the recorded cycles on ``profiles``, per cycle (module docstring)."""
+    from components.wear.grid import read_grid
+
+    from fmus.build import DEFAULT_OUT
+
+    from .master import Master
+
+    t0 = time.perf_counter()
+    tmp = Path(tempfile.mkdtemp(prefix="replay-", dir=scratch))
+    n = len(kin.signals[WHEELS[0]]["N"])
+    instances, connections = {}, []
+    for w in WHEELS:
+        sig = kin.signals[w]
+        contact = study.contact_parameters(profiles[w])
+        contact.update({k: float(sig[k][0]) for k in CRANE_TO_CONTACT})
+        wear = _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", 0.0)
+        wear.update(s_roll=float(sig["s_start"][0]), V=float(sig["V"][0]))
+        instances[f"contact_{w}"] = {"fmu": f"{DEFAULT_OUT}/contact.fmu", "parameters": contact}
+        instances[f"wear_{w}"] = {"fmu": f"{DEFAULT_OUT}/wear.fmu", "parameters": wear}
+    system = {"instances": instances, "connections": connections, "step": kin.h, "stop": n * kin.h}
+    master = Master(system)
+    try:
+        master.initialize()
+        wheels = {w: _Wheel(master, w) for w in WHEELS}
+        columns = {w: np.column_stack([kin.signals[w][k] for k in CRANE_TO_CONTACT]) for w in WHEELS}
+        for j in range(n):
+            t = j * kin.h
+            for w in WHEELS:
+                wheels[w].step(t, kin.h, columns[w][j], float(kin.signals[w]["s_roll"][j]))
+        stats = {w: _outputs(master, f"wear_{w}") for w in WHEELS}
+        master.terminate()
+        grids = {w: read_grid(tmp / f"wear_{w}.npy") / kin.cycles for w in WHEELS}
+    finally:
+        master.free()
+        shutil.rmtree(tmp, ignore_errors=True)
+    for s in stats.values():
+        for k in ("volume", "volume_archard", "gross_slip_time", "volume_gross_slip", *(f"volume_region[{i}]" for i in range(4))):
+            s[k] /= kin.cycles
+    roll = {w: (float(kin.signals[w]["s_roll"][-1]) - float(kin.signals[w]["s_start"][0])) / kin.cycles for w in WHEELS}
+    return CycleWear(grids, stats, roll, "replay", math.nan, None, time.perf_counter() - t0, 0)
+
+
+__all__ = ["CycleWear", "Kinematics", "cosimulate", "replay", "KINEMATICS"]

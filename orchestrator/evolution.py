@@ -1,0 +1,136 @@
+"""The wheel's life as an ODE in real work cycles n (DESIGN 10): dp/dn = r(p), p the worn
+profile of each wheel (radius loss at the profile points), r(p) the smoothed transverse wear
+of one work cycle on it (orchestrator.cycles evaluates it, by co-simulation or replay).
+
+This module decides the steps; it knows nothing of FMUs.  Two schemes:
+
+- ``fixed``: explicit Euler, p_{k+1} = p_k + h r(p_k), h fixed (the brute force is h = 100);
+- ``adaptive``: the embedded Heun-Euler pair (explicit trapezoid, order 2, with Euler, order 1,
+  as error estimate: Hairer, Norsett and Wanner, *Solving ODEs I*, 2nd ed. 1993, II.4), the
+  local error est = h/2 |r(p + h r(p)) - r(p)|_inf in metres of depth, a step accepted when
+  est <= tol, and the PI step controller of Gustafsson (1991; HNW *Solving ODEs II*, 2nd ed.
+  1996, IV.2 eq. (2.43c)): h_new = h * 0.9 (tol / est)^(0.7/2) (est_prev / tol)^(0.4/2),
+  limited to [h/5, 2 h] and to [1, max_step] cycles; a rejected step is retried with
+  h * max(0.2, 0.9 (tol / est)^(1/2)).
+
+The wear-rate ODE is stiff: a deeper spot unloads and wears less, with a time constant of a few
+hundred cycles (DESIGN 10.1), so an explicit step is stable only below it; the controller finds
+that limit by itself where the stiffness, not the accuracy, bounds the step (HNW II, IV.2).
+What makes the life cheap is the evaluation: the multi-rate scheme of orchestrator.cycles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+#: Safety factor and PI exponents of the step controller (HNW II, IV.2 eq. (2.43c), k = 2).
+SAFETY = 0.9
+ALPHA = 0.7 / 2
+BETA = 0.4 / 2
+FAC_MIN, FAC_MAX = 0.2, 2.0
+
+
+@dataclass
+class Rate:
+    """r(p) of every wheel: the profile's rate of change per cycle (m per cycle at the profile
+    points) and whatever the evaluation wants kept with it (``info``)."""
+
+    dp: dict[str, np.ndarray]
+    info: object = None
+
+
+@dataclass
+class Accepted:
+    """One accepted step: from n to n + h, the profile change of each wheel, the error estimate,
+    the rejected tries before it, and the evaluations (k1 at n, k2 at the predictor)."""
+
+    n: float
+    h: float
+    change: dict[str, np.ndarray]
+    error: float
+    rejected: int
+    k1: Rate
+    k2: Rate | None
+    weights: tuple[float, float]  # the share of h carried by k1 and k2 (Euler: 1, 0; Heun: 1/2, 1/2)
+
+
+def _add(p: dict[str, np.ndarray], dp: dict[str, np.ndarray], h: float) -> dict[str, np.ndarray]:
+    return {w: p[w] + h * dp[w] for w in p}
+
+
+def _norm(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
+    return max(float(np.max(np.abs(a[w] - b[w]))) for w in a)
+
+
+def evolve(rate: Callable[[dict[str, np.ndarray], float, int], Rate], p0: dict[str, np.ndarray], end: float, *,
+           scheme: str, step: float, tolerance: float = 0.0, max_step: float = math.inf, update: bool = True,
+           on_step: Callable[[Accepted, dict[str, np.ndarray]], None] | None = None,
+           should_stop: Callable[[], str] | None = None) -> tuple[dict[str, np.ndarray], float, str]:
+    """Integrate dp/dn = rate(p, n, stage) from n = 0 to ``end`` real cycles (stage 1: the
+    step's first evaluation, at its start; 2: the predictor's).
+
+    ``update`` false: the profile the rate sees stays ``p0`` (the paper's variant without
+    profile update: the wear accumulates, the contact stays on the new wheel), so every step is
+    exact and the adaptive one grows to ``max_step``.  ``on_step(accepted, p)`` sees each
+    accepted step and the profile after it.  Returns the last profile, the cycles reached and
+    why it stopped ("" at ``end``, else ``should_stop``'s reason).
+    """
+    if scheme not in ("fixed", "adaptive"):
+        raise ValueError(f"scheme = {scheme!r}: fixed or adaptive")
+    p = {w: np.array(v, dtype=float) for w, v in p0.items()}
+    n, h = 0.0, float(step)
+    est_prev = tolerance
+    rejected = 0
+    while n < end * (1.0 - 1e-12):
+        reason = should_stop() if should_stop else ""
+        if reason:
+            return p, n, reason
+        h = min(h, end - n)
+        k1 = rate(p, n, 1)
+        if scheme == "fixed":
+            acc = Accepted(n, h, {w: h * k1.dp[w] for w in p}, math.nan, 0, k1, None, (1.0, 0.0))
+        else:
+            while True:
+                k2 = rate(_add(p, k1.dp, h) if update else p, n + h, 2)
+                est = 0.5 * h * _norm(k2.dp, k1.dp)
+                if est <= tolerance or h <= 1.0:
+                    break
+                rejected += 1
+                h = max(1.0, h * max(FAC_MIN, SAFETY * (tolerance / est) ** 0.5))
+            acc = Accepted(n, h, {w: 0.5 * h * (k1.dp[w] + k2.dp[w]) for w in p}, est, rejected, k1, k2, (0.5, 0.5))
+            rejected = 0
+        if update:
+            p = {w: p[w] + acc.change[w] for w in p}
+        n += h
+        if on_step is not None:
+            on_step(acc, p)
+        if scheme == "adaptive":
+            est = max(acc.error, 1e-300)
+            fac = SAFETY * (tolerance / est) ** ALPHA * (est_prev / tolerance) ** BETA
+            est_prev = est
+            h = min(max_step, max(1.0, h * min(FAC_MAX, max(FAC_MIN, fac))))
+    return p, n, ""
+
+
+def roll_sum(grid: np.ndarray, shift: float, count: float, phase: float) -> np.ndarray:
+    """Sum over j = 0 .. count - 1 of ``grid`` shifted round the circumference (axis 0) by
+    phase + j shift cells: the wear of ``count`` repeats of a cycle whose wheel advances
+    ``shift`` cells per cycle, the first starting ``phase`` cells on (DESIGN 10.2).  By the Fourier
+    shift theorem: each circumferential harmonic k times z^phase (1 - z^count) / (1 - z),
+    z = exp(-2 pi i k shift / n_x); exact for whole counts, smooth in between."""
+    n_x = grid.shape[0]
+    spectrum = np.fft.rfft(grid, axis=0)
+    k = np.arange(spectrum.shape[0])
+    angle = -2.0 * np.pi * k * shift / n_x
+    z = np.exp(1j * angle)
+    with np.errstate(invalid="ignore", divide="ignore"):  # z^count as exp(i count angle): no branch cut
+        series = np.where(np.abs(1.0 - z) < 1e-12, count, (1.0 - np.exp(1j * count * angle)) / (1.0 - z))
+    spectrum *= (np.exp(-2j * np.pi * k * phase / n_x) * series)[:, None]
+    return np.fft.irfft(spectrum, n=n_x, axis=0)
+
+
+__all__ = ["evolve", "Rate", "Accepted", "roll_sum"]

@@ -1,0 +1,194 @@
+"""One variant's wear life by the integrator of orchestrator.evolution, its rate r(p) evaluated
+by orchestrator.cycles with the multi-rate scheme of DESIGN 10.3: the crane co-simulated (a
+warm-up and ``[evolution] probe`` cycles, the cycle jump) on the current profile every
+``resimulate`` real cycles, and the contact and wear replayed on every other evaluation's
+profile from the kinematics of the last co-simulated cycle.  At each re-simulation the replay
+on the old kinematics is compared with the new co-simulation (``multirate_mismatch``: the
+largest difference of the two rates over the largest rate), the measured error of the
+multi-rate split.
+
+With ``resimulate = 0`` every evaluation is co-simulated (the brute force's model).  The
+rows have the columns of the paper scheme's iterations (orchestrator.results) and, per
+accepted step, its size, error estimate, rejections and what evaluated it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from components.variables import TREAD_POINTS
+from components.wear.grid import profile_positions
+
+from .crane_system import WHEELS
+from .cycles import CycleWear, cosimulate, replay
+from .errors import SimulationError
+from .evolution import Accepted, Rate, evolve, roll_sum
+from .study import Study
+
+
+@dataclass(frozen=True)
+class LifeSpec:
+    """One variant's life, as plain data (sent to a dask worker)."""
+
+    variant: str
+    update: bool
+    sigma: float           # eq. (7)'s spread on each step's increment, m (0: none)
+    scratch: str = ""
+
+
+@dataclass
+class LifeResult:
+    spec: LifeSpec
+    iterations: list[dict] = field(default_factory=list)
+    profiles: list[dict] = field(default_factory=list)
+    grids: dict[str, np.ndarray] = field(default_factory=dict)
+    cycles: float = 0.0
+    error: str = ""
+    wall_time: float = 0.0
+    cosimulated_cycles: int = 0
+    sim_time: float = 0.0
+    evaluations: dict[str, int] = field(default_factory=dict)
+
+
+def _kernel(study: Study, sigma: float, factor: float):
+    from components.wear.amplify import gaussian_kernel
+
+    from .cycles import _grid
+
+    return {0: float(factor)} if sigma <= 0.0 else gaussian_kernel(factor, sigma, _grid(study).dy)
+
+
+class _Rates:
+    """r(p): the smoothed transverse wear of one cycle on p, by co-simulation or replay."""
+
+    def __init__(self, study: Study, spec: LifeSpec, result: LifeResult):
+        from components.wear.profile import smoothing_half_width
+
+        from .cycles import _grid
+
+        self.study, self.spec, self.result = study, spec, result
+        self.ev = study.evolution
+        self.grid = _grid(study)
+        self.half = smoothing_half_width(self.grid, study.wear.smoothing)
+        self.kernel = _kernel(study, spec.sigma, 1.0)
+        self.kinematics = None
+        self.last_cosim = -math.inf
+        self.mismatch = math.nan
+        self.scratch = Path(spec.scratch) if spec.scratch else None
+
+    def per_cycle(self, cw: CycleWear) -> dict[str, np.ndarray]:
+        from components.wear.amplify import apply_kernel
+        from components.wear.profile import smooth
+
+        return {w: self.grid.at_profile_points(smooth(apply_kernel(cw.grid[w], self.kernel).mean(axis=0), self.half))
+                for w in WHEELS}
+
+    def __call__(self, p: dict[str, np.ndarray], n: float, stage: int) -> Rate:
+        ev = self.ev
+        due = self.kinematics is None or (self.spec.update and stage == 1 and (
+            ev.resimulate <= 0 or n - self.last_cosim >= ev.resimulate * (1.0 - 1e-9)))
+        counts = self.result.evaluations
+        if due:
+            cw = cosimulate(self.study, p, stride=ev.stride, probe=ev.probe, scratch=self.scratch)
+            self.result.cosimulated_cycles += cw.simulated
+            self.result.sim_time += cw.sim_time
+            dp = self.per_cycle(cw)
+            if self.kinematics is not None and ev.resimulate > 0:
+                old = self.per_cycle(replay(self.study, p, self.kinematics, scratch=self.scratch))
+                top = max(float(np.max(np.abs(v))) for v in dp.values())
+                self.mismatch = max(float(np.max(np.abs(dp[w] - old[w]))) for w in WHEELS) / top if top > 0 else 0.0
+            self.kinematics = cw.kinematics
+            self.last_cosim = n
+        else:
+            cw = replay(self.study, p, self.kinematics, scratch=self.scratch)
+            dp = self.per_cycle(cw)
+        counts[cw.path] = counts.get(cw.path, 0) + 1
+        return Rate(dp, cw)
+
+
+def _stats(cw: CycleWear, wheel: str, wearing_time: float) -> dict:
+    s = cw.stats[wheel]
+    return {**s, "volume_region": [s[f"volume_region[{k}]"] for k in range(4)], "wearing_time": wearing_time}
+
+
+def run_life(study: Study, spec: LifeSpec) -> LifeResult:
+    """Integrate one variant to ``[evolution] cycles`` real cycles; an FMU failing stops it with
+    its message, the steps before it kept."""
+    from .cycles import _grid
+    from .runner import contact_statistics
+
+    t0 = time.perf_counter()
+    ev = study.evolution
+    result = LifeResult(spec)
+    rates = _Rates(study, spec, result)
+    grid = _grid(study)
+    y = profile_positions(study.wheel.tread_width)
+    acc = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
+    phase = {w: 0.0 for w in WHEELS}
+    result.grids = {w: np.zeros(grid.shape) for w in WHEELS}
+    step_no = [0]
+    result.profiles += [{"variant": spec.variant, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk),
+                         "wheel_dr": 0.0, "wear": 0.0} for w in WHEELS for yk in y]
+
+    def on_step(a: Accepted, p: dict[str, np.ndarray]) -> None:
+        step_no[0] += 1
+        k = step_no[0]
+        for w in WHEELS:
+            previous = float(acc[w].max())
+            acc[w] = acc[w] + a.change[w]
+            for wt, r in zip(a.weights, (a.k1, a.k2)):
+                if wt == 0.0 or r is None:
+                    continue
+                cw: CycleWear = r.info
+                shift = cw.roll[w] / grid.dx
+                part = roll_sum(apply(cw.grid[w]), shift, wt * a.h, phase[w])
+                result.grids[w] += part
+            phase[w] = (phase[w] + a.h * a.k1.info.roll[w] / grid.dx) % grid.n_x
+            cw1: CycleWear = a.k1.info
+            j = int(np.argmax(acc[w]))
+            mean = result.grids[w].mean(axis=0)
+            wearing = len(rates.kinematics.signals[w]["N"]) * rates.kinematics.h if rates.kinematics else 0.0
+            inc = a.change[w]
+            result.iterations.append({
+                "variant": spec.variant, "iteration": k, "wheel": w, "real_cycles": a.n + a.h,
+                "simulated_cycles": result.cosimulated_cycles, "amplification": a.h,
+                "depth_max": float(acc[w][j]), "depth_max_mm": float(acc[w][j]) * 1e3, "depth_max_y": float(y[j]),
+                "depth_increment_max": float(inc.max()),
+                "wear_rate_mm_per_1e4": (float(acc[w][j]) - previous) * 1e3 / a.h * 1e4,
+                "volume": cw1.stats[w]["volume"] * a.h, "volume_unamplified": cw1.stats[w]["volume"],
+                "volume_archard": cw1.stats[w]["volume_archard"], "volume_lost": 0.0,
+                "out_of_roundness": float((result.grids[w].max(axis=0) - mean).max()),
+                "update_exceeds_0_1mm": bool(inc.max() > 1e-4), "sigma_mm": spec.sigma * 1e3,
+                **contact_statistics(_stats(cw1, w, wearing)),
+                "scheme": ev.scheme, "step_cycles": a.h, "error_estimate_m": a.error, "rejected": a.rejected,
+                "evaluation": cw1.path, "cycle_difference": cw1.difference, "multirate_mismatch": rates.mismatch,
+                "wall_s": time.perf_counter() - t0,
+            })
+            result.profiles += [{"variant": spec.variant, "iteration": k, "wheel": w, "real_cycles": a.n + a.h,
+                                 "y": float(yk), "wheel_dr": float(p[w][i]), "wear": float(acc[w][i])}
+                                for i, yk in enumerate(y)]
+        if cw1.path == "cosim":
+            rates.mismatch = math.nan  # reported once, with the step it was measured at
+
+    def apply(g: np.ndarray) -> np.ndarray:
+        from components.wear.amplify import apply_kernel
+
+        return apply_kernel(g, rates.kernel)
+
+    p0 = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
+    try:
+        _, result.cycles, _ = evolve(rates, p0, ev.cycles, scheme=ev.scheme, step=ev.step, tolerance=ev.tolerance,
+                                     max_step=ev.max_step, update=spec.update, on_step=on_step)
+    except SimulationError as e:
+        result.cycles = result.iterations[-1]["real_cycles"] if result.iterations else 0.0
+        result.error = f"variant {spec.variant} stopped at {result.cycles:,.0f} real cycles: {e}"
+    result.wall_time = time.perf_counter() - t0
+    return result
+
+
+__all__ = ["LifeSpec", "LifeResult", "run_life"]
