@@ -12,7 +12,8 @@ dy, yaw, eta, s_roll: what the contact and the wear receive from the crane) are 
 *Replayed* (``replay``): a contact and a wear instance per wheel, initialised on the profile to
 evaluate, step through the recorded kinematics with a step of ``stride`` H (the rectangle rule in
 time; the wear is stamped along the arc the wheel rolled in that step, as in the co-simulation).
-The crane is not re-simulated: this is the fast rate of the multi-rate scheme, valid while the
+Samples where the crane stands (|V| below ``V_STANDSTILL`` on both wheels, about a quarter of a
+double cycle) are skipped.  The crane is not re-simulated: this is the fast rate of the multi-rate scheme, valid while the
 kinematics the crane produces on the worn profile stay what they were when recorded; the
 evolution measures that (the co-simulated wear against the replayed one at every
 re-simulation).
@@ -38,6 +39,10 @@ from .study import Study
 
 #: What the crane gives each wheel's contact and wear (crane_system): the recorded kinematics.
 KINEMATICS = (*CRANE_TO_CONTACT, "s_roll")
+#: Travel speed below which a replay skips the sample, m/s: the crane stands (handling, the
+#: mast swinging out), the wheels roll less than 0.1 mm per second and wear nothing measurable
+#: (tests/integration/test_cycles.py: the replay's volume within 2e-3 of the co-simulation's).
+V_STANDSTILL = 1e-4
 #: Wear FMU outputs of an evaluation (orchestrator.runner.WEAR_OUTPUTS, less the totals).
 STAT_OUTPUTS = ("volume", "volume_archard", "depth_max_cell", "p0_max", "p0_mean", "a_mean", "b_mean",
                 "multi_patch_share", "yc_mean", "yc_std", "gross_slip_time", "volume_gross_slip",
@@ -192,47 +197,83 @@ class _Wheel:
                 raise SimulationError(inst.name, t, status, inst.log, what=what)
 
 
-def replay(study: Study, profiles: dict[str, np.ndarray], kin: Kinematics, scratch: Path | None = None) -> CycleWear:
-    """The wear of the recorded cycles on ``profiles``, per cycle (module docstring)."""
-    from components.wear.grid import read_grid
+class Replayer:
+    """A contact and a wear instance per wheel, kept for one replay after the other: each
+    replay resets them (fmi2Reset) and initialises them on its profile, so the FMUs are loaded
+    once, not at every evaluation."""
 
-    from fmus.build import DEFAULT_OUT
+    def __init__(self, study: Study, scratch: Path | None = None):
+        self.study = study
+        self.tmp = Path(tempfile.mkdtemp(prefix="replay-", dir=scratch))
+        self.master = None
+        self.wheels: dict[str, _Wheel] = {}
 
-    from .master import Master
+    def _parameters(self, profiles: dict[str, np.ndarray], kin: Kinematics) -> dict[str, dict]:
+        params = {}
+        for w in WHEELS:
+            sig = kin.signals[w]
+            contact = self.study.contact_parameters(profiles[w])
+            contact.update({k: float(sig[k][0]) for k in CRANE_TO_CONTACT})
+            wear = _wear_params(self.study, profiles[w], self.tmp / f"wear_{w}.npy", 0.0)
+            wear.update(s_roll=float(sig["s_start"][0]), V=float(sig["V"][0]))
+            params[f"contact_{w}"], params[f"wear_{w}"] = contact, wear
+        return params
 
-    t0 = time.perf_counter()
-    tmp = Path(tempfile.mkdtemp(prefix="replay-", dir=scratch))
-    n = len(kin.signals[WHEELS[0]]["N"])
-    instances, connections = {}, []
-    for w in WHEELS:
-        sig = kin.signals[w]
-        contact = study.contact_parameters(profiles[w])
-        contact.update({k: float(sig[k][0]) for k in CRANE_TO_CONTACT})
-        wear = _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", 0.0)
-        wear.update(s_roll=float(sig["s_start"][0]), V=float(sig["V"][0]))
-        instances[f"contact_{w}"] = {"fmu": f"{DEFAULT_OUT}/contact.fmu", "parameters": contact}
-        instances[f"wear_{w}"] = {"fmu": f"{DEFAULT_OUT}/wear.fmu", "parameters": wear}
-    system = {"instances": instances, "connections": connections, "step": kin.h, "stop": n * kin.h}
-    master = Master(system)
-    try:
-        master.initialize()
-        wheels = {w: _Wheel(master, w) for w in WHEELS}
+    def __call__(self, profiles: dict[str, np.ndarray], kin: Kinematics) -> CycleWear:
+        """The wear of the recorded cycles on ``profiles``, per cycle (module docstring)."""
+        from components.wear.grid import read_grid
+
+        from fmus.build import DEFAULT_OUT
+
+        from .master import Master
+
+        t0 = time.perf_counter()
+        params = self._parameters(profiles, kin)
+        if self.master is None:
+            fmu = {"contact": f"{DEFAULT_OUT}/contact.fmu", "wear": f"{DEFAULT_OUT}/wear.fmu"}
+            system = {"instances": {name: {"fmu": fmu[name.split("_")[0]], "parameters": p} for name, p in params.items()},
+                      "connections": [], "step": kin.h, "stop": 1e9}
+            self.master = Master(system)
+            self.master.initialize()
+            self.wheels = {w: _Wheel(self.master, w) for w in WHEELS}
+        else:
+            self.master.reset()
+            self.master.initialize(parameters=params)
+        master = self.master
+        n = len(kin.signals[WHEELS[0]]["N"])
         columns = {w: np.column_stack([kin.signals[w][k] for k in CRANE_TO_CONTACT]) for w in WHEELS}
-        for j in range(n):
-            t = j * kin.h
+        moving = np.zeros(n, dtype=bool)
+        for w in WHEELS:
+            moving |= np.abs(kin.signals[w]["V"]) > V_STANDSTILL
+        for m, j in enumerate(np.flatnonzero(moving)):
+            t = m * kin.h  # the instances' own clock: one step after the other
             for w in WHEELS:
-                wheels[w].step(t, kin.h, columns[w][j], float(kin.signals[w]["s_roll"][j]))
+                self.wheels[w].step(t, kin.h, columns[w][j], float(kin.signals[w]["s_roll"][j]))
         stats = {w: _outputs(master, f"wear_{w}") for w in WHEELS}
-        master.terminate()
-        grids = {w: read_grid(tmp / f"wear_{w}.npy") / kin.cycles for w in WHEELS}
+        master.terminate()  # writes the grids
+        grids = {w: read_grid(self.tmp / f"wear_{w}.npy") / kin.cycles for w in WHEELS}
+        for s in stats.values():
+            for k in ("volume", "volume_archard", "gross_slip_time", "volume_gross_slip",
+                      *(f"volume_region[{i}]" for i in range(4))):
+                s[k] /= kin.cycles
+        roll = {w: (float(kin.signals[w]["s_roll"][-1]) - float(kin.signals[w]["s_start"][0])) / kin.cycles
+                for w in WHEELS}
+        return CycleWear(grids, stats, roll, "replay", math.nan, None, time.perf_counter() - t0, 0)
+
+    def close(self) -> None:
+        if self.master is not None:
+            self.master.free()
+            self.master = None
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+def replay(study: Study, profiles: dict[str, np.ndarray], kin: Kinematics, scratch: Path | None = None) -> CycleWear:
+    """The wear of the recorded cycles on ``profiles``, per cycle, by a Replayer of its own."""
+    replayer = Replayer(study, scratch)
+    try:
+        return replayer(profiles, kin)
     finally:
-        master.free()
-        shutil.rmtree(tmp, ignore_errors=True)
-    for s in stats.values():
-        for k in ("volume", "volume_archard", "gross_slip_time", "volume_gross_slip", *(f"volume_region[{i}]" for i in range(4))):
-            s[k] /= kin.cycles
-    roll = {w: (float(kin.signals[w]["s_roll"][-1]) - float(kin.signals[w]["s_start"][0])) / kin.cycles for w in WHEELS}
-    return CycleWear(grids, stats, roll, "replay", math.nan, None, time.perf_counter() - t0, 0)
+        replayer.close()
 
 
-__all__ = ["CycleWear", "Kinematics", "cosimulate", "replay", "KINEMATICS"]
+__all__ = ["CycleWear", "Kinematics", "Replayer", "cosimulate", "replay", "KINEMATICS"]

@@ -25,7 +25,7 @@ from components.variables import TREAD_POINTS
 from components.wear.grid import profile_positions
 
 from .crane_system import WHEELS
-from .cycles import CycleWear, cosimulate, replay
+from .cycles import CycleWear, Replayer, cosimulate
 from .errors import SimulationError
 from .evolution import Accepted, Rate, evolve, roll_sum
 from .study import Study
@@ -80,6 +80,7 @@ class _Rates:
         self.last_cosim = -math.inf
         self.mismatch = math.nan
         self.scratch = Path(spec.scratch) if spec.scratch else None
+        self.replay = Replayer(study, self.scratch)
 
     def per_cycle(self, cw: CycleWear) -> dict[str, np.ndarray]:
         from components.wear.amplify import apply_kernel
@@ -99,13 +100,13 @@ class _Rates:
             self.result.sim_time += cw.sim_time
             dp = self.per_cycle(cw)
             if self.kinematics is not None and ev.resimulate > 0:
-                old = self.per_cycle(replay(self.study, p, self.kinematics, scratch=self.scratch))
+                old = self.per_cycle(self.replay(p, self.kinematics))
                 top = max(float(np.max(np.abs(v))) for v in dp.values())
                 self.mismatch = max(float(np.max(np.abs(dp[w] - old[w]))) for w in WHEELS) / top if top > 0 else 0.0
             self.kinematics = cw.kinematics
             self.last_cosim = n
         else:
-            cw = replay(self.study, p, self.kinematics, scratch=self.scratch)
+            cw = self.replay(p, self.kinematics)
             dp = self.per_cycle(cw)
         counts[cw.path] = counts.get(cw.path, 0) + 1
         return Rate(dp, cw)
@@ -187,6 +188,8 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
     except SimulationError as e:
         result.cycles = result.iterations[-1]["real_cycles"] if result.iterations else 0.0
         result.error = f"variant {spec.variant} stopped at {result.cycles:,.0f} real cycles: {e}"
+    finally:
+        rates.replay.close()
     result.wall_time = time.perf_counter() - t0
     return result
 

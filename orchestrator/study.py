@@ -66,7 +66,7 @@ class _Section(BaseModel):
 class StudySection(_Section):
     name: str = "study"
     output: str = Field("results/study", min_length=1, description="output folder (--out overrides it)")
-    iterations: int = Field(1, ge=1, le=1000)
+    iterations: int = Field(1, ge=1, le=10_000)
     cycles_per_iteration: int = Field(100, ge=1, le=MAX_SIMULATED_CYCLES)
     chunks: int = Field(1, ge=1, le=256, description="chunks of an iteration that run in parallel")
     workers: int = Field(2, ge=0, le=256, description="dask worker processes (0: run in this process)")
@@ -94,7 +94,7 @@ class EvolutionSection(_Section):
     max_step: float = Field(5000.0, ge=1.0, description="adaptive: the largest step, real cycles")
     resimulate: float = Field(5000.0, ge=0.0, description="real cycles between co-simulations of the crane (multi-rate; "
                                                           "0: every evaluation co-simulated)")
-    stride: int = Field(10, ge=1, le=200, description="communication steps per replay step")
+    stride: int = Field(20, ge=1, le=200, description="communication steps per replay step")
     probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last one counts")
     repeat_tolerance: float = Field(2.0e-3, gt=0.0, description="largest change of a cycle's wear from the one before, "
                                                                 "relative to its largest depth, for the cycle jump")

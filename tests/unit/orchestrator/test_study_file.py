@@ -250,3 +250,31 @@ def test_the_brute_force_study_is_the_paper_study_without_amplification_updated_
 def test_the_shipped_studies_load(name):
     s = load_study(ROOT / "studies" / name)
     assert s.motion["mode"] == 2 and s.wear.method == "paper"
+
+
+# ---- [evolution] (DESIGN 10) ------------------------------------------------------------------
+
+
+def test_evolution_bad_settings_are_each_named_with_their_place(tmp_path):
+    problems = _problems(tmp_path, '[evolution]\nscheme = "implicit"\ntolerance = 0.0\nmax_step = 0.5\nstride = 0\n')
+    assert _has(problems, "[evolution] scheme", "paper", "fixed", "adaptive")
+    assert _has(problems, "[evolution] tolerance", "greater than 0")
+    assert _has(problems, "[evolution] max_step", "greater than or equal to 1")
+    assert _has(problems, "[evolution] stride")
+    problems = _problems(tmp_path, '[evolution]\ntolerance = -1e-6\nunknown = 1\n')
+    assert _has(problems, "[evolution] tolerance") and _has(problems, "[evolution] unknown")
+
+
+def test_the_cycle_jump_with_random_placement_is_refused(tmp_path):
+    problems = _problems(tmp_path, '[motion]\nplacement = "random"\n[evolution]\nscheme = "adaptive"\n')
+    assert _has(problems, "[evolution] scheme", "random", "cycle jump")
+    problems = _problems(tmp_path, '[motion]\nplacement = "random"\n[evolution]\ncycle_jump = true\n')
+    assert _has(problems, "[evolution] cycle_jump", "random")
+
+
+def test_the_paper_study_integrates_the_life_and_runs_the_paper_scheme_beside():
+    study = load_study(ROOT / "studies" / "paper.toml")
+    ev = study.evolution
+    assert ev.scheme == "adaptive" and ev.cycles == 150_000 and ev.paper_beside and ev.cycle_jump
+    assert ev.sigma == 0.0  # the converged curve is the brute force's model: no extra spread
+    assert study.wear.N_amp == 100 and study.study.max_update == 0.0  # the paper's own scheme beside it
