@@ -246,6 +246,23 @@ def test_the_brute_force_study_is_the_paper_study_without_amplification_updated_
     assert {k: a["study"][k] for k in same_study} == {k: b["study"][k] for k in same_study}
 
 
+@pytest.mark.parametrize("name", ["life_half_tolerance.toml", "life_fixed_100.toml", "life_resimulate_2500.toml"])
+def test_the_convergence_studies_are_the_paper_life_with_one_setting_changed(name):
+    """studies/life_*.toml: studies/paper.toml's physics, its update variant, one integrator
+    setting different (DESIGN 10.5)."""
+    life = load_study(ROOT / "studies" / name)
+    paper = load_study(ROOT / "studies" / "paper.toml")
+    a, b = life.resolved(), paper.resolved()
+    for section in ("crane", "motion", "wheel", "contact", "wear"):
+        assert a[section] == b[section], section
+    assert life.study.profile_update is True and not life.evolution.paper_beside
+    unread = {"paper_beside", "cycle_jump", "sensitivity_sigma"}  # the paper scheme's and the other variants'
+    if life.evolution.scheme == "fixed":
+        unread |= {"tolerance", "max_step"}  # the adaptive controller's
+    differ = {k for k in a["evolution"] if a["evolution"][k] != b["evolution"][k]} - unread
+    assert differ in ({"tolerance"}, {"scheme"}, {"resimulate"})
+
+
 @pytest.mark.parametrize("name", ["quick.toml", "paper.toml", "paper_capped.toml", "paper_long.toml", "brute_force.toml"])
 def test_the_shipped_studies_load(name):
     s = load_study(ROOT / "studies" / name)
