@@ -366,14 +366,16 @@ class Master:
         """Initial values along the order; with feedback (a connection into an instance earlier
         in the order) an output computed in initialization mode may depend on an input not yet
         set, so the passes repeat until no exchanged value changes by more than
-        ``init_tolerance`` (relative, at least absolute), at most ``init_passes`` times."""
+        ``init_tolerance`` (relative, at least absolute), at most ``init_passes`` times.  One
+        pass (``init_passes = 1``) is one pass in order, with nothing to compare it with."""
         spec = self.spec
         pos = {n: k for k, n in enumerate(self.system.order)}
         links = sorted(((c.src.split(".", 1), c.dst.split(".", 1)) for c in spec.connections),
                        key=lambda link: pos[link[1][0]])
         feedback = any(pos[si] >= pos[di] for (si, _), (di, _) in links)
+        passes = spec.init_passes if feedback else 1
         previous: list | None = None
-        for _ in range(spec.init_passes if feedback else 1):
+        for _ in range(passes):
             current = []
             for (si, sv), (di, dv) in links:
                 value = self.instances[si].get_values([sv], time=spec.start)[0]
@@ -385,7 +387,7 @@ class Master:
                 if worst <= spec.init_tolerance:
                     return
             previous = current
-        if feedback:
+        if passes > 1:
             (si, sv), (di, dv) = links[k]
             raise SimulationError(
                 di, spec.start, f"not settled after {spec.init_passes} passes (tolerance {spec.init_tolerance:g}; "

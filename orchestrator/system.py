@@ -55,7 +55,7 @@ class SystemSpec(_Strict):
     scheme: Literal["gauss-seidel", "jacobi"] = "gauss-seidel"
     record: RecordSpec = Field(default_factory=RecordSpec)
     init_tolerance: float = Field(1e-10, gt=0, description="initial values settled: relative change per pass at most this")
-    init_passes: int = Field(100, ge=1, description="passes of the initial-value exchange at most (with feedback)")
+    init_passes: int = Field(100, ge=1, description="passes of the initial-value exchange at most (with feedback); 1: one pass in order, unchecked")
 
     @field_validator("instances")
     @classmethod

@@ -171,6 +171,33 @@ def test_initial_values_that_never_settle_are_a_clear_error(vendor):
     assert "initial-value exchange" in text and "not settled after 20 passes" in text and "b.y -> a.u still changed by" in text
 
 
+@pytest.mark.parametrize("native", [True, False])
+def test_one_initial_pass_runs_one_gauss_seidel_pass(vendor, native):
+    """init_passes = 1 with feedback (it raised UnboundLocalError): the links in order of their
+    destination, from zero inputs: b.y = 0 -> a.u, then a.y = 0.5 * 0 + 1 = 1 -> b.u, and
+    no settling check; the run then holds a.u = 0, b.u = 1 (a.y = 1, b.y = 1 sampled at the
+    first step), so a.x = 0 and b.x = t."""
+    raw = _feedback_pair(vendor, 0.5, 1.0)
+    raw["init_passes"] = 1
+    m = Master(raw, native=native)
+    try:
+        m.initialize()
+        assert (m.get("a.u"), m.get("b.u")) == (0.0, 1.0)
+        result = m.run()
+    finally:
+        m.free()
+    assert result.complete
+    assert result.frame()[["a.x", "b.x"]].iloc[1].tolist() == pytest.approx([0.0, H], rel=1e-12)
+
+
+def test_two_initial_passes_that_do_not_settle_are_the_clear_error(vendor):
+    """Pass 2 moves a.u from 0 to 1 and b.u from 1 to 1.5: not settled, named as such."""
+    raw = _feedback_pair(vendor, 0.5, 1.0)
+    raw["init_passes"] = 2
+    with pytest.raises(SimulationError, match="not settled after 2 passes"):
+        simulate(raw)
+
+
 # ---- String connections --------------------------------------------------------------------------
 
 def test_an_fmi2_string_connection_carries_text(vendor):
