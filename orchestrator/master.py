@@ -226,13 +226,14 @@ class FmuInstance:
     def exit_init(self, time: float) -> None:
         self._call("exitInitializationMode", self.fmu.exitInitializationMode, time=time)
 
-    def do_step(self, t: float, h: float) -> None:
-        """A doStep by fmpy's layer (the general path); raises :class:`EndRequested` when the
-        FMU asks to end the run, a SimulationError when it fails."""
+    def do_step(self, t: float, h: float, t_next: float | None = None) -> None:
+        """A doStep by fmpy's layer (the general path) from communication point ``t`` to
+        ``t_next`` (default t + h); raises :class:`EndRequested` when the FMU asks to end the
+        run, a SimulationError when it fails."""
         if self.fmi3:
             _, terminate, early, last = self._call("doStep", self.fmu.doStep, t, h, time=t)
             if terminate:
-                raise EndRequested(self.name, last if early else t + h)
+                raise EndRequested(self.name, last if early else (t + h if t_next is None else t_next))
             return
         try:
             self.fmu.doStep(t, h)
@@ -283,12 +284,24 @@ def _change(a, b) -> float:
 
 class EndRequested(Exception):
     """An FMU asked to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation)
-    having reached ``time``: the master stops there cleanly and records the final values."""
+    having reached ``time``: the master lets the other instances complete that step
+    (``_GeneralLoop.complete_step``), records the final values when every instance is at one
+    time (``consistent``), and stops."""
 
     def __init__(self, instance: str, time: float):
         super().__init__(f"instance {instance!r} requested termination at t = {time:.9g} s")
         self.instance = instance
         self.time = float(time)
+        self.step_start: int | None = None  # k of the step it was requested in (its start point)
+        self.consistent = True  # every instance reached ``time``: the final row is one time
+        self.reached: dict[str, float] = {}  # instance -> time it reached, when not ``time``
+
+    def __str__(self) -> str:
+        text = super().__str__()
+        if not self.consistent:
+            others = ", ".join(f"{n!r} at t = {t:.9g} s" for n, t in self.reached.items())
+            text += f"; no final row, the instances are at different times ({others})"
+        return text
 
 
 @dataclass
@@ -453,8 +466,10 @@ class Master:
         Communication points are ``start + k H``, each computed from k (no accumulated
         rounding), the last one ``stop`` itself, and every step ends exactly where the next
         begins.  The recorder receives rows ``[time, signals...]``.  An FMU asking to end the
-        run stops it at the time it reached: the final values are recorded, the result says
-        why it ended (``ended``, and ``complete`` is false).  On failure the rows so far are
+        run stops it at the time it reached, once the other instances have completed that
+        step: the final values are recorded when every instance is at one time, the step
+        counts when they all reached its end, the result says why it ended (``ended``, and
+        ``complete`` is false).  On failure the rows so far are
         kept, the recorder is closed as incomplete, then the SimulationError is raised.
         """
         if not self._initialized:
@@ -491,9 +506,11 @@ class Master:
             self.time = stop
         except EndRequested as e:
             end = e
-            self._k = k0 + loop.steps_done
+            self._k = k0 + loop.steps_done  # the step it was requested in counts when every instance completed it
             self.time = e.time
-            if e.time > points.at(self._k) or self._k % spec.record.every:
+            k = self._k if e.step_start is None else e.step_start
+            written = e.time == points.at(k) and k % spec.record.every == 0  # the loop's row at the step's start
+            if e.consistent and not written:
                 try:
                     rec.write(loop.record_row(e.time))
                 except SimulationError as failed:
@@ -579,6 +596,21 @@ class _MemoryRecorder:
                 for k, (c, t) in enumerate(zip(self.columns, self.types))}
 
 
+#: a reported end time this close to a communication point, in steps, is that point
+END_SNAP = 1e-9
+
+
+def _ended_in_step(loop, general: _GeneralLoop, index: int, k: int, k0: int, t: float, t_next: float,
+                   end: EndRequested):
+    """Complete step k (t -> t_next) in which instance ``index`` asked to terminate, through
+    fmpy's methods (``general``), count it in ``loop.steps_done`` when every instance reached
+    t_next, and raise ``end`` for ``Master.run`` to write the final row."""
+    end.step_start = k
+    if general.complete_step(index, t, t_next, end):
+        loop.steps_done = k + 1 - k0
+    raise end
+
+
 class _GeneralLoop:
     """Any FMI 2.0 / 3.0 FMU and any variable type, through fmpy's methods."""
 
@@ -605,19 +637,57 @@ class _GeneralLoop:
             row.extend(value if isinstance(value, list) else [value])
         return [[t] + [cast(x) for cast, x in zip(self.casts, row[1:])]]
 
-    def _exchange(self, inst: FmuInstance, t: float) -> None:
+    def _exchange(self, inst: FmuInstance, t: float, ended=()) -> None:
+        """``inst``'s outputs into their destinations, except instances in ``ended`` (which
+        asked to terminate and take no more inputs)."""
         for sv, di, dv in self.links.get(inst.name, []):
+            if di in ended:
+                continue
             value = inst.get_values([sv], time=t)[0]
             finite = math.isfinite(value) if isinstance(value, float) else not isinstance(value, list) or np.all(np.isfinite(value))
             if not finite:
                 raise SimulationError(inst.name, t, f"non-finite output {sv} = {value}", inst.log, what="output")
             self.m.instances[di].set_values({dv: value}, time=t)
 
+    def complete_step(self, index: int, t: float, t_next: float, end: EndRequested) -> bool:
+        """After instance ``index`` of the order asked to terminate in the step t -> t_next:
+        the step as it would have gone on (its outputs exchanged, the instances after it
+        stepped and exchanged; with Jacobi all exchanged at the end), no input set into an
+        instance that asked to terminate (FMI 2.0.4 section 4.2.3, FMI 3.0 section 4.2.2 let
+        the others finish the step).  Annotates ``end`` with the step and whether every
+        instance is at one time; returns whether every instance reached t_next.  A time an
+        FMU reports within ``END_SNAP`` of a step of t_next (its own 0.35 against the master's
+        35 * 0.01) is t_next."""
+        def snap(reached: float) -> float:
+            return t_next if abs(reached - t_next) <= END_SNAP * (t_next - t) else reached
+
+        end.time = snap(end.time)
+        ended = {end.instance: end.time}
+        if not self.jacobi:
+            self._exchange(self.order[index], t_next, ended)
+        for inst in self.order[index + 1:]:
+            try:
+                inst.do_step(t, t_next - t, t_next)
+            except EndRequested as other:
+                ended[other.instance] = snap(other.time)
+            if not self.jacobi:
+                self._exchange(inst, t_next, ended)
+        if self.jacobi:
+            for inst in self.order:
+                self._exchange(inst, t_next, ended)
+        reached = {inst.name: ended.get(inst.name, t_next) for inst in self.order}
+        end.consistent = len(set(reached.values())) == 1
+        end.reached = {n: r for n, r in reached.items() if r != end.time}
+        return all(r == t_next for r in reached.values())
+
     def run(self, points: _Points, k0: int, every: int, rec, progress) -> None:
         for k in range(k0, points.k_end):
             t, t_next = points.at(k), points.at(k + 1)
-            for inst in self.order:
-                inst.do_step(t, t_next - t)
+            for index, inst in enumerate(self.order):
+                try:
+                    inst.do_step(t, t_next - t, t_next)
+                except EndRequested as end:
+                    _ended_in_step(self, self, index, k, k0, t, t_next, end)
                 if not self.jacobi:
                     self._exchange(inst, t_next)
             if self.jacobi:
@@ -738,10 +808,13 @@ class _FastLoop:
             for k in range(k0, points.k_end):
                 t, t_next = points.at(k), points.at(k + 1)
                 h = t_next - t
-                for name, do, comp, outs in seq:
+                for index, (name, do, comp, outs) in enumerate(seq):
                     st = do(comp, t, h, 1)
                     if st > 1:
-                        self._step_failed(name, t, st)
+                        try:
+                            self._step_failed(name, t, st)
+                        except EndRequested as end:
+                            _ended_in_step(self, _GeneralLoop(self.m), index, k, k0, t, t_next, end)
                     if not jacobi:
                         exchange(name, outs, t_next)
                 if jacobi:
@@ -818,11 +891,14 @@ class _NativeLoop(_FastLoop):
                 rec.write(block[: rows.value].copy())
             k += done.value
             self.steps_done = k
-            if rc == 2:
-                t = points.at(k0 + k)
-                self._native_failure(fi.value, fs.value, fk.value, t, points.at(k0 + k + 1))
-            if rc == 3:  # an FMI 3 FMU set terminateSimulation
-                raise EndRequested(self.names[fi.value], end_time.value)
+            t, t_next = points.at(k0 + k), points.at(k0 + k + 1)
+            try:
+                if rc == 2:
+                    self._native_failure(fi.value, fs.value, fk.value, t, t_next)
+                if rc == 3:  # an FMI 3 FMU set terminateSimulation
+                    raise EndRequested(self.names[fi.value], end_time.value)
+            except EndRequested as end:  # the C loop returned right after that instance's doStep
+                _ended_in_step(self, _GeneralLoop(self.m), fi.value, k0 + k, k0, t, t_next, end)
             if progress is not None:
                 progress(points.at(k0 + k))
 

@@ -102,7 +102,8 @@ def test_the_parquet_result_says_why_the_run_ended_early(vendor, tmp_path):
 @pytest.mark.parametrize("native_loop", [True, False])
 def test_an_fmi3_termination_request_ends_the_run(vendor, scheme, native_loop):
     """Recording e.x (Real) keeps the system in the native loop, e.steps (Integer) takes the
-    general path; both stop after f's step that reached terminate_at."""
+    general path; f's step that reached terminate_at is completed by e too, so both stop
+    after 30 steps with the final row at 0.3."""
     raw = {"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0, "terminate_at": 0.295}},
                          "e": {"fmu": vendor["vendor_edge2"]}},
            "connections": [{"src": "f.y", "dst": "e.u"}],
@@ -112,17 +113,79 @@ def test_an_fmi3_termination_request_ends_the_run(vendor, scheme, native_loop):
         m.initialize()
         assert m._fast_path_ok() is native_loop
         result = m.run()
+        e_steps = m.get("e.steps")
     finally:
         m.free()
     assert not result.complete and "instance 'f' requested termination at t = 0.3" in result.ended
+    assert result.steps == 30 and e_steps == 30
     assert len(result.data) == 31 and result.data[-1, 0] == pytest.approx(0.3, abs=1e-15)
     assert result.data[-1, 1] == pytest.approx(1 - math.exp(-0.3 / 0.1), rel=1e-12)
     if not native_loop:
-        assert result.data[-1, 2] == 29  # f is first in the order: e did not step in the last step
-    else:  # e.x integrates f.y as held over each of its 29 steps
-        y = [1 - math.exp(-k * H / 0.1) for k in range(29 + (scheme == "gauss-seidel"))]
-        held = y[1:] if scheme == "gauss-seidel" else y[:29]
+        assert result.data[-1, 2] == 30
+    else:  # e.x integrates f.y as held over each of its 30 steps: y(t_k+1) after f's step, y(t_k) with Jacobi
+        y = [1 - math.exp(-k * H / 0.1) for k in range(31)]
+        held = y[1:] if scheme == "gauss-seidel" else y[:30]
         assert result.data[-1, 2] == pytest.approx(sum(held) * H, rel=1e-12)
+
+
+def _lag_beside_integrator(vendor, scheme, terminator_first, integer_column):
+    """f (FMI 3 lag) asks to terminate at the end of its step to 0.3; e integrates u = 1 beside
+    it, unconnected, declared before or after it."""
+    f = ("f", {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0, "terminate_at": 0.295}})
+    e = ("e", {"fmu": vendor["vendor_edge2"], "parameters": {"u": 1.0}})
+    return {"instances": dict([f, e] if terminator_first else [e, f]), "step": H, "stop": 1.0, "scheme": scheme,
+            "record": {"signals": ["e.x", "f.y"] + (["e.steps"] if integer_column else [])}}
+
+
+@pytest.mark.parametrize("integer_column", [False, True])  # native loop, general loop
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+@pytest.mark.parametrize("terminator_first", [True, False])
+def test_the_row_after_a_termination_request_does_not_depend_on_the_order(vendor, scheme, terminator_first,
+                                                                          integer_column):
+    """Issue 18 item 2: e stepped after f kept its value of 0.29 in the row labelled 0.3.  In
+    both orders and both loops the last row is t = 0.3 with e.x = 30 H (x = integral of 1)."""
+    m = Master(_lag_beside_integrator(vendor, scheme, terminator_first, integer_column))
+    try:
+        m.initialize()
+        assert m._fast_path_ok() is not integer_column
+        frame = m.run().frame()
+    finally:
+        m.free()
+    last = frame.iloc[-1]
+    assert len(frame) == 31 and last["time"] == 30 * H
+    assert last["e.x"] == pytest.approx(0.3, rel=1e-12)
+    assert last["f.y"] == pytest.approx(1 - math.exp(-0.3 / 0.1), rel=1e-12)
+    if integer_column:
+        assert last["e.steps"] == 30
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_a_follower_completes_the_step_its_leader_terminated_in(vendor, native):
+    """FMI 2: a integrates u = 1 and terminates at 0.35 (its 0.35 is one rounding unit below
+    the master's 35 H); a.x -> b.u, and b samples its input at each doStep (b.y = b.u), so
+    in the final row b.y = a.x = 0.35, not the 0.34 of the step before; 35 whole steps."""
+    raw = {"instances": {"a": {"fmu": vendor["vendor_edge2"], "parameters": {"u": 1.0, "terminate_at": 0.35}},
+                         "b": {"fmu": vendor["vendor_edge2"]}},
+           "connections": [{"src": "a.x", "dst": "b.u"}],
+           "step": H, "stop": 1.0, "record": {"signals": ["a.x", "b.y"]}}
+    assert 35 * H != 0.35
+    result = simulate(raw, native=native)
+    assert not result.complete and result.steps == 35 and "requested termination at t = 0.35" in result.ended
+    assert len(result.data) == 36 and result.data[-1, 0] == 35 * H
+    assert result.data[-1, 1:].tolist() == pytest.approx([0.35, 0.35], rel=1e-12)
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_a_termination_inside_a_step_beside_another_instance_writes_no_mixed_row(vendor, native):
+    """a stops at 0.505, inside the step to 0.51 that b completes: no one time holds both, so
+    no row after 0.5, and the result says why."""
+    raw = {"instances": {"a": {"fmu": vendor["vendor_edge2"], "parameters": {"u": 1.0, "terminate_at": 0.505}},
+                         "b": {"fmu": vendor["vendor_edge2"], "parameters": {"u": 1.0}}},
+           "step": H, "stop": 1.0, "record": {"signals": ["a.x", "b.x"]}}
+    result = simulate(raw, native=native)
+    assert not result.complete and result.steps == 50
+    assert result.data[-1, 0] == 50 * H and result.data[-1, 1:].tolist() == pytest.approx([0.5, 0.5], rel=1e-12)
+    assert "no final row" in result.ended and "'b' at t = 0.51" in result.ended
 
 
 @pytest.mark.parametrize("native", [True, False])
