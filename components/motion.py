@@ -39,11 +39,14 @@ from typing import Iterator
 
 import numpy as np
 
-from components.variables import Variable, table
+from components.variables import EVENT_TOLERANCE, Variable, table
 
 # ---- parameters -------------------------------------------------------------------------------
 
 _INT32_MAX = 2**31 - 1
+
+#: Constants the C kernel reads from cw_vars.h (``CW_CONST_<name>``; fmus.registry).
+C_CONSTANTS = {"EVENT_TOLERANCE": EVENT_TOLERANCE}
 
 
 def _real(default: float, unit: str, description: str):
@@ -444,18 +447,21 @@ class Schedule:
         """Total time of the run's ``n_cycles`` cycles (s): the stop time of a run."""
         return float(self._starts[-1])
 
-    def evaluate(self, t) -> dict[str, np.ndarray]:
-        """The FMU's outputs at times ``t`` (s from the start of the run), vectorised over ``t``.
+    def evaluate(self, t, step: float = 0.0) -> dict[str, np.ndarray]:
+        """The FMU's outputs at times ``t`` (s from the start of the run), vectorised over ``t``,
+        reached by steps of ``step`` s (0: no step, as at initialization).
 
-        Phase k holds on [start_k, start_k+1); before 0 the crane waits at I/O for its first
-        pick, from ``duration`` on it stands at I/O with ``done`` set and ``cycle`` =
+        Phase k holds on [start_k - e, start_k+1 - e) with e = EVENT_TOLERANCE * step, and
+        from its start on (tau >= 0); before 0 the crane waits at I/O for its first pick, from
+        ``duration`` - e on it stands at I/O with ``done`` set and ``cycle`` =
         first_cycle + n_cycles.
         """
         t = np.asarray(t, dtype=float)
         if np.isnan(t).any():
             raise ValueError("Schedule.evaluate: t contains NaN")
         n = len(self.phases)
-        k = np.clip(np.searchsorted(self._starts, t, side="right") - 1, 0, n - 1)
+        reached = t + EVENT_TOLERANCE * step
+        k = np.clip(np.searchsorted(self._starts, reached, side="right") - 1, 0, n - 1)
         tau = np.maximum(t - self._starts[k], 0.0)
         out = {}
         for axis, (pos, vel, acc) in (("travel", ("x_ref", "v_ref", "a_ref")), ("hoist", ("z_ref", "vz_ref", "az_ref"))):
@@ -465,7 +471,7 @@ class Schedule:
             )
         out["m_payload"] = self._payload[k]
         out["cycle"] = self._cycle[k]
-        done = t >= self.duration
+        done = reached >= self.duration
         out["done"] = done
         if done.any():
             p = self.params

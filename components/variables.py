@@ -25,6 +25,12 @@ STRIPS_PER_PATCH = 16
 #: Strip slots the contact FMU publishes: STRIPS_PER_PATCH for each of MAX_PATCHES patches, patch
 #: i in slots i * STRIPS_PER_PATCH .. (i+1) * STRIPS_PER_PATCH - 1 (unused slots are all zero).
 MAX_STRIPS = MAX_PATCHES * STRIPS_PER_PATCH
+#: An event time (a motion phase start, the end of the wear's warm-up) this close to a
+#: communication point, as a fraction of the step that reaches the point, counts as that point:
+#: an event computed one rounding unit off the grid, or a master's time one rounding unit off
+#: it (accumulated t += H, integer nanoseconds), gives the same decision.  Far above the drift
+#: of t += H over 1e6 steps (below 1e-8 of a step), far below anything the FMUs resolve.
+EVENT_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)

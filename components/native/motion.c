@@ -332,13 +332,15 @@ int cw_setup(cw_instance *inst) {
 
 /* ---- evaluation -------------------------------------------------------------------------- */
 
-/* The references at t (s from the start of the run); phase k holds on [starts[k], starts[k+1]). */
-static void evaluate(cw_instance *inst, double t) {
+/* The references at t (s from the start of the run) reached by a step h (0: none); phase k
+ * holds on [starts[k] - e, starts[k+1] - e), e = EVENT_TOLERANCE h (components.motion). */
+static void evaluate(cw_instance *inst, double t, double h) {
     motion_model *m = (motion_model *)inst->model;
     double *r = inst->r;
     const phase *ph;
+    const double reached = t + CW_CONST_EVENT_TOLERANCE * h;
     double tau;
-    if (t >= m->starts[m->n]) {
+    if (reached >= m->starts[m->n]) {
         r[CW_R_x_ref] = m->io_x;
         r[CW_R_z_ref] = m->io_z;
         r[CW_R_v_ref] = r[CW_R_a_ref] = r[CW_R_vz_ref] = r[CW_R_az_ref] = r[CW_R_m_payload] = 0.0;
@@ -346,8 +348,8 @@ static void evaluate(cw_instance *inst, double t) {
         inst->b[CW_B_done] = 1;
         return;
     }
-    while (m->cursor + 1 < m->n && t >= m->starts[m->cursor + 1]) m->cursor++;
-    while (m->cursor > 0 && t < m->starts[m->cursor]) m->cursor--;
+    while (m->cursor + 1 < m->n && reached >= m->starts[m->cursor + 1]) m->cursor++;
+    while (m->cursor > 0 && reached < m->starts[m->cursor]) m->cursor--;
     ph = &m->phases[m->cursor];
     tau = t - m->starts[m->cursor];
     if (tau < 0.0) tau = 0.0;
@@ -360,7 +362,7 @@ static void evaluate(cw_instance *inst, double t) {
 
 int cw_outputs(cw_instance *inst) {
     motion_model *m = (motion_model *)inst->model;
-    evaluate(inst, inst->time - m->t0);
+    evaluate(inst, inst->time - m->t0, 0.0);
     return CW_OK;
 }
 
@@ -371,7 +373,7 @@ int cw_step(cw_instance *inst, double h) {
         cw_log(inst, CW_ERROR, "motion: step to t = %g (step size %g) is not a number", t, h);
         return CW_ERROR;
     }
-    evaluate(inst, t);
+    evaluate(inst, t, h);
     return CW_OK;
 }
 

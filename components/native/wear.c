@@ -569,7 +569,8 @@ int cw_step(cw_instance *inst, double h) {
     s_end = inst->r[CW_R_s_roll];
     m->s_prev = s_end;
     m->stepped = 1;
-    if (inst->time + h <= inst->r[CW_R_wear_from] + 1e-12) return CW_OK; /* warm-up: nothing is counted */
+    /* warm-up, up to wear_from within EVENT_TOLERANCE of the step: nothing is counted */
+    if (inst->time + h <= inst->r[CW_R_wear_from] + CW_CONST_EVENT_TOLERANCE * h) return CW_OK;
     if (m->method == STRIP && s_end == s_start) {
         if (inst->b[CW_B_gross_slip]) { /* counted, wearing nothing; the grid is unchanged */
             m->stats.gross_slip_time += h;

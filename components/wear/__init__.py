@@ -18,7 +18,7 @@ steps, the time and the volume in gross slip).
 from __future__ import annotations
 
 from components.crane_params import R0, TREAD_WIDTH
-from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS, Variable, array, table
+from components.variables import EVENT_TOLERANCE, MAX_PATCHES, MAX_STRIPS, TREAD_POINTS, Variable, array, table
 from components.wear.amplify import N_AMP, NORMAL, SIGMA
 from components.wear.archard import JendelMap
 from components.wear.contact_stats import JENDEL_REGIONS
@@ -26,7 +26,7 @@ from components.wear.grid import CELL
 from components.wear.profile import UPDATE_LIMIT
 
 #: Constants the C kernel reads from cw_vars.h (``CW_CONST_<name>``; fmus.registry).
-C_CONSTANTS = {"UPDATE_LIMIT": UPDATE_LIMIT}
+C_CONSTANTS = {"UPDATE_LIMIT": UPDATE_LIMIT, "EVENT_TOLERANCE": EVENT_TOLERANCE}
 #: Outputs are functions of the accumulated grid only: no direct feedthrough from the inputs.
 _STATE_ONLY: tuple[str, ...] = ()
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS, start_values
+from components.variables import EVENT_TOLERANCE, MAX_PATCHES, MAX_STRIPS, TREAD_POINTS, start_values
 from components.wear import VARIABLES
 from components.wear.amplify import amplify
 from components.wear.archard import JendelMap
@@ -135,7 +135,7 @@ class WearModel:
         s_start, s_end = self.s_roll, float(inputs["s_roll"])
         self.s_roll = s_end
         self.time += h
-        if self.time <= self.params.wear_from + 1e-12:
+        if self.time <= self.params.wear_from + EVENT_TOLERANCE * h:
             return  # warm-up: the wheel rolls, nothing is counted
         gross_slip = bool(inputs.get("gross_slip", False))
         if self.params.method == STRIP:

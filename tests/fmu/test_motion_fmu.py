@@ -45,9 +45,11 @@ class Slave:
         done = self.fmu.getBoolean([self.vr["done"]])[0]
         self.rows.append((self.time, *reals, cycle, bool(done)))
 
-    def step(self):
-        self.fmu.doStep(self.time, H)
-        self.time = self.time + H
+    def step(self, t_next=None):
+        """One step to ``t_next`` (default: time + H, as a master adding H would)."""
+        t_next = self.time + H if t_next is None else t_next
+        self.fmu.doStep(self.time, t_next - self.time)
+        self.time = t_next
         self.record()
 
     def outputs(self):
@@ -60,7 +62,9 @@ class Slave:
 
 
 def assert_matches_python(times, out, params):
-    ref = schedule(params).evaluate(times)
+    """Rows after the first were reached by steps of H (the event tolerance scales with it)."""
+    first, rest = schedule(params).evaluate(times[:1]), schedule(params).evaluate(times[1:], step=H)
+    ref = {name: np.concatenate([first[name], rest[name]]) for name in first}
     for name in REALS:
         scale = max(1.0, float(np.max(np.abs(ref[name]))))
         assert np.max(np.abs(out[name] - ref[name])) <= 1e-12 * scale, name
@@ -94,7 +98,7 @@ def test_simulate_fmu_double_cycle(motion_fmu):
     params = MotionParameters()
     stop = schedule(params).duration
     result = simulate_fmu(str(fmu), stop_time=stop, step_size=H, output_interval=H, output=[*REALS, "cycle", "done"])
-    ref = schedule(params).evaluate(result["time"])
+    ref = schedule(params).evaluate(result["time"], step=H)
     for name in REALS:
         assert np.allclose(result[name], ref[name], rtol=0, atol=1e-9), name
     assert np.array_equal(result["cycle"], ref["cycle"])
@@ -122,6 +126,31 @@ def test_two_instances_are_independent_and_reset_restarts(motion_fmu):
     assert_matches_python(times, out_a, MotionParameters())
     assert_matches_python(times, out_b, MotionParameters(mode=4, placement=1, seed=3))
     assert all(np.array_equal(again[n], out_a[n]) for n in out_a)
+
+
+def test_phase_starts_do_not_hinge_on_a_rounding_unit(motion_fmu):
+    """Issue 18 item 4: the paper's double cycles start a payload phase at 229.32500000000002 s,
+    one rounding unit above the point 45865 H; a master taking points k H (229.32500000000002),
+    one adding H (229.32499999992...) and one counting integer nanoseconds (229.325) get the
+    same payload, cycle and done at every point, bit for bit, the new payload at that point."""
+    start = schedule(MotionParameters(n_cycles=3))._starts
+    k_event = 45865
+    event = start[np.argmin(np.abs(start - k_event * H))]
+    assert event == 229.32500000000002 and k_event * H == event and k_event * 5_000_000 / 1e9 < event
+    points = {"k H": lambda k: k * H, "t += H": None, "integer ns": lambda k: k * 5_000_000 / 1e9}
+    runs = {}
+    for name, point in points.items():
+        slave = Slave(motion_fmu, n_cycles=3)
+        for k in range(1, k_event + 40):
+            slave.step(None if point is None else point(k))
+        slave.close()
+        times, out = slave.outputs()
+        assert_matches_python(times, out, MotionParameters(n_cycles=3))
+        runs[name] = out
+    for name in ("m_payload", "cycle", "done"):
+        assert all(np.array_equal(runs["k H"][name], runs[other][name]) for other in points), name
+    payload = runs["integer ns"]["m_payload"]
+    assert payload[k_event] != payload[k_event - 1]
 
 
 @pytest.mark.parametrize(

@@ -49,7 +49,19 @@ def test_the_wear_kernel_reads_braghins_limit_from_the_generated_header():
     from components.wear.profile import UPDATE_LIMIT
     from fmus.registry import spec
 
-    assert spec("wear").constants() == {"UPDATE_LIMIT": UPDATE_LIMIT} == C_CONSTANTS
+    from components.variables import EVENT_TOLERANCE
+
+    assert spec("wear").constants() == {"UPDATE_LIMIT": UPDATE_LIMIT, "EVENT_TOLERANCE": EVENT_TOLERANCE} == C_CONSTANTS
+
+
+def test_motion_and_wear_kernels_read_the_one_event_tolerance():
+    """Phase starts and the end of the warm-up compare with the tolerance of components.variables."""
+    from components.variables import EVENT_TOLERANCE
+    from fmus.registry import spec
+
+    for name in ("motion", "wear"):
+        assert spec(name).constants()["EVENT_TOLERANCE"] == EVENT_TOLERANCE
+        assert "CW_CONST_EVENT_TOLERANCE" in (ROOT / "components" / "native" / f"{name}.c").read_text()
 
 
 def test_the_results_writer_does_not_import_the_runner():
