@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic_core import PydanticCustomError
 
 from components import contact, crane_params, wear
 from components.contact import NORMAL_MODELS, TRACTION_BOUNDS
@@ -70,7 +71,7 @@ class StudySection(_Section):
     cycles_per_iteration: int = Field(100, ge=1, le=MAX_SIMULATED_CYCLES)
     chunks: int = Field(1, ge=1, le=256, description="chunks of an iteration that run in parallel")
     workers: int = Field(2, ge=0, le=256, description="dask worker processes (0: run in this process)")
-    step: float = Field(0.005, gt=0.0, le=0.05, description="communication step H, s")
+    step: float = Field(0.005, gt=0.0, description="communication step H, s (at most the crane's sub-step, 5 ms)")
     scheme: Literal["gauss-seidel", "jacobi"] = "gauss-seidel"
     profile_update: bool | Literal["both"] = True
     compare_methods: bool = False
@@ -79,6 +80,22 @@ class StudySection(_Section):
     max_update: float = Field(0.0, ge=0.0, description="largest profile update of one iteration, m (0: off); "
                               "above it the iteration's amplification N is lowered and it stands for fewer real cycles")
     stage_bounds: list[float] = Field(default_factory=lambda: list(PAPER_STAGE_BOUNDS[:-1]), description="real cycles where the wear-rate stages begin")
+
+    @field_validator("step")
+    @classmethod
+    def _within_the_crane_sub_step(cls, step: float) -> float:
+        """The crane FMU splits a longer step into sub-steps with the motion references held
+        from its start, so its position loop sees them as a sawtooth (DESIGN 5.4): at 10 ms
+        the wear moves by 3.5-5 % (tests/integration/test_study.py)."""
+        from components.crane import MAX_STEP
+
+        if step > MAX_STEP * (1.0 + 1e-12):
+            raise PydanticCustomError(
+                "step_above_sub_step",
+                "must be at most the crane's sub-step of {limit} s: over a longer step the crane holds the motion "
+                "references while it sub-steps, a sawtooth in its position loop that moves the wear by 3.5-5 % at 10 ms",
+                {"limit": f"{MAX_STEP:g}"})
+        return step
 
 
 class EvolutionSection(_Section):

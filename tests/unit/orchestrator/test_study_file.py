@@ -56,6 +56,9 @@ BAD = {
     "wrong type in [crane]": ('[crane]\nEI_mast = "stiff"\n', "[crane] EI_mast", ("must be a number",)),
     "wrong type in [motion]": ("[motion]\nseed = 1.5\n", "[motion] seed", ("integer", "1.5")),
     "range in [study]": ("[study]\nstep = 0.0\n", "[study] step", ("greater than 0",)),
+    "step above the crane's sub-step": ("[study]\nstep = 0.01\n", "[study] step",
+                                        ("at most the crane's sub-step of 0.005 s", "holds the motion references",
+                                         "(got 0.01)")),
     "range in [wheel]": ("[wheel]\nfriction = 1.5\n", "[wheel] friction", ("less than or equal to 1",)),
     "range in [contact]": ("[contact]\nnu = 0.7\n", "[contact] nu", ("0.5", "0.7")),
     "range in [crane]": ("[crane]\nm_mast = -10.0\n", "[crane] m_mast", ("must be > 0",)),
@@ -133,6 +136,14 @@ x = 1
     assert len(problems) == len(expected), problems
 
 
+def test_a_step_up_to_the_crane_sub_step_is_taken():
+    """5 ms (the crane's MAX_STEP, DESIGN 5.7) and below are fine; 5.001 ms is refused."""
+    assert parse_study({"study": {"step": 0.005}}).study.step == 0.005
+    assert parse_study({"study": {"step": 0.001}}).study.step == 0.001
+    with pytest.raises(ConfigError, match=r"\[study\] step: must be at most the crane's sub-step"):
+        parse_study({"study": {"step": 0.005001}})
+
+
 def test_a_missing_file_and_bad_toml_are_config_errors(tmp_path):
     with pytest.raises(ConfigError, match="no study file"):
         load_study(tmp_path / "nowhere.toml")
@@ -182,7 +193,7 @@ def test_the_runner_hands_the_resolved_parameters_to_the_fmus(tmp_path):
     """What the FMUs of each chunk get: codes for the strings, [wheel] shared by crane, contact
     and wear, the cycles cut into chunks, one amplification seed per iteration in every chunk."""
     s = parse_study({
-        "study": {"cycles_per_iteration": 5, "chunks": 2, "step": 0.01},
+        "study": {"cycles_per_iteration": 5, "chunks": 2, "step": 0.0025},
         "crane": {"m_mast": 6500.0}, "motion": {"mode": "double", "placement": "random", "seed": 7},
         "wheel": {"R0": 0.3, "tread_width": 0.07, "rail_offset": 0.035, "friction": 0.25},
         "wear": {"method": "strip", "amplification": "gaussian", "seed": 10},
@@ -193,7 +204,7 @@ def test_the_runner_hands_the_resolved_parameters_to_the_fmus(tmp_path):
     assert [sp.chunk for sp in specs] == [0, 1]
     for sp, (first, count) in zip(specs, [(10, 3), (13, 2)]):
         inst = sp.system["instances"]
-        assert sp.system["step"] == 0.01 and math.isclose(sp.stop / 0.01, round(sp.stop / 0.01))
+        assert sp.system["step"] == 0.0025 and math.isclose(sp.stop / 0.0025, round(sp.stop / 0.0025))
         m = inst["motion"]["parameters"]
         assert (m["mode"], m["placement"], m["seed"], m["first_cycle"], m["n_cycles"]) == (2, 1, 7, first, count)
         c = inst["crane"]["parameters"]
