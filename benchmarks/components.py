@@ -11,7 +11,7 @@ The contact lines (``python benchmarks/components.py contact`` prints only them)
 contact FMU alone, through ctypes calls of its fmi2DoStep timed one by one (the call overhead,
 printed, is included), with the inputs of both wheels over the double cycle: N, V, omega, dy,
 yaw, eta recorded from motion + crane (the crane's creep law at its start values).  Each step is
-three strip-exact tangential solutions (the forces and two for the Jacobian).  ``doStep contact: X us`` (new wheels) and ``doStep contact worn: Z us`` with both
+one strip-exact tangential solution per patch, with its Jacobian carried along (DESIGN 6.5).  ``doStep contact: X us`` (new wheels) and ``doStep contact worn: Z us`` with both
 wheels on the worn profile that the paper study (studies/paper.toml, N = 100 with profile
 update) hands to its second iteration, kept in ``benchmarks/data/worn_profile_iteration2.csv``:
 medians over the moving steps; the normal-contact table's nodes, solved when first needed, are

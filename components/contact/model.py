@@ -14,8 +14,9 @@ Choices (documented here once):
   straight rail: the yaw's shift of the contact point is negligible).
 - The reference creepage is the primary (most loaded) patch's, xi = xi_1 (output ``xi``, radius
   ``r_roll`` = r_1): a change of omega moves xi_i by r_i / r_1 times the change of xi_1.  The
-  Jacobian d(Fx, Fy, Mz) / d(xi_1, eta) is taken at constant spin by forward differences with
-  the increment JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL |s| (two more tangential solutions).
+  Jacobian d(Fx, Fy, Mz) / d(xi_1, eta) at constant spin is the sum over the patches of each
+  patch's derivative of the same strip solution (strip_tangential's forward mode), the xi column
+  weighted by r_i / r_1: no further tangential solution.
 - ``gross_slip``: the creepage is beyond linear theory's full-slip limit,
   sqrt((f11 xi)^2 + (f22 eta)^2) >= 3 mu N.  Along one creepage direction the theory of
   Vermeulen and Johnson (1964; Johnson 1985, Contact Mechanics, sec. 8.2) gives
@@ -48,12 +49,6 @@ from components.variables import MAX_PATCHES, STRIPS_PER_PATCH, TREAD_POINTS, st
 _START = start_values(VARIABLES)
 #: Load share below which a further Hertz contact point is ignored.
 MIN_SHARE = 1.0e-9
-#: Forward-difference increment of the Jacobian, h = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL |s| for
-#: a creepage s: the force's curvature scale is the full-slip creepage 3 mu N / f11 ~ 1e-3, so
-#: h / 3e-3 ~ 3e-4 bounds the truncation error in partial slip, while h stays 1e8 times above
-#: the solution's rounding (its Newton roots close to 1e-12 of the strip).
-JACOBIAN_STEP_ABS = 1.0e-6
-JACOBIAN_STEP_REL = 1.0e-3
 #: linear theory's full-slip limit f |s| = FULL_SLIP_PSI mu N (Vermeulen and Johnson 1964)
 FULL_SLIP_PSI = 3.0
 
@@ -138,6 +133,8 @@ class TangentialSum:
     P_fric: float
     v_slide: float
     per_patch: tuple
+    #: d(Fx, Fy, Mz)/d(xi_1, eta) (rows Fx, Fy, Mz), None unless asked for
+    jacobian: np.ndarray | None = None
 
 
 class ContactModel:
@@ -178,15 +175,19 @@ class ContactModel:
         return [hertz_strip_patch(q, N * q.share, p.E, p.nu, p.n_strips) for q in ordered[:MAX_PATCHES]]
 
     def tangential(self, patches: list[StripPatch], xi: list[float], eta: float, phi: list[float],
-                   speed: float) -> TangentialSum:
+                   speed: float, jacobian: bool = False) -> TangentialSum:
         """The strip-exact tangential solution on every patch i at its creepages xi[i], eta and
-        spin phi[i] (1/m), sliding at the signed speed (m/s), summed."""
+        spin phi[i] (1/m), sliding at the signed speed (m/s), summed; with ``jacobian`` its
+        d(Fx, Fy, Mz)/d(xi_1, eta), every xi_i moving by r_i / r_1 times xi_1 (module docstring)."""
         p = self.params
         results = []
         for q, xi_i, phi_i in zip(patches, xi, phi):
             L1, L2, L3 = flexibilities(q.a, q.b, self.shear_modulus, q.c11, q.c22, q.c23)
             results.append(strip_tangential(q.y, q.w, q.xl, q.p_peak, q.q_peak, L1, L2, L3, p.mu,
-                                            xi_i, eta, phi_i, speed, self.bound))
+                                            xi_i, eta, phi_i, speed, self.bound, jacobian=jacobian))
+        J = None
+        if jacobian:
+            J = sum(r.jacobian * np.array([q.r_roll / patches[0].r_roll, 1.0]) for r, q in zip(results, patches))
         Fx = sum(r.Fx for r in results)
         Fy = sum(r.Fy for r in results)
         P_fric = sum(r.P_fric for r in results)
@@ -194,7 +195,7 @@ class ContactModel:
         slip = sum(r.slip_fraction * q.area for r, q in zip(results, patches)) / area
         tangential = math.hypot(Fx, Fy)
         return TangentialSum(Fx, Fy, sum(r.Mz for r in results), slip, P_fric,
-                             P_fric / tangential if tangential > 0.0 else 0.0, tuple(results))
+                             P_fric / tangential if tangential > 0.0 else 0.0, tuple(results), J)
 
     def evaluate(self, N: float, V: float, omega: float, dy: float, yaw: float, eta: float) -> dict[str, float]:
         """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3.4): N (N),
@@ -230,18 +231,13 @@ class ContactModel:
         speed = v_norm if V >= 0.0 else -v_norm
         xi = [(V - omega * q.r_roll) / v_norm for q in patches]
         phi = [omega * math.sin(q.gamma) / v_norm for q in patches]
-        result = self.tangential(patches, xi, eta, phi, speed)
-        h_xi = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * abs(xi[0])
-        h_eta = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * abs(eta)
-        moved_xi = self.tangential(patches, [s + h_xi * q.r_roll / first.r_roll for s, q in zip(xi, patches)],
-                                   eta, phi, speed)
-        moved_eta = self.tangential(patches, xi, eta + h_eta, phi, speed)
+        result = self.tangential(patches, xi, eta, phi, speed, jacobian=True)
+        J = result.jacobian
         limit = p.mu * N
         out.update(xi=xi[0], eta_c=eta, phi=phi[0], r_roll=first.r_roll,
                    Fx_c=result.Fx, Fy_c=result.Fy, Mz=result.Mz,
-                   dFx_dxi=(moved_xi.Fx - result.Fx) / h_xi, dFx_deta=(moved_eta.Fx - result.Fx) / h_eta,
-                   dFy_dxi=(moved_xi.Fy - result.Fy) / h_xi, dFy_deta=(moved_eta.Fy - result.Fy) / h_eta,
-                   dMz_dxi=(moved_xi.Mz - result.Mz) / h_xi, dMz_deta=(moved_eta.Mz - result.Mz) / h_eta,
+                   dFx_dxi=J[0, 0], dFx_deta=J[0, 1], dFy_dxi=J[1, 0], dFy_deta=J[1, 1],
+                   dMz_dxi=J[2, 0], dMz_deta=J[2, 1],
                    F_max=limit, slip_fraction=result.slip_fraction, P_fric=result.P_fric, v_slide=result.v_slide,
                    gross_slip=math.sqrt(f11 * xi[0] * (f11 * xi[0]) + f22 * eta * (f22 * eta)) >= FULL_SLIP_PSI * limit)
         for i, r in enumerate(result.per_patch):

@@ -57,6 +57,20 @@ integrated along the strip) and traction = integral |p| dx.  Conventions as fast
 the rail on the wheel, creepages normalised by |V|, the patch solved in the frame of the rolling
 direction (rotated by pi about z for V < 0: xi, eta, x, y change sign, phi does not), Mz about
 the patch reference point, sum of (x py - y px) dA.
+
+The Jacobian d(Fx, Fy, Mz)/d(xi, eta) (``jacobian=True``) is the derivative of this discrete
+solution, carried alongside it in forward mode (tangent-linear code; Griewank and Walther 2008,
+"Evaluating Derivatives", ch. 3): every quantity q of the strip carries dq/d(gx, gy0), the two
+directions the creepages move (xi moves gx by -1/L1, eta moves gy0 by -1/L2).  Without spin it is
+closed form: the integrand is continuous at the slip onset (|g| xi_s = B there), so the onset's
+motion drops out (Leibniz's rule) and d(fx, fy)/dg = (xi_s^2/2) I + b_int (I - e e^T)/|g|.  With
+spin the zone boundaries are differentiated too: the onset root by the implicit function theorem
+(dU = -(df/dq)/(df/du) at the root), the psi grid of a slip zone through its start (node psi moves
+by (pi - psi)/(pi - psi_s) of dpsi_s), the Magnus steps, the Simpson sums and the regula falsi of
+re-adhesion step by step; the branches (zone counts, pair counts, clamps) are held, so the result
+is the exact derivative of the solution wherever the solution is smooth, equal to its central
+differences to their own truncation error.  In full slip without spin it is
+b_int (I - e e^T)/|g|: zero along the slip direction, |F|/|s| across it.
 """
 
 from __future__ import annotations
@@ -98,6 +112,8 @@ class StripTangentialResult(FastsimResult):
     strip_fx: np.ndarray
     strip_fy: np.ndarray
     strip_traction: np.ndarray
+    #: d(Fx, Fy, Mz)/d(xi, eta), rows Fx, Fy, Mz, columns xi, eta (None unless asked for)
+    jacobian: np.ndarray | None = None
 
 
 @dataclass
@@ -111,6 +127,26 @@ class _Strip:
     traction: float = 0.0
     power: float = 0.0  # integral of |p| |s| dx (per unit |V|)
     slip_length: float = 0.0
+
+
+class _StripTangent:
+    """d(fx, fy, mz)/d(gx, gy0) of one strip's integrals, in the frame of the rolling direction."""
+
+    def __init__(self):
+        self.fx = [0.0, 0.0]
+        self.fy = [0.0, 0.0]
+        self.mz = [0.0, 0.0]
+
+
+def _t_unit(vx, vy, dvx, dvy, norm):
+    """Tangent of v / |v| (norm = |v|): (dv - e (e . dv)) / |v|."""
+    ex, ey = vx / norm, vy / norm
+    dex, dey = [0.0, 0.0], [0.0, 0.0]
+    for t in range(2):
+        along = ex * dvx[t] + ey * dvy[t]
+        dex[t] = (dvx[t] - ex * along) / norm
+        dey[t] = (dvy[t] - ey * along) / norm
+    return dex, dey
 
 
 def _horner(c, u):
@@ -219,6 +255,94 @@ def _magnus_step(zc, zs, h, c1, s1, c2, s2, elliptic, xl, m, gx, gy0, k):
     return nc * norm, ns * norm
 
 
+def _magnus_step_t(zc, zs, dz, h, dh, c1, s1, dp1, c2, s2, dp2, elliptic, xl, m, gx, gy0, k, dgx, dgy0):
+    """_magnus_step with its tangent: dz = d(zc, zs)/d(gx, gy0) (dz[t] = (dzc, dzs)) carried
+    through a step whose length h and Gauss-node angles move by dh, dp1, dp2.  Returns
+    (zc, zs, dz)."""
+    if h <= 0.0:
+        return zc, zs, dz
+    if elliptic:
+        j1 = j2 = xl / m
+        dj1 = dj2 = (0.0, 0.0)
+    else:
+        j1, j2 = xl / (m * s1), xl / (m * s2)
+        dj1 = tuple(-j1 * c1 * dp1[t] / s1 for t in range(2))
+        dj2 = tuple(-j2 * c2 * dp2[t] / s2 for t in range(2))
+    G1, G2 = gy0 + k * xl * (1.0 - c1), gy0 + k * xl * (1.0 - c2)
+    a1, a2 = 0.5 * j1 * gx, 0.5 * j2 * gx
+    b1, b2 = 0.5 * j1 * G1, 0.5 * j2 * G2
+    alpha, beta = 0.5 * h * (a1 + a2), 0.5 * h * (b1 + b2)
+    gamma = MAGNUS_COMMUTATOR * h * h * (a2 * b1 - b2 * a1)
+    sigma2 = alpha * alpha + beta * beta
+    kept = not (gamma * gamma > 0.25 * sigma2)
+    if not kept:
+        gamma = 0.0
+    r = math.sqrt(sigma2 - gamma * gamma)
+    decay = math.exp(-2.0 * r)
+    even = 0.5 * (1.0 + decay)
+    series = not r > 1e-3
+    odd = (1.0 - decay) / (2.0 * r) if not series else 1.0 - r + (2.0 / 3.0) * r * r - r * r * r / 3.0
+    P = alpha * zc + (beta + gamma) * zs
+    Q = (beta - gamma) * zc - alpha * zs
+    nc = even * zc + odd * P
+    ns = even * zs + odd * Q
+    norm = 1.0 / _norm(nc, ns)
+    zc_new, zs_new = nc * norm, ns * norm
+    dz_new = []
+    for t in range(2):
+        da1 = 0.5 * (dj1[t] * gx + j1 * dgx[t])
+        da2 = 0.5 * (dj2[t] * gx + j2 * dgx[t])
+        db1 = 0.5 * (dj1[t] * G1 + j1 * (dgy0[t] + k * xl * s1 * dp1[t]))
+        db2 = 0.5 * (dj2[t] * G2 + j2 * (dgy0[t] + k * xl * s2 * dp2[t]))
+        dalpha = 0.5 * (dh[t] * (a1 + a2) + h * (da1 + da2))
+        dbeta = 0.5 * (dh[t] * (b1 + b2) + h * (db1 + db2))
+        dgamma = (MAGNUS_COMMUTATOR * (2.0 * h * dh[t] * (a2 * b1 - b2 * a1)
+                                       + h * h * (da2 * b1 + a2 * db1 - db2 * a1 - b2 * da1)) if kept else 0.0)
+        dr = (alpha * dalpha + beta * dbeta - gamma * dgamma) / r if r > 0.0 else 0.0
+        ddecay = -2.0 * decay * dr
+        deven = 0.5 * ddecay
+        dodd = (-ddecay - 2.0 * odd * dr) / (2.0 * r) if not series else (-1.0 + (4.0 / 3.0) * r - r * r) * dr
+        dzc, dzs = dz[t]
+        dP = dalpha * zc + alpha * dzc + (dbeta + dgamma) * zs + (beta + gamma) * dzs
+        dQ = (dbeta - dgamma) * zc + (beta - gamma) * dzc - dalpha * zs - alpha * dzs
+        dnc = deven * zc + even * dzc + dodd * P + odd * dP
+        dns = deven * zs + even * dzs + dodd * Q + odd * dQ
+        along = zc_new * dnc + zs_new * dns
+        dz_new.append(((dnc - zc_new * along) * norm, (dns - zs_new * along) * norm))
+    return zc_new, zs_new, dz_new
+
+
+def _node_t(elliptic, y, xl, m, gx, gy0, k, c, s, dpsi, zc, zs, dz, dgx, dgy0):
+    """Tangents of _node's fx, fy, mz integrands and of the sliding test (indices 0, 1, 2, 5),
+    at an angle that moves by dpsi with a direction that moves by dz: four pairs."""
+    ex, ey = zc * zc - zs * zs, 2.0 * zc * zs
+    bd = m * s * xl * s if elliptic else m * s * s * xl * s
+    gy = gy0 + k * xl * (1.0 - c)
+    out = ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+    for t in range(2):
+        dc, ds = -s * dpsi[t], c * dpsi[t]
+        dzc, dzs = dz[t]
+        dex, dey = 2.0 * (zc * dzc - zs * dzs), 2.0 * (dzc * zs + zc * dzs)
+        dbd = 2.0 * m * xl * s * ds if elliptic else 3.0 * m * xl * s * s * ds
+        dbbd = m * m * (ds * c + s * dc) if elliptic else 2.0 * m * m * (3.0 * s * s * ds * c + s * s * s * dc)
+        dgy = dgy0[t] - k * xl * dc
+        out[0][t] = dbd * ex + bd * dex
+        out[1][t] = dbd * ey + bd * dey
+        out[2][t] = dbd * (xl * c * ey - y * ex) + bd * (xl * dc * ey + xl * c * dey - y * dex)
+        out[3][t] = dbd * (gx * ex + gy * ey) + bd * (dgx[t] * ex + gx * dex + dgy * ey + gy * dey) - dbbd
+    return out
+
+
+def _simpson_t(dst, width, dwidth, fa, dfa, fm, dfm, fb, dfb):
+    """Tangent of _simpson's fx, fy, mz sums (the width moving by dwidth)."""
+    w = width / 6.0
+    for t in range(2):
+        dw = dwidth[t] / 6.0
+        dst.fx[t] += dw * (fa[0] + 4.0 * fm[0] + fb[0]) + w * (dfa[0][t] + 4.0 * dfm[0][t] + dfb[0][t])
+        dst.fy[t] += dw * (fa[1] + 4.0 * fm[1] + fb[1]) + w * (dfa[1][t] + 4.0 * dfm[1][t] + dfb[1][t])
+        dst.mz[t] += dw * (fa[2] + 4.0 * fm[2] + fb[2]) + w * (dfa[2][t] + 4.0 * dfm[2][t] + dfb[2][t])
+
+
 def _node(elliptic, y, xl, m, L1, L2, gx, gy0, k, c, s, zc, zs):
     """Integrands (per d psi) at the psi of cos, sin = c, s with half-angle direction z:
     traction components, moment, |p|, |p| |s| (per |V|), and the sliding test
@@ -257,13 +381,36 @@ def _pair(args, za, ca, sa, width):
     return out
 
 
+def _pair_t(args, za, dza, ca, sa, dpsi_a, width, dwidth, dgx, dgy0):
+    """_pair with tangents: ((cm, sm, zm, dzm, dpsi_m), (cb, sb, zb, dzb, dpsi_b))."""
+    half = 0.5 * width
+    dhalf = [0.5 * dwidth[t] for t in range(2)]
+    out, z, dz, c, s, dpsi = [], za, dza, ca, sa, dpsi_a
+    for _ in range(2):
+        psi = math.atan2(s, c)
+        p1, p2 = psi + GL2[0] * half, psi + GL2[1] * half
+        dp1 = [dpsi[t] + GL2[0] * dhalf[t] for t in range(2)]
+        dp2 = [dpsi[t] + GL2[1] * dhalf[t] for t in range(2)]
+        zc, zs, dz = _magnus_step_t(*z, dz, half, dhalf, math.cos(p1), math.sin(p1), dp1, math.cos(p2), math.sin(p2),
+                                    dp2, *args, dgx, dgy0)
+        z = (zc, zs)
+        c, s = math.cos(psi + half), math.sin(psi + half)
+        dpsi = [dpsi[t] + dhalf[t] for t in range(2)]
+        out.append((c, s, z, dz, dpsi))
+    return out
+
+
 def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_start, ex, ey, substeps,
-               readhesion=True):
+               readhesion=True, tangent=None):
     """Slip zone from xi_start (direction e) towards the trailing edge in Simpson pairs of
     Magnus steps, ceil(substeps (pi - psi_start) / pi) of them and at least 2 for the parabolic
     bound (its rate J ~ 1/sin psi is singular at the trailing edge, where the short slip zones of
     small creepage sit: 1 pair there errs by 5e-3 in power); the psi grid's cos and sin by
-    rotation.  Returns the re-adhesion (psi, px, py), or None at the trailing edge."""
+    rotation.  Returns the re-adhesion (psi, px, py), or None at the trailing edge.
+
+    ``tangent`` = (dst, dgx, dgy0, dxi_start, dex, dey) carries the derivatives along (module
+    docstring): dst takes the zone's d(fx, fy, mz), and the re-adhesion's (dpsi, dpx, dpy) are
+    returned after (psi, px, py)."""
     args = (elliptic, xl, m, gx, gy0, k)
     node_args = (elliptic, y, xl, m, L1, L2, gx, gy0, k)
     cos_start = max(-1.0, min(1.0, 1.0 - xi_start / xl))
@@ -279,6 +426,22 @@ def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_start, ex, ey,
     ca, sa = cos_start, sin_start
     za = _half_angle(ex, ey)
     fa = _node(*node_args, ca, sa, *za)
+    if tangent is not None:
+        dst, dgx, dgy0, dxi_start, dex, dey = tangent
+        targs = (elliptic, y, xl, m, gx, gy0, k)
+        # x = xl cos(psi): d psi_s = d xi_s / (xl sin psi_s); the leading edge (sin 0) only
+        # starts a slip zone whose onset does not move
+        dpsi_start = [dxi_start[t] / (xl * sin_start) if sin_start > 0.0 else 0.0 for t in range(2)]
+
+        def dpsi_at(fraction):  # node psi_s + fraction (pi - psi_s)
+            return [(1.0 - fraction) * dpsi_start[t] for t in range(2)]
+
+        dh = [-dpsi_start[t] / n_pairs for t in range(2)]
+        dhalf = [0.5 * dh[t] for t in range(2)]
+        # e = (cos, sin)(theta), z = (cos, sin)(theta/2): dz = (d theta / 2) (-zs, zc)
+        dza = [(-0.5 * (ex * dey[t] - ey * dex[t]) * za[1], 0.5 * (ex * dey[t] - ey * dex[t]) * za[0]) for t in range(2)]
+        dfa = _node_t(*targs, ca, sa, dpsi_start, *za, dza, dgx, dgy0)
+        dpsi_a = dpsi_start
     for i in range(n_pairs):
         last = i == n_pairs - 1
         psi_b = math.pi if last else psi_start + (i + 1) * h
@@ -292,28 +455,76 @@ def _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_start, ex, ey,
         zb = _magnus_step(*zm, half, c3, s3, c4, s4, *args)
         fm = _node(*node_args, cm, sm, *zm)
         fb = _node(*node_args, cb, sb, *zb)
+        if tangent is not None:
+            dpsi_m, dpsi_b = dpsi_at((i + 0.5) / n_pairs), dpsi_at((i + 1.0) / n_pairs)
+            *_, dzm = _magnus_step_t(*za, dza, half, dhalf, c1, s1, dpsi_at((i + 0.5 * GL2[0]) / n_pairs),
+                                     c2, s2, dpsi_at((i + 0.5 * GL2[1]) / n_pairs), *args, dgx, dgy0)
+            *_, dzb = _magnus_step_t(*zm, dzm, half, dhalf, c3, s3, dpsi_at((i + 0.5 + 0.5 * GL2[0]) / n_pairs),
+                                     c4, s4, dpsi_at((i + 0.5 + 0.5 * GL2[1]) / n_pairs), *args, dgx, dgy0)
+            dfm = _node_t(*targs, cm, sm, dpsi_m, *zm, dzm, dgx, dgy0)
+            dfb = _node_t(*targs, cb, sb, dpsi_b, *zb, dzb, dgx, dgy0)
         if readhesion and (fm[5] < 0.0 or (not last and fb[5] < 0.0)):
             first = fm[5] < 0.0
             lo, zlo, clo, slo_ = (psi_a, za, ca, sa) if first else (psi_a + half, zm, cm, sm)
             left, right = lo, (psi_a + half if first else psi_b)
             s_left, s_right = max(fa[5] if first else fm[5], 0.0), (fm[5] if first else fb[5])
+            if tangent is not None:
+                dlo, dzlo = (dpsi_a, dza) if first else (dpsi_m, dzm)
+                dleft, dright = dlo, (dpsi_m if first else dpsi_b)
+                ds_left = (dfa if first else dfm)[3] if (fa[5] if first else fm[5]) > 0.0 else [0.0, 0.0]
+                ds_right = (dfm if first else dfb)[3]
             for _ in range(READHESION_ITERATIONS):  # regula falsi on the Magnus dense output
                 trial = left + (right - left) * s_left / (s_left - s_right)
                 c_t, s_t = math.cos(trial), math.sin(trial)
                 p1, p2 = lo + GL2[0] * (trial - lo), lo + GL2[1] * (trial - lo)
                 zt = _magnus_step(*zlo, trial - lo, math.cos(p1), math.sin(p1), math.cos(p2), math.sin(p2), *args)
                 s_trial = _node(*node_args, c_t, s_t, *zt)[5]
+                if tangent is not None:
+                    q, gap = s_left / (s_left - s_right), (s_left - s_right) ** 2
+                    dtrial = [dleft[t] + (dright[t] - dleft[t]) * q
+                              + (right - left) * (s_left * ds_right[t] - s_right * ds_left[t]) / gap for t in range(2)]
+                    dstep = [dtrial[t] - dlo[t] for t in range(2)]
+                    *_, dzt = _magnus_step_t(*zlo, dzlo, trial - lo, dstep, math.cos(p1), math.sin(p1),
+                                             [dlo[t] + GL2[0] * dstep[t] for t in range(2)], math.cos(p2), math.sin(p2),
+                                             [dlo[t] + GL2[1] * dstep[t] for t in range(2)], *args, dgx, dgy0)
+                    ds_trial = _node_t(*targs, c_t, s_t, dtrial, *zt, dzt, dgx, dgy0)[3]
                 if s_trial < 0.0:
                     right, s_right = trial, s_trial
+                    if tangent is not None:
+                        dright, ds_right = dtrial, ds_trial
                 else:
                     left, s_left = trial, s_trial
+                    if tangent is not None:
+                        dleft, ds_left = dtrial, ds_trial
             psi_r = left + (right - left) * s_left / (s_left - s_right)
             (cmr, smr, zmr), (cr, sr, zr) = _pair(args, za, ca, sa, psi_r - psi_a)
-            _simpson(st, mu, psi_r - psi_a, fa, _node(*node_args, cmr, smr, *zmr), _node(*node_args, cr, sr, *zr))
+            fmr, fr = _node(*node_args, cmr, smr, *zmr), _node(*node_args, cr, sr, *zr)
+            _simpson(st, mu, psi_r - psi_a, fa, fmr, fr)
             st.slip_length += xl * (ca - cr)
             b_r = m * sr if elliptic else m * sr * sr
-            return psi_r, b_r * (zr[0] * zr[0] - zr[1] * zr[1]), b_r * 2.0 * zr[0] * zr[1]
+            px_r, py_r = b_r * (zr[0] * zr[0] - zr[1] * zr[1]), b_r * 2.0 * zr[0] * zr[1]
+            if tangent is None:
+                return psi_r, px_r, py_r
+            q, gap = s_left / (s_left - s_right), (s_left - s_right) ** 2
+            dpsi_r = [dleft[t] + (dright[t] - dleft[t]) * q
+                      + (right - left) * (s_left * ds_right[t] - s_right * ds_left[t]) / gap for t in range(2)]
+            dwidth = [dpsi_r[t] - dpsi_a[t] for t in range(2)]
+            (_, _, _, dzmr, dpsi_mr), (_, _, _, dzr, _) = _pair_t(args, za, dza, ca, sa, dpsi_a, psi_r - psi_a, dwidth,
+                                                                   dgx, dgy0)
+            _simpson_t(dst, psi_r - psi_a, dwidth, fa, dfa, fmr, _node_t(*targs, cmr, smr, dpsi_mr, *zmr, dzmr, dgx, dgy0),
+                       fr, _node_t(*targs, cr, sr, dpsi_r, *zr, dzr, dgx, dgy0))
+            dpx, dpy = [0.0, 0.0], [0.0, 0.0]
+            for t in range(2):
+                dsr = cr * dpsi_r[t]
+                db_r = m * dsr if elliptic else 2.0 * m * sr * dsr
+                dzc, dzs = dzr[t]
+                dpx[t] = db_r * (zr[0] * zr[0] - zr[1] * zr[1]) + b_r * 2.0 * (zr[0] * dzc - zr[1] * dzs)
+                dpy[t] = db_r * 2.0 * zr[0] * zr[1] + b_r * 2.0 * (dzc * zr[1] + zr[0] * dzs)
+            return psi_r, px_r, py_r, dpsi_r, dpx, dpy
         _simpson(st, mu, h, fa, fm, fb)
+        if tangent is not None:
+            _simpson_t(dst, h, dh, fa, dfa, fm, dfm, fb, dfb)
+            dpsi_a, dza, dfa = dpsi_b, dzb, dfb
         st.slip_length += xl * (ca - cb)
         psi_a, ca, sa, za, fa = psi_b, cb, sb, zb, fb
     return None
@@ -334,6 +545,19 @@ def _adhesion(st, y, xl, xi_r, pxr, pyr, gx, gyr, k, length):
         u = tau * U
         traction += weight * _norm(pxr + gx * u, pyr + gyr * u + 0.5 * k * u * u)
     st.traction += traction * U
+
+
+def _adhesion_t(dst, y, xl, xi_r, pxr, pyr, gx, gyr, k, U, dxi_r, dpxr, dpyr, dgx, dgyr, dU):
+    """Tangent of _adhesion's fx, fy, mz (every argument moving by its d-pair)."""
+    for t in range(2):
+        dfx = dpxr[t] * U + pxr * dU[t] + 0.5 * dgx[t] * U * U + gx * U * dU[t]
+        dfy = dpyr[t] * U + pyr * dU[t] + 0.5 * dgyr[t] * U * U + gyr * U * dU[t] + 0.5 * k * U * U * dU[t]
+        fy = pyr * U + 0.5 * gyr * U * U + k * U ** 3 / 6.0
+        du_py = (0.5 * dpyr[t] * U * U + pyr * U * dU[t] + dgyr[t] * U ** 3 / 3.0 + gyr * U * U * dU[t]
+                 + 0.5 * k * U ** 3 * dU[t])
+        dst.fx[t] += dfx
+        dst.fy[t] += dfy
+        dst.mz[t] += -dxi_r[t] * fy + (xl - xi_r) * dfy - du_py - y * dfx
 
 
 def _strip_without_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy):
@@ -373,6 +597,56 @@ def _strip_without_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy):
     st.slip_length += 2.0 * xl - xi_s
 
 
+def _strip_without_spin_t(dst, elliptic, y, xl, m, gx, gy):
+    """d(fx, fy, mz)/d(gx, gy) of _strip_without_spin in closed form.  The integrand is continuous
+    at the onset (|g| xi_s = B(xi_s)), so its motion drops out (Leibniz's rule): the adhesion zone
+    gives (xi_s^2 / 2) I, the slip zone b_int de/dg with de/dg = (I - e e^T) / |g|; at g = 0 the
+    strip adheres whole (xi_s = 2 xl, Kalker's linear theory)."""
+    g_abs = _norm(gx, gy)
+    if g_abs == 0.0:
+        xi_s, b_int, xb_int, de = 2.0 * xl, 0.0, 0.0, ((0.0, 0.0), (0.0, 0.0))
+    else:
+        r = g_abs * xl / m
+        cos_s = (r * r - 1.0) / (r * r + 1.0) if elliptic else min(r - 1.0, 1.0)
+        sin_s = 2.0 * r / (r * r + 1.0) if elliptic else math.sqrt(max(1.0 - cos_s * cos_s, 0.0))
+        xi_s = xl * (1.0 - cos_s)
+        if elliptic:
+            b_int = m * xl * 0.5 * (math.pi - math.atan2(sin_s, cos_s) + sin_s * cos_s)
+            xb_int = -m * xl * xl * sin_s ** 3 / 3.0
+        else:
+            b_int = m * xl * (2.0 / 3.0 + cos_s - cos_s ** 3 / 3.0)
+            xb_int = -m * xl * xl * sin_s ** 4 / 4.0
+        ghx, ghy = gx / g_abs, gy / g_abs
+        # de[t] = d(ex, ey)/d(gx, gy)[t]
+        de = (((1.0 - ghx * ghx) / g_abs, -ghx * ghy / g_abs), (-ghx * ghy / g_abs, (1.0 - ghy * ghy) / g_abs))
+    adhesion = 0.5 * xi_s * xi_s
+    for t in range(2):
+        dex, dey = de[t]
+        dst.fx[t] += (adhesion if t == 0 else 0.0) + dex * b_int
+        dst.fy[t] += (adhesion if t == 1 else 0.0) + dey * b_int
+        dst.mz[t] += ((xl * xi_s * xi_s / 2.0 - xi_s ** 3 / 3.0) if t == 1 else -y * adhesion) + dey * xb_int - y * dex * b_int
+
+
+def _onset_polynomial_t(elliptic, xl, m, xi_r, pxr, pyr, gx, gyr, k, leading, dxi_r, dpxr, dpyr, dgx, dgyr):
+    """Tangents of _onset_polynomial's coefficients: two lists of the same length."""
+    beta0, beta1 = xi_r * (2.0 * xl - xi_r), 2.0 * (xl - xi_r)
+    scale = m / (xl * xl)
+    out = []
+    for t in range(2):
+        dc = [2.0 * (pxr * dpxr[t] + pyr * dpyr[t]), 2.0 * (dpxr[t] * gx + pxr * dgx[t] + dpyr[t] * gyr + pyr * dgyr[t]),
+              2.0 * (gx * dgx[t] + gyr * dgyr[t]) + dpyr[t] * k, dgyr[t] * k, 0.0]
+        dbeta0, dbeta1 = (2.0 * xl - 2.0 * xi_r) * dxi_r[t], -2.0 * dxi_r[t]
+        if elliptic:
+            db = [scale * m * dbeta0, scale * m * dbeta1, 0.0, 0.0, 0.0]
+        else:
+            s2 = scale * scale
+            db = [2.0 * s2 * beta0 * dbeta0, s2 * 2.0 * (dbeta0 * beta1 + beta0 * dbeta1),
+                  s2 * (2.0 * beta1 * dbeta1 - 2.0 * dbeta0), -2.0 * s2 * dbeta1, 0.0]
+        df = [ci - bi for ci, bi in zip(dc, db)]
+        out.append(df[2:] + [0.0] if leading and not elliptic else df[1:])
+    return out
+
+
 def _onset_polynomial(elliptic, xl, m, xi_r, pxr, pyr, gx, gyr, k, leading):
     """Coefficients (ascending in u = xi_ - xi_r) of (|p|^2 - B^2) with the known root divided
     out: / u after re-adhesion and at the elliptic leading edge, / u^2 at the parabolic one."""
@@ -392,16 +666,46 @@ def _onset_polynomial(elliptic, xl, m, xi_r, pxr, pyr, gx, gyr, k, leading):
     return f[1:]
 
 
-def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps):
-    """Alternating adhesion (closed form) and slip zones (direction equation) along the strip."""
+def _root_tangent(poly, dpoly, U, upper, dupper, clamped):
+    """dU of U = _first_upward_root(poly, upper): 0 at u = 0 (an onset held at the zone's start),
+    dupper without a crossing, else -(d poly / d q)(U) / poly'(U) (implicit function theorem);
+    ``clamped``: poly[0] was cut to 0, whose tangent is then 0."""
+    if U == 0.0:
+        return [0.0, 0.0]
+    if U == upper:
+        return list(dupper)
+    slope = _horner([i * poly[i] for i in range(1, len(poly))], U)
+    out = []
+    for t in range(2):
+        d = list(dpoly[t])
+        if clamped:
+            d[0] = 0.0
+        out.append(-_horner(d, U) / slope if slope != 0.0 else 0.0)
+    return out
+
+
+def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps, dst=None):
+    """Alternating adhesion (closed form) and slip zones (direction equation) along the strip;
+    with ``dst`` its d(fx, fy, mz)/d(gx, gy0) as well (module docstring)."""
     xi_r, pxr, pyr = 0.0, 0.0, 0.0
     leading = True
+    dgx, dgy0 = (1.0, 0.0), (0.0, 1.0)
+    zero = (0.0, 0.0)
+    dxi_r, dpxr, dpyr = zero, zero, zero
     for _ in range(MAX_ZONES):
         gyr = gy0 + k * xi_r
         poly = _onset_polynomial(elliptic, xl, m, xi_r, pxr, pyr, gx, gyr, k, leading)
+        clamped = False
         if not leading:  # at re-adhesion d|p|/dxi_ <= dB/dxi_: the trial does not push out
+            clamped = poly[0] > 0.0
             poly[0] = min(poly[0], 0.0)
         U = _first_upward_root(poly, 2.0 * xl - xi_r)
+        if dst is not None:
+            dgyr = [dgy0[t] + k * dxi_r[t] for t in range(2)]
+            dpoly = _onset_polynomial_t(elliptic, xl, m, xi_r, pxr, pyr, gx, gyr, k, leading, dxi_r, dpxr, dpyr, dgx, dgyr)
+            dU = _root_tangent(poly, dpoly, U, 2.0 * xl - xi_r, [-dxi_r[t] for t in range(2)], clamped)
+            if U > 0.0:
+                _adhesion_t(dst, y, xl, xi_r, pxr, pyr, gx, gyr, k, U, dxi_r, dpxr, dpyr, dgx, dgyr, dU)
         if U > 0.0:
             _adhesion(st, y, xl, xi_r, pxr, pyr, gx, gyr, k, U)
         xi_s = xi_r + U
@@ -415,16 +719,35 @@ def _strip_with_spin(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, substeps):
             gys = gy0 + k * xi_s
             g_abs = _norm(gx, gys)
             ex, ey = (gx / g_abs, gys / g_abs) if g_abs > 0.0 else (1.0, 0.0)
-        readhesion = _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_s, ex, ey, substeps)
+        tangent = None
+        if dst is not None:
+            dxi_s = [dxi_r[t] + dU[t] for t in range(2)]
+            if p_abs > 0.0:
+                dpx = [dpxr[t] + dgx[t] * U + gx * dU[t] for t in range(2)]
+                dpy = [dpyr[t] + dgyr[t] * U + gyr * dU[t] + k * U * dU[t] for t in range(2)]
+                dex, dey = _t_unit(px, py, dpx, dpy, p_abs)
+            elif g_abs > 0.0:
+                dex, dey = _t_unit(gx, gys, dgx, [dgy0[t] + k * dxi_s[t] for t in range(2)], g_abs)
+            else:
+                dex, dey = [0.0, 0.0], [0.0, 0.0]
+            tangent = (dst, dgx, dgy0, dxi_s, dex, dey)
+        readhesion = _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_s, ex, ey, substeps, tangent=tangent)
         if readhesion is None:
             return
-        psi_r, pxr, pyr = readhesion
+        psi_r, pxr, pyr = readhesion[:3]
         xi_r = xl * (1.0 - math.cos(psi_r))
+        if dst is not None:
+            dpsi_r, dpxr, dpyr = readhesion[3:]
+            dxi_r = [xl * math.sin(psi_r) * dpsi_r[t] for t in range(2)]
         leading = False
     # zone budget spent: slide from the last re-adhesion point to the trailing edge
     p_abs = _norm(pxr, pyr)
     ex, ey = (pxr / p_abs, pyr / p_abs) if p_abs > 0.0 else (1.0, 0.0)
-    _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_r, ex, ey, substeps, readhesion=False)
+    tangent = None
+    if dst is not None:
+        dex, dey = _t_unit(pxr, pyr, dpxr, dpyr, p_abs) if p_abs > 0.0 else ([0.0, 0.0], [0.0, 0.0])
+        tangent = (dst, dgx, dgy0, dxi_r, dex, dey)
+    _slip_zone(st, elliptic, y, xl, m, mu, L1, L2, gx, gy0, k, xi_r, ex, ey, substeps, readhesion=False, tangent=tangent)
 
 
 def validate(y, w, xl, p_peak, q_peak, L1, L2, L3, mu, xi, eta, phi, speed, bound) -> list[str]:
@@ -457,10 +780,11 @@ def validate(y, w, xl, p_peak, q_peak, L1, L2, L3, mu, xi, eta, phi, speed, boun
 
 def strip_tangential(y, w, xl, p_peak, q_peak, L1: float, L2: float, L3: float, mu: float,
                      xi: float, eta: float, phi: float, speed: float, bound: str = "elliptic",
-                     substeps: int = SLIP_SUBSTEPS) -> StripTangentialResult:
+                     substeps: int = SLIP_SUBSTEPS, jacobian: bool = False) -> StripTangentialResult:
     """Forces Fx, Fy (N), spin moment Mz (N m), slip fraction, friction power (W), mean sliding
     speed and per-strip loads of a strip patch by exact integration along each strip (module
-    docstring).  Raises ValueError listing every bad input."""
+    docstring), and with ``jacobian`` d(Fx, Fy, Mz)/d(xi, eta) of this solution (forward mode,
+    module docstring).  Raises ValueError listing every bad input."""
     problems = validate(y, w, xl, p_peak, q_peak, L1, L2, L3, mu, xi, eta, phi, speed, bound)
     if not (isinstance(substeps, int) and substeps >= 1):
         problems.append(f"substeps: an integer >= 1, got {substeps!r}")
@@ -475,6 +799,7 @@ def strip_tangential(y, w, xl, p_peak, q_peak, L1: float, L2: float, L3: float, 
     v_abs = abs(speed)
     out = {name: np.zeros(n) for name in ("work", "vs", "slip", "fx", "fy", "traction")}
     Fx = Fy = Mz = area = slip_area = P = 0.0
+    dF = np.zeros((3, 2))  # d(Fx, Fy, Mz)/d(gx, gy0) in the frame of the rolling direction
     for j in range(n):
         yj = sign * y[j]
         peak = p_peak[j] if elliptic else q_peak[j]
@@ -483,12 +808,17 @@ def strip_tangential(y, w, xl, p_peak, q_peak, L1: float, L2: float, L3: float, 
             continue
         m = mu * peak
         st = _Strip()
+        dst = _StripTangent() if jacobian else None
         gx = -(xi_f / L1 - phi * yj / L3)
         if phi == 0.0:
             _strip_without_spin(st, elliptic, yj, xl[j], m, mu, L1, L2, gx, -eta_f / L2)
+            if jacobian:
+                _strip_without_spin_t(dst, elliptic, yj, xl[j], m, gx, -eta_f / L2)
         else:
             gy0 = -(eta_f / L2 + phi * xl[j] / L3)
-            _strip_with_spin(st, elliptic, yj, xl[j], m, mu, L1, L2, gx, gy0, phi / L3, substeps)
+            _strip_with_spin(st, elliptic, yj, xl[j], m, mu, L1, L2, gx, gy0, phi / L3, substeps, dst)
+        if jacobian:
+            dF += np.array([dst.fx, dst.fy, dst.mz]) * w[j]
         Fx += st.fx * w[j]
         Fy += st.fy * w[j]
         Mz += st.mz * w[j]
@@ -502,7 +832,12 @@ def strip_tangential(y, w, xl, p_peak, q_peak, L1: float, L2: float, L3: float, 
         out["traction"][j] = st.traction
     Fx, Fy = sign * Fx, sign * Fy
     tangential = _norm(Fx, Fy)
+    J = None
+    if jacobian:
+        # gx = -(sign xi / L1 - ...), gy0 = -(sign eta / L2 + ...); Fx, Fy = sign (rolling frame's)
+        J = dF * np.array([-1.0 / L1, -1.0 / L2])
+        J[2] *= sign
     return StripTangentialResult(Fx, Fy, Mz, slip_area / area if area > 0.0 else 0.0, P,
                                  P / tangential if tangential > 0.0 else 0.0, y.copy(),
                                  out["work"], p_peak.copy(), out["vs"], out["slip"], out["fx"],
-                                 out["fy"], out["traction"])
+                                 out["fy"], out["traction"], J)

@@ -7,8 +7,8 @@
  * The C twin of components/contact/model.py (with patches.py, kalker.py), which is its test
  * oracle and documents the conventions: creepages normalised by |V|_eps = sqrt(V^2 + v_eps^2),
  * xi_i = (V - omega r_i)/|V|_eps and spin phi_i = omega sin(gamma_i)/|V|_eps at each patch,
- * sliding at the speed sign(V) |V|_eps, Fx_c = -f11 xi_1 in the linear limit, the Jacobian by
- * forward differences at constant spin (two more tangential solutions), scalar patch outputs of
+ * sliding at the speed sign(V) |V|_eps, Fx_c = -f11 xi_1 in the linear limit, the Jacobian at
+ * constant spin from the same strip solutions (strip_tangential_jacobian), scalar patch outputs of
  * the primary patch, per-patch arrays and strips of every patch.  No state between steps.
  */
 #include <math.h>
@@ -26,8 +26,6 @@
 /* STRIPS_PER_PATCH (strip_tangential.h) strip slots per patch (components.variables) */
 typedef char strip_slots_per_patch_check[(MAX_STRIPS == MAX_PATCHES * STRIPS_PER_PATCH) ? 1 : -1];
 #define MIN_SHARE 1.0e-9
-#define JACOBIAN_STEP_ABS 1.0e-6 /* components.contact.model */
-#define JACOBIAN_STEP_REL 1.0e-3
 #define FULL_SLIP_PSI 3.0
 
 /* ---- Kalker's coefficients (components.contact.kalker) -------------------------------------
@@ -240,12 +238,13 @@ static void hertz_strip_patch(const cg_spot *spot, double normal_force, double E
 
 typedef struct {
     double Fx, Fy, Mz, slip_fraction, P_fric, v_slide;
+    double jacobian[3][2]; /* d(Fx, Fy, Mz)/d(xi_1, eta) */
     double patch_v_slide[MAX_PATCHES];
     double work[MAX_PATCHES][STRIPS_PER_PATCH], vs[MAX_PATCHES][STRIPS_PER_PATCH];
 } tangential;
 
 /* Every patch i at its creepages xi[i], eta and spin phi[i], sliding at the signed speed;
- * summed (ContactModel.tangential). */
+ * summed, with d(Fx, Fy, Mz)/d(xi_1, eta), xi_i moving by r_i / r_1 (ContactModel.tangential). */
 static void tangential_sum(const contact_model *m, const patch *patches, int n_patches, double mu,
                            const double *xi, double eta, const double *phi, double speed, tangential *out) {
     const double G = m->shear_modulus;
@@ -256,9 +255,15 @@ static void tangential_sum(const contact_model *m, const patch *patches, int n_p
         const patch *q = &patches[i];
         const double L1 = 8.0 * q->a / (3.0 * q->c11 * G), L2 = 8.0 * q->a / (3.0 * q->c22 * G);
         const double L3 = M_PI * q->a * sqrt(q->a / q->b) / (4.0 * q->c23 * G);
+        const double xi_weight = q->r_roll / patches[0].r_roll;
         st_result t;
-        strip_tangential(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu, xi[i], eta, phi[i], speed,
-                         m->bound == 1 ? ST_BOUND_ELLIPTIC : ST_BOUND_PARABOLIC, 0, &t);
+        double J[3][2];
+        strip_tangential_jacobian(q->n, q->y, q->w, q->xl, q->p_peak, q->q_peak, L1, L2, L3, mu, xi[i], eta, phi[i],
+                                  speed, m->bound == 1 ? ST_BOUND_ELLIPTIC : ST_BOUND_PARABOLIC, 0, &t, J);
+        for (j = 0; j < 3; j++) {
+            out->jacobian[j][0] += J[j][0] * xi_weight;
+            out->jacobian[j][1] += J[j][1];
+        }
         out->Fx += t.Fx;
         out->Fy += t.Fy;
         out->Mz += t.Mz;
@@ -484,18 +489,13 @@ static int evaluate(cw_instance *inst) {
         const double v_eps = r[CW_R_v_eps], v_norm = sqrt(V * V + v_eps * v_eps);
         const double speed = V >= 0.0 ? v_norm : -v_norm, limit = mu * N;
         const double f11 = r[CW_R_f11], f22 = r[CW_R_f22];
-        double xi[MAX_PATCHES], phi[MAX_PATCHES], xi_moved[MAX_PATCHES], h_xi, h_eta;
-        tangential t, moved_xi, moved_eta;
+        double xi[MAX_PATCHES], phi[MAX_PATCHES];
+        tangential t;
         for (i = 0; i < n_patches; i++) {
             xi[i] = (V - omega * patches[i].r_roll) / v_norm;
             phi[i] = omega * sin(patches[i].gamma) / v_norm;
         }
-        h_xi = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * fabs(xi[0]);
-        h_eta = JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL * fabs(eta);
-        for (i = 0; i < n_patches; i++) xi_moved[i] = xi[i] + h_xi * patches[i].r_roll / patches[0].r_roll;
         tangential_sum(m, patches, n_patches, mu, xi, eta, phi, speed, &t);
-        tangential_sum(m, patches, n_patches, mu, xi_moved, eta, phi, speed, &moved_xi);
-        tangential_sum(m, patches, n_patches, mu, xi, eta + h_eta, phi, speed, &moved_eta);
         r[CW_R_xi] = xi[0];
         r[CW_R_eta_c] = eta;
         r[CW_R_phi] = phi[0];
@@ -503,12 +503,12 @@ static int evaluate(cw_instance *inst) {
         r[CW_R_Fx_c] = t.Fx;
         r[CW_R_Fy_c] = t.Fy;
         r[CW_R_Mz] = t.Mz;
-        r[CW_R_dFx_dxi] = (moved_xi.Fx - t.Fx) / h_xi;
-        r[CW_R_dFx_deta] = (moved_eta.Fx - t.Fx) / h_eta;
-        r[CW_R_dFy_dxi] = (moved_xi.Fy - t.Fy) / h_xi;
-        r[CW_R_dFy_deta] = (moved_eta.Fy - t.Fy) / h_eta;
-        r[CW_R_dMz_dxi] = (moved_xi.Mz - t.Mz) / h_xi;
-        r[CW_R_dMz_deta] = (moved_eta.Mz - t.Mz) / h_eta;
+        r[CW_R_dFx_dxi] = t.jacobian[0][0];
+        r[CW_R_dFx_deta] = t.jacobian[0][1];
+        r[CW_R_dFy_dxi] = t.jacobian[1][0];
+        r[CW_R_dFy_deta] = t.jacobian[1][1];
+        r[CW_R_dMz_dxi] = t.jacobian[2][0];
+        r[CW_R_dMz_deta] = t.jacobian[2][1];
         r[CW_R_F_max] = limit;
         r[CW_R_slip_fraction] = t.slip_fraction;
         r[CW_R_P_fric] = t.P_fric;

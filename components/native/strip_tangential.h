@@ -30,4 +30,11 @@ int strip_tangential(int n, const double *y, const double *w, const double *xl, 
                      const double *q_peak, double L1, double L2, double L3, double mu, double xi,
                      double eta, double phi, double speed, int bound, int substeps, st_result *out);
 
+/* strip_tangential and the derivative of its solution, jacobian[i][j] = d(Fx, Fy, Mz)_i /
+ * d(xi, eta)_j, by forward mode through the same solution (strip_tangential.py's jacobian=True). */
+int strip_tangential_jacobian(int n, const double *y, const double *w, const double *xl, const double *p_peak,
+                              const double *q_peak, double L1, double L2, double L3, double mu, double xi,
+                              double eta, double phi, double speed, int bound, int substeps, st_result *out,
+                              double jacobian[3][2]);
+
 #endif

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from components.contact.fastsim import flexibilities
-from components.contact.model import JACOBIAN_STEP_ABS, ContactModel
+from components.contact.model import ContactModel
 from components.contact.strip_tangential import strip_tangential
 from components.crane_params import PAPER_CRANE
 
@@ -59,8 +59,8 @@ def oracle_forces(model, V, omega, dy, eta, d_xi=0.0):
 
 
 def central_jacobian(model, V, omega, dy, eta):
-    """d(Fx, Fy, Mz) / d(xi_1, eta) by central differences of step 1e-8 + 1e-5 |s| (1e-2 of the
-    model's forward step), columns xi, eta."""
+    """d(Fx, Fy, Mz) / d(xi_1, eta) by central differences of step 1e-8 + 1e-5 |s|, columns xi,
+    eta: truncation (h / xi_sat)^2 ~ 1e-10 with the full-slip creepage xi_sat ~ 3e-3."""
     xi1 = model.evaluate(N, V, omega, dy, 0.0, eta)["xi"]
     h_xi, h_eta = 1e-8 + 1e-5 * abs(xi1), 1e-8 + 1e-5 * abs(eta)
     d_dxi = (oracle_forces(model, V, omega, dy, eta, h_xi) - oracle_forces(model, V, omega, dy, eta, -h_xi)) / (2 * h_xi)
@@ -177,11 +177,10 @@ STATES = [(3.0, -1e-5, 0.0, 0.0), (3.0, -1e-3, 0.0, 0.0), (2.0, 8e-4, -5e-4, 0.0
 @pytest.mark.parametrize("profile", ["new", "cone", "worn"])
 @pytest.mark.parametrize("state", STATES)
 def test_jacobian_agrees_with_a_central_difference_oracle(hertz, worn, profile, state):
-    """The model's forward differences (step JACOBIAN_STEP_ABS + JACOBIAN_STEP_REL |s|) against
-    central differences 100 times finer of the forces summed here from strip_tangential: within
-    1e-3 of f11 + f22 (the forward difference's error h F'' / 2 in partial slip, h / xi_sat ~
-    1e-6 / 3e-3 relative; measured up to 4.7e-4), Mz's within 2e-4 of f11 + f22 times 1 cm
-    (measured up to 6e-5)."""
+    """The model's Jacobian (the derivative of its one strip solution, summed over the patches
+    with xi_i moving by r_i / r_1) against central differences of the forces summed here from
+    strip_tangential: within 1e-6 of f11 + f22, Mz's within 1e-6 of f11 + f22 times 1 cm (the
+    forward differences it replaces erred by up to 4.7e-4 and 6e-5)."""
     if profile == "cone":
         y = np.linspace(0.0, 0.060, 61)
         model = ContactModel({"wheel_dr": 0.02 * (y - 0.030), "normal": 0})
@@ -197,9 +196,8 @@ def test_jacobian_agrees_with_a_central_difference_oracle(hertz, worn, profile, 
     expected = central_jacobian(model, V, omega, dy, eta)
     scale = out["f11"] + out["f22"]
     got = jacobian(out)
-    np.testing.assert_allclose(got[:2], expected[:2], rtol=0, atol=1e-3 * scale)
-    np.testing.assert_allclose(got[2], expected[2], rtol=0, atol=2e-4 * scale * 0.01)
-    assert JACOBIAN_STEP_ABS == 1e-6
+    np.testing.assert_allclose(got[:2], expected[:2], rtol=0, atol=1e-6 * scale)
+    np.testing.assert_allclose(got[2], expected[2], rtol=0, atol=1e-6 * scale * 0.01)
 
 
 def test_gross_slip_is_linear_theorys_full_slip_limit(hertz):

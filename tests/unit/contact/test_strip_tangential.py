@@ -407,3 +407,92 @@ def test_c_rejects_bad_strip_counts_and_bounds(native):
     for n, bound in ((0, 0), (STRIPS_PER_PATCH + 1, 0), (4, 2)):
         assert native.strip_tangential(n, *arrays, L1, L2, L3, MU, 1e-3, 0.0, 0.0, 1.0, bound, 0, ctypes.byref(out)) == -1
         assert out.Fx == 0.0 and out.P_fric == 0.0
+
+
+def central_jacobian(strips, flex, bound, xi, eta, phi, speed, h=1e-7):
+    """d(Fx, Fy, Mz)/d(xi, eta) by central differences of strip_tangential (step h, an oracle
+    written here): truncation (h / xi_sat)^2 ~ 1e-9 with the full-slip creepage xi_sat ~ 3e-3."""
+    def forces(dx, de):
+        r = model(strips, bound, xi + dx, eta + de, phi, flex=flex, speed=speed)
+        return np.array([r.Fx, r.Fy, r.Mz])
+    return np.column_stack([(forces(h, 0.0) - forces(-h, 0.0)) / (2.0 * h), (forces(0.0, h) - forces(0.0, -h)) / (2.0 * h)])
+
+
+#: (xi, eta, phi 1/m, speed m/s): adhesion, partial slip, combined, with small (crane) and large
+#: spin, both travel directions, deep slip with spin.
+JACOBIAN_STATES = [(1e-5, 0.0, 0.0, 3.0), (1e-3, -5e-4, 0.0, 3.0), (-2e-3, 0.0, 0.0, -2.0), (1e-5, 0.0, 0.01, 1.0),
+                   (3e-4, 0.0, 0.1, 3.0), (-6e-4, -6.25e-4, 0.625, -2.0), (2e-3, 1e-3, 0.3, 1.0), (2e-2, 0.0, 0.05, 2.0)]
+
+
+@pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
+@pytest.mark.parametrize("state", JACOBIAN_STATES)
+@pytest.mark.parametrize("shape", ["hertz", *PATCHES])
+def test_jacobian_is_the_derivative_of_the_solution(shape, state, bound):
+    """strip_tangential(jacobian=True) against its own central differences: within 1e-6 of the
+    largest force entry (Mz's row scaled by 1 cm), on the Hertz and the non-Hertzian patches, in
+    adhesion, partial slip and deep slip, with and without spin."""
+    strips, flex = ((hertz_strips(12), (L1, L2, L3)) if shape == "hertz"
+                    else (PATCHES[shape](), equivalent_flexibilities(PATCHES[shape]())))
+    xi, eta, phi, speed = state
+    got = model(strips, bound, xi, eta, phi, flex=flex, speed=speed, jacobian=True).jacobian
+    expected = central_jacobian(strips, flex, bound, xi, eta, phi, speed)
+    scale = float(np.max(np.abs(expected[:2])))
+    np.testing.assert_allclose(got[:2], expected[:2], rtol=0, atol=1e-6 * scale)
+    np.testing.assert_allclose(got[2], expected[2], rtol=0, atol=1e-6 * scale * 0.01)
+
+
+@pytest.mark.parametrize("direction", [0.0, 0.7, 0.5 * math.pi, 2.5])
+def test_jacobian_in_full_slip_is_mu_n_across_the_slip_direction(direction):
+    """The parabolic bound beyond every strip's full-slip creepage (r >= 2, no spin): the whole
+    patch slides along g = -(xi / L1, eta / L2), F = mu N g / |g| exactly (Kalker 1982), so
+    dF/d(xi, eta) = mu N (I - e e^T) / |g| diag(-1/L1, -1/L2): nothing along the slip, the
+    friction force's turning across it."""
+    strips = hertz_strips(12)
+    xi, eta = 0.05 * math.cos(direction), 0.05 * math.sin(direction)
+    r = model(strips, "parabolic", xi, eta, 0.0, jacobian=True)
+    g = -np.array([xi / L1, eta / L2])
+    g_abs = float(np.hypot(*g))
+    e = g / g_abs
+    np.testing.assert_allclose([r.Fx, r.Fy], MU * N * e, rtol=1e-12)
+    expected = MU * N * (np.eye(2) - np.outer(e, e)) / g_abs @ np.diag([-1.0 / L1, -1.0 / L2])
+    np.testing.assert_allclose(r.jacobian[:2], expected, rtol=0, atol=1e-12 * MU * N / (g_abs * L1))
+    assert abs(e @ r.jacobian[:2] @ np.array([-L1 * g[0], -L2 * g[1]])) < 1e-9 * MU * N
+
+
+def test_jacobian_at_zero_creepage_is_linear_theory():
+    """At xi = eta = phi = 0 every strip adheres whole: dFx/dxi = -sum 2 xl^2 w / L1 (Kalker's
+    linear theory of the simplified model, Kalker 1982), dFy/deta likewise with L2."""
+    y, w, xl, p, q = hertz_strips(12)
+    for bound in ("elliptic", "parabolic"):
+        J = model((y, w, xl, p, q), bound, 0.0, 0.0, 0.0, jacobian=True).jacobian
+        stiffness = float(np.sum(2.0 * xl * xl * w))
+        np.testing.assert_allclose(J[:2], -np.diag([stiffness / L1, stiffness / L2]), rtol=1e-12)
+        assert J[2, 0] == pytest.approx(float(np.sum(2.0 * xl * xl * w * y)) / L1, abs=1e-9 * stiffness / L1 * B)
+
+
+def test_c_jacobian_equals_python(native):
+    """strip_tangential_jacobian (C) against the Python's forward mode on the random cases of
+    test_c_equals_python: within 1e-9 of the largest force entry; the forces are those of
+    strip_tangential."""
+    native.strip_tangential_jacobian.argtypes = native.strip_tangential.argtypes + [_PD]
+    native.strip_tangential_jacobian.restype = ctypes.c_int
+    rng = np.random.default_rng(19)
+    patches = [(hertz_strips(12), (L1, L2, L3))] + [(f(), equivalent_flexibilities(f())) for f in PATCHES.values()]
+    worst = 0.0
+    for case in range(120):
+        strips, flex = patches[case % len(patches)]
+        xi, eta = rng.normal(0.0, 3e-3, 2) * rng.integers(0, 2, 2)
+        phi = rng.normal(0.0, 1.0) * rng.integers(0, 2)
+        speed = float(rng.choice([-2.0, 3.0]))
+        for bound in ("elliptic", "parabolic"):
+            py = model(strips, bound, xi, eta, phi, flex=flex, speed=speed, jacobian=True)
+            arrays = [(_D * len(strips[0]))(*np.asarray(v, dtype=float)) for v in strips]
+            out, J = CResult(), (_D * 6)()
+            assert native.strip_tangential_jacobian(len(strips[0]), *arrays, *flex, MU, xi, eta, phi, speed,
+                                                    0 if bound == "elliptic" else 1, 0, ctypes.byref(out), J) == 0
+            c = np.array(J[:]).reshape(3, 2)
+            scale = float(np.max(np.abs(py.jacobian[:2])))
+            assert (out.Fx, out.Fy, out.Mz) == (py.Fx, py.Fy, py.Mz) or math.hypot(out.Fx - py.Fx, out.Fy - py.Fy) < 1e-12 * math.hypot(py.Fx, py.Fy)
+            worst = max(worst, float(np.max(np.abs(c[:2] - py.jacobian[:2]))) / scale,
+                        float(np.max(np.abs(c[2] - py.jacobian[2]))) / (0.01 * scale))
+    assert worst < 1e-9
