@@ -5,7 +5,9 @@ so master overhead is excluded) at H = 5 ms over one FEM 9.851 double cycle of t
 crane with all six instances.  Medians: over all steps for motion and crane, over the steps in
 which the crane moves for wear (wear stamping included; at standstill it does almost nothing).
 Prints one line per FMU, ``doStep <fmu>: X us``, and ``doStep wear fine: Y us`` for cells of
-0.5 x 0.5 mm.
+0.5 x 0.5 mm; and ``double cycle: S s``, the whole double cycle end to end (the system built,
+the six instances instantiated and initialised, every step, freed; one process, one core;
+median of three, FMUs already extracted).
 
 The contact lines (``python benchmarks/components.py contact`` prints only them) drive the
 contact FMU alone, through ctypes calls of its fmi2DoStep timed one by one (the call overhead,
@@ -60,6 +62,25 @@ def double_cycle(wear_params: dict, instances=None, contact: dict | None = None)
     m.free()
     moving = np.abs(r.data[1:, 1]) > 1e-6
     return r.step_times, moving, r.wall_time
+
+
+def double_cycle_seconds(repeats: int = 3) -> float:
+    """Wall time (s) of one double cycle end to end, six instances at H = 5 ms, strip wear
+    method: crane_system, Master, initialize, run, free; the median of ``repeats``."""
+    import time
+
+    stop = np.ceil(schedule(n_cycles=1).duration / H) * H
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        system = crane_system({"n_cycles": 1}, crane_parameters(), {"front": {}, "rear": {}},
+                              {"front": {"method": 1}, "rear": {"method": 1}}, stop=stop, step=H, record=[], every=1)
+        m = Master(system)
+        m.initialize()
+        m.run()
+        m.free()
+        walls.append(time.perf_counter() - t0)
+    return float(np.median(walls))
 
 
 #: The contact's inputs, as the crane gives them (orchestrator.crane_system.CRANE_TO_CONTACT).
@@ -156,6 +177,7 @@ def main() -> None:
     fine, moving_f, _ = double_cycle({"method": 1, "cell": 5e-4})
     paper, moving_p, _ = double_cycle({"method": 0})
     _, _, wall_mc = double_cycle({"method": 1}, instances={"motion", "crane"})
+    whole = double_cycle_seconds()
     us = 1e6
 
     def med(t, mask=None):
@@ -165,6 +187,7 @@ def main() -> None:
     wear_fine = np.concatenate([fine["wear_front"][moving_f], fine["wear_rear"][moving_f]])
     wear_paper = np.concatenate([paper["wear_front"][moving_p], paper["wear_rear"][moving_p]])
     steps = len(moving)
+    print(f"double cycle: {whole:.3f} s (six instances, H = {H * 1e3:g} ms, one core, all included, median of 3)")
     print(f"paper crane double cycle: {steps} steps of {H * 1e3:g} ms, {moving.mean() * 100:.0f} % of them moving")
     print(f"six instances: {wall:.3f} s wall per double cycle ({wall / steps * us:.1f} us per step, all included)")
     print(f"motion + crane only: {wall_mc:.3f} s wall per double cycle")
