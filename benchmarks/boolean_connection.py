@@ -21,7 +21,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from fmus.build import build_all  # noqa: E402
-from orchestrator.master import Master  # noqa: E402
+from orchestrator.engine.master import Master  # noqa: E402
 from orchestrator.runner import WheelState, chunk_specs  # noqa: E402
 from orchestrator.study import parse_study  # noqa: E402
 

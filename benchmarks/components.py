@@ -33,7 +33,7 @@ from components.crane import crane_parameters  # noqa: E402
 from components.motion import schedule  # noqa: E402
 from fmus.build import build_all  # noqa: E402
 from orchestrator.crane_system import crane_system  # noqa: E402
-from orchestrator.master import Master  # noqa: E402
+from orchestrator.engine.master import Master  # noqa: E402
 
 H = 0.005
 WORN_PROFILE = Path(__file__).resolve().parent / "data" / "worn_profile_iteration2.csv"

@@ -21,7 +21,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from fmus.build import build_fmu  # noqa: E402
 from fmus.examples import LAG  # noqa: E402
-from orchestrator.master import simulate  # noqa: E402
+from orchestrator.engine.master import simulate  # noqa: E402
 
 H = 0.001
 THIRD_PARTY = Path(__file__).resolve().parent.parent / "tests" / "fmu" / "third_party"

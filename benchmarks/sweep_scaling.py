@@ -27,7 +27,7 @@ CASES = {
 
 
 def _warm() -> int:
-    import orchestrator.master  # noqa: F401
+    import orchestrator.engine.master  # noqa: F401
     import orchestrator.runner  # noqa: F401
     import orchestrator.sweep  # noqa: F401
 

@@ -23,7 +23,7 @@ from components.motion import schedule  # noqa: E402
 from components.variables import TREAD_POINTS  # noqa: E402
 from fmus.build import build_all  # noqa: E402
 from orchestrator.crane_system import crane_system  # noqa: E402
-from orchestrator.master import simulate  # noqa: E402
+from orchestrator.engine.master import simulate  # noqa: E402
 
 H = 0.005
 WEAR_SCALARS = ("depth_max_cell", "volume_lost", "out_of_roundness")

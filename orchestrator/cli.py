@@ -15,7 +15,7 @@ import sys
 import traceback
 import warnings
 
-from .errors import ConfigError, SimulationError
+from .engine.errors import ConfigError, SimulationError
 from .runner import StudyError
 
 EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 1, 2, 130
@@ -37,7 +37,7 @@ def _output_place(args) -> str:
 
 def _build(args) -> int:
     from fmus.build import build_all
-    from . import native
+    from .engine import native
 
     for path in build_all(args.out, _fmu_names(args.names), args.force):
         print(f"built {path}")
@@ -199,9 +199,10 @@ def _simulate(args) -> int:
 
     from tqdm import tqdm
 
-    from .master import Master
-    from .recorder import ParquetRecorder
-    from .system import load_system, read_system_file
+    from .engine.master import Master
+    from .engine.recorder import ParquetRecorder
+    from .engine.ssp import read_system_file
+    from .engine.system import load_system
 
     raw, base = read_system_file(args.system)
     raw = dict(raw)
@@ -234,7 +235,7 @@ def _export_ssp(args) -> int:
     from fmus.build import build_all
 
     from .runner import study_system
-    from .ssp import export_ssp
+    from .engine.ssp import export_ssp
     from .study import load_study
 
     study = load_study(args.study)  # every problem of the file, before anything is written

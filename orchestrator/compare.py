@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .errors import ConfigError
+from .engine.errors import ConfigError
 from .outdir import atomic, legend, save_figure, write_text
 from .results import read_meta
 

@@ -57,7 +57,7 @@ def crane_system(
     every: int = 1,
     fmu_dir: str | None = None,
 ) -> dict:
-    """A system description (orchestrator.system) of the crane co-simulation.
+    """A system description (orchestrator.engine.system) of the crane co-simulation.
 
     ``contact`` and ``wear`` map a wheel name to that instance's parameters; ``extra_wear`` maps
     an instance name ``wear_<wheel>_<tag>`` to its parameters.

@@ -26,15 +26,15 @@ import math
 import shutil
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from components.variables import MAX_PATCHES, MAX_STRIPS, TREAD_POINTS
+from components.variables import MAX_PATCHES, MAX_STRIPS
 
 from .crane_system import CONTACT_TO_WEAR, CRANE_TO_CONTACT, PATCH_ARRAYS, STRIP_ARRAYS, WHEELS, crane_system
-from .errors import SimulationError
+from .engine.errors import SimulationError
 from .study import Study
 
 #: What the crane gives each wheel's contact and wear (crane_system): the recorded kinematics.
@@ -112,7 +112,7 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
 
     from fmus.build import DEFAULT_OUT
 
-    from .master import Master
+    from .engine.master import Master
 
     if probe < 2:
         raise ValueError(f"probe = {probe}: the cycle jump compares two cycles at least")
@@ -225,7 +225,7 @@ class Replayer:
 
         from fmus.build import DEFAULT_OUT
 
-        from .master import Master
+        from .engine.master import Master
 
         t0 = time.perf_counter()
         params = self._parameters(profiles, kin)

@@ -28,8 +28,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .errors import ConfigError
-from .recorder import read_metadata as read_meta
+from .engine.errors import ConfigError
+from .engine.recorder import read_metadata as read_meta
 
 TABLES = ("profiles", "iterations")  # write order: the iterations partition marks a finished case
 PART = "part-0.parquet"

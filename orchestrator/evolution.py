@@ -22,7 +22,7 @@ What makes the life cheap is the evaluation: the multi-rate scheme of orchestrat
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np

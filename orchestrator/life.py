@@ -26,7 +26,7 @@ from components.wear.grid import profile_positions
 
 from .crane_system import WHEELS
 from .cycles import CycleWear, Replayer, cosimulate
-from .errors import SimulationError
+from .engine.errors import SimulationError
 from .evolution import Accepted, Rate, evolve, roll_sum
 from .study import Study
 
@@ -121,7 +121,7 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
     """Integrate one variant to ``[evolution] cycles`` real cycles; an FMU failing stops it with
     its message, the steps before it kept."""
     from .cycles import _grid
-    from .runner import contact_statistics
+    from .results import contact_statistics
 
     t0 = time.perf_counter()
     ev = study.evolution

@@ -24,10 +24,10 @@ import shutil
 import socket
 import sys
 import tempfile
-import uuid
 from pathlib import Path
 
-from .errors import ConfigError
+from .engine.errors import ConfigError
+from .engine.files import alive, atomic, remove_stale_scratch, scratch, temporary
 
 LOCK = ".cranewear.lock"
 #: The files a study run writes (orchestrator.results, orchestrator.report).
@@ -37,27 +37,6 @@ STUDY_FILES = ("iterations.parquet", "profiles.parquet", "first_iteration.parque
 #: The files and folders a sweep writes (orchestrator.dataset, orchestrator.sweep_report).
 SWEEP_FILES = ("manifest.json", "dataset", "report.md", "maintenance.csv", "maintenance_band.png", "depth_cycles.png", "profiles.png",
                "sensitivity.png")
-
-
-def temporary(path: str | Path) -> Path:
-    """A hidden name beside ``path`` for writing it before ``os.replace`` (same suffix, so that
-    writers that pick the format by the suffix still do)."""
-    path = Path(path)
-    return path.with_name(f".{path.stem}.{uuid.uuid4().hex[:12]}.tmp{path.suffix}")
-
-
-@contextlib.contextmanager
-def atomic(path: str | Path):
-    """``with atomic(p) as tmp: write tmp``: ``p`` appears complete or not at all."""
-    path = Path(path)
-    tmp = temporary(path)
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
 
 
 def remove_temporaries(folder: str | Path) -> list[Path]:
@@ -93,17 +72,6 @@ def check_output_folder(path: str | Path, place: str = "--out") -> None:
         raise ConfigError([f"{place}: {existing} is not writable ({e.strerror or e})"]) from None
     os.close(fd)
     os.unlink(probe)
-
-
-def alive(pid: int) -> bool:
-    """Whether a process with this PID exists."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 class OutputLock:
@@ -248,25 +216,6 @@ def prepare_folder(folder: str | Path, overwrite: bool, keep: tuple[str, ...] = 
 
 
 #: Folders of a process in TMPDIR (extracted FMUs, wear grids): cranewear-<kind>-<pid>-<random>.
-SCRATCH_PREFIX = "cranewear-"
-
-
-def scratch(kind: str) -> Path:
-    """A new private folder in TMPDIR named after its kind and this process."""
-    return Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{kind}-{os.getpid()}-"))
-
-
-def remove_stale_scratch() -> list[Path]:
-    """Remove the scratch folders of processes that no longer run (a killed run's)."""
-    gone = []
-    for p in Path(tempfile.gettempdir()).glob(f"{SCRATCH_PREFIX}*-*-*"):
-        parts = p.name[len(SCRATCH_PREFIX):].split("-")
-        if len(parts) >= 3 and parts[1].isdigit() and p.is_dir() and not alive(int(parts[1])):
-            shutil.rmtree(p, ignore_errors=True)
-            gone.append(p)
-    return gone
-
-
 __all__ = ["LOCK", "STUDY_FILES", "SWEEP_FILES", "temporary", "atomic", "remove_temporaries", "check_output_folder",
            "OutputLock", "earlier_results", "remove_results", "prepare_folder", "alive", "scratch", "remove_stale_scratch"]
 

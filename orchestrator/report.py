@@ -441,7 +441,7 @@ def _iteration_table(it: pd.DataFrame) -> str:
 
 
 def _contact_table(it: pd.DataFrame) -> str:
-    """The contact statistics of each iteration (runner.contact_statistics) as a Markdown table;
+    """The contact statistics of each iteration (results.contact_statistics) as a Markdown table;
     with the measured sigma and the gross slip where the tables have them."""
     spread = "yc_std_mm" in it.columns
     extra = (" measured sigma / mm | sigma used / mm | time in gross slip | wear in gross slip |", "---|---|---|---|") \

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import platform
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -25,7 +26,7 @@ import pyarrow.parquet as pq
 from components.wear.grid import profile_positions
 
 from .outdir import atomic
-from .recorder import read_metadata as read_meta  # noqa: F401  (re-exported for the readers of study folders)
+from .engine.recorder import read_metadata as read_meta  # noqa: F401  (re-exported for the readers of study folders)
 
 
 def json_default(o):
@@ -86,7 +87,7 @@ def metadata(study, complete: bool, error: str, run_id: str = "", stopped: dict[
     }
 
 
-#: What the contact did while the wheel wore, per iteration (runner.contact_statistics).
+#: What the contact did while the wheel wore, per iteration (results.contact_statistics).
 CONTACT_COLUMNS = ("p0_max_MPa", "p0_mean_MPa", "a_mean_mm", "b_mean_mm", "multi_patch_share",
                    *(f"jendel_{k}_share" for k in range(1, 5)), "yc_mean_mm", "yc_std_mm", "gross_slip_time_share",
                    "gross_slip_volume_share")
@@ -95,6 +96,28 @@ CONTACT_COLUMNS = ("p0_max_MPa", "p0_mean_MPa", "a_mean_mm", "b_mean_mm", "multi
 #: Per accepted step of a fixed or adaptive life (orchestrator.life), or per iteration of the paper scheme.
 EVOLUTION_COLUMNS = ("scheme", "step_cycles", "error_estimate_m", "rejected", "evaluation", "cycle_difference",
                      "multirate_mismatch", "wall_s")
+
+
+def _share(part: float, whole: float) -> float:
+    return part / whole if whole > 0.0 else 0.0
+
+
+def contact_statistics(comb: dict[str, Any]) -> dict[str, float]:
+    """What the contact did while the wheel wore in one iteration (the wear FMU's statistics):
+    peak and mean peak pressure, mean patch semi-axes, the share of the Archard volume worn with
+    two or more patches and in each of Jendel's regions, the mean and spread of the wear-weighted
+    contact position (the measured sigma), the shares of the wearing time spent and of the
+    Archard volume worn in gross slip."""
+    total = sum(comb["volume_region"])
+    return {
+        "p0_max_MPa": comb["p0_max"] * 1e-6, "p0_mean_MPa": comb["p0_mean"] * 1e-6,
+        "a_mean_mm": comb["a_mean"] * 1e3, "b_mean_mm": comb["b_mean"] * 1e3,
+        "multi_patch_share": comb["multi_patch_share"],
+        "yc_mean_mm": comb["yc_mean"] * 1e3, "yc_std_mm": comb["yc_std"] * 1e3,
+        "gross_slip_time_share": _share(comb["gross_slip_time"], comb["wearing_time"]),
+        "gross_slip_volume_share": _share(comb["volume_gross_slip"], comb["volume_archard"]),
+        **{f"jendel_{k + 1}_share": (v / total if total > 0.0 else 0.0) for k, v in enumerate(comb["volume_region"])},
+    }
 
 
 def write_tables(study, iterations: list[dict], profiles: list[dict], complete: bool, error: str, run_id: str = "",

@@ -30,8 +30,9 @@ from components.wear.grid import profile_positions
 from components.wear.profile import UPDATE_LIMIT
 
 from .crane_system import WHEELS, crane_system
-from .errors import ConfigError, SimulationError
+from .engine.errors import ConfigError, SimulationError
 from .life import run_life
+from .results import contact_statistics
 from .study import AMPLIFICATIONS, Study
 SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_law_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
           "crane.mast_tip_dx", "contact_front.xi", "contact_front.v_slide", "contact_front.yc", "contact_front.p0",
@@ -88,8 +89,8 @@ def run_chunk(spec: ChunkSpec) -> ChunkResult:
     """Co-simulate one chunk and return what its wear instances accumulated."""
     from components.wear.grid import read_grid
 
-    from .master import Master
-    from .recorder import ParquetRecorder
+    from .engine.master import Master
+    from .engine.recorder import ParquetRecorder
 
     result = ChunkResult(spec)
     t0 = time.perf_counter()
@@ -239,7 +240,7 @@ class _Executor:
 
     def close(self):
         """Shut the cluster down without a word (dask logs its closing comms as errors)."""
-        from .master import remove_extracted
+        from .engine.binaries import remove_extracted
 
         if self.client is not None and self.cluster is None:  # an existing cluster's workers live on
             with quiet_dask():
@@ -510,33 +511,11 @@ def _capped_amplification(study: Study, variant: str, combs: dict[str, dict]) ->
     return max(1, int(n * cap / worst))
 
 
-def _share(part: float, whole: float) -> float:
-    return part / whole if whole > 0.0 else 0.0
-
-
-def contact_statistics(comb: dict[str, Any]) -> dict[str, float]:
-    """What the contact did while the wheel wore in one iteration (the wear FMU's statistics):
-    peak and mean peak pressure, mean patch semi-axes, the share of the Archard volume worn with
-    two or more patches and in each of Jendel's regions, the mean and spread of the wear-weighted
-    contact position (the measured sigma), the shares of the wearing time spent and of the
-    Archard volume worn in gross slip."""
-    total = sum(comb["volume_region"])
-    return {
-        "p0_max_MPa": comb["p0_max"] * 1e-6, "p0_mean_MPa": comb["p0_mean"] * 1e-6,
-        "a_mean_mm": comb["a_mean"] * 1e3, "b_mean_mm": comb["b_mean"] * 1e3,
-        "multi_patch_share": comb["multi_patch_share"],
-        "yc_mean_mm": comb["yc_mean"] * 1e3, "yc_std_mm": comb["yc_std"] * 1e3,
-        "gross_slip_time_share": _share(comb["gross_slip_time"], comb["wearing_time"]),
-        "gross_slip_volume_share": _share(comb["volume_gross_slip"], comb["volume_archard"]),
-        **{f"jendel_{k + 1}_share": (v / total if total > 0.0 else 0.0) for k, v in enumerate(comb["volume_region"])},
-    }
-
-
 def preflight(study: Study) -> None:
     """The check before the first step: the first chunk's system (every instance, parameter and
     connection, each FMU's binary) as the master will load it; problems name the study file."""
     from .outdir import scratch
-    from .system import load_system
+    from .engine.system import load_system
 
     root = scratch("check")
     try:

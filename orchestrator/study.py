@@ -38,7 +38,7 @@ from components.contact import NORMAL_MODELS, TRACTION_BOUNDS
 from components.variables import start_values
 from components.wear.analysis import PAPER_STAGE_BOUNDS
 
-from .errors import ConfigError
+from .engine.errors import ConfigError
 
 MODES = {"single": 1, "double": 2, "quadruple": 4}
 PLACEMENTS = {"fem": 0, "random": 1}

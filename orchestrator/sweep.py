@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from . import dataset
-from .errors import ConfigError
+from .engine.errors import ConfigError
 from .study import Study, parse_study, read_toml
 
 SWEEP_MODES = ("grid", "zip", "random", "lhs")

@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.errors import SimulationError
-from orchestrator.master import Master, simulate
-from orchestrator.recorder import ParquetRecorder, read_metadata
+from orchestrator.engine.errors import SimulationError
+from orchestrator.engine.master import Master, simulate
+from orchestrator.engine.recorder import ParquetRecorder, read_metadata
 
 H = 0.01  # communication step, s
 

@@ -9,10 +9,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from orchestrator.errors import ConfigError
-from orchestrator.master import Master, simulate
-from orchestrator.recorder import ParquetRecorder
-from orchestrator.system import load_system
+from orchestrator.engine.errors import ConfigError
+from orchestrator.engine.master import Master, simulate
+from orchestrator.engine.recorder import ParquetRecorder
+from orchestrator.engine.system import load_system
 
 H = 0.01
 GAINS_F, GAINS_G = [2.0, -1.0, 0.5], [1.0, 2.0, 3.0]  # g keeps the FMU's start value 1 2 3

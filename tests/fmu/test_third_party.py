@@ -15,9 +15,9 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from fmus.examples import LAG
-from orchestrator.errors import ConfigError, SimulationError
-from orchestrator.master import FmuInstance, Master, simulate
-from orchestrator.system import load_system, read_fmu_info
+from orchestrator.engine.errors import ConfigError, SimulationError
+from orchestrator.engine.master import FmuInstance, Master, simulate
+from orchestrator.engine.system import load_system, read_fmu_info
 from support import THIRD_PARTY, vendor_build
 
 
@@ -356,7 +356,7 @@ def test_fmi2_log_messages_are_formatted_like_libc(vendor, tmp_path):
 
 
 def test_a_log_message_longer_than_the_logger_buffer_arrives_whole(vendor):
-    from orchestrator import native
+    from orchestrator.engine import native
 
     inst = FmuInstance("v", read_fmu_info(Path(vendor["vendor_integrator"])))
     try:

@@ -1,7 +1,7 @@
 """Every kind of bad input of issue 12, tried through the command line (``orchestrator.cli.main``
 in this process; a second process holds the lock where one is needed): exit code 2, one
 ``error:`` message naming the place or file, no traceback, and nothing written into the test's
-folder.  The four broken FMUs go through ``orchestrator.master.simulate`` (the master's check
+folder.  The four broken FMUs go through ``orchestrator.engine.master.simulate`` (the master's check
 before the first step), whose ConfigError is the CLI's exit 2.
 
 ``python tests/integration/test_bad_inputs.py`` prints the table and the count.
@@ -162,7 +162,7 @@ def _broken_fmu(tmp: Path, how: str) -> Callable[[], None]:
             zout.writestr(item, data)
 
     def simulate():
-        from orchestrator.master import simulate as run
+        from orchestrator.engine.master import simulate as run
 
         run({"instances": {"drive": {"fmu": str(dst)}}, "step": 0.01, "stop": 0.1})
 
@@ -229,7 +229,7 @@ def _snapshot(folder: Path) -> dict[str, tuple[int, int]]:
 def attempt(case: Case, tmp: Path, capsys) -> tuple[Outcome, bool]:
     """Run one case; return what the user saw and whether the folder stayed as prepared."""
     from orchestrator.cli import main
-    from orchestrator.errors import ConfigError
+    from orchestrator.engine.errors import ConfigError
 
     made = case.make(tmp)
     before = _snapshot(tmp)

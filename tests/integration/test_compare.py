@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from orchestrator.compare import common_cycles, read_curves, write_comparison
-from orchestrator.errors import ConfigError
+from orchestrator.engine.errors import ConfigError
 from support import cranewear, synthetic_results
 
 

@@ -16,7 +16,7 @@ import pytest
 from components.crane import GRAVITY, crane_parameters
 from components.motion import schedule
 from orchestrator.crane_system import crane_system
-from orchestrator.master import simulate
+from orchestrator.engine.master import simulate
 
 H = 0.005
 SIGNALS = ["motion.a_ref", "motion.v_ref", "motion.m_payload", "motion.az_ref", "crane.N_front", "crane.N_rear",

@@ -18,7 +18,7 @@ import pytest
 from components.crane import crane_parameters
 from components.motion import schedule
 from orchestrator.crane_system import crane_system
-from orchestrator.master import simulate
+from orchestrator.engine.master import simulate
 
 H = 0.005
 #: (wear method, signal) -> m^3 after the double cycle, measured on commit 97364d4

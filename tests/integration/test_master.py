@@ -11,9 +11,9 @@ import pytest
 
 from fmus.examples import LAG
 from fmus.examples.oscillator import OSC_COUPLING, OSC_MASS, analytic
-from orchestrator.errors import SimulationError
-from orchestrator.master import Master, simulate
-from orchestrator.recorder import ParquetRecorder, read_metadata
+from orchestrator.engine.errors import SimulationError
+from orchestrator.engine.master import Master, simulate
+from orchestrator.engine.recorder import ParquetRecorder, read_metadata
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 import orchestrator.runner as runner
-from orchestrator.errors import ConfigError
+from orchestrator.engine.errors import ConfigError
 from orchestrator.results import STATE_FILE, read_meta, read_state
 from orchestrator.runner import StudyInterrupted, resume_point, run_study
 from orchestrator.study import parse_study

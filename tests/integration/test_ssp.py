@@ -18,13 +18,13 @@ import pandas as pd
 import pytest
 
 from fmus.examples import LAG
-from orchestrator.errors import ConfigError
-from orchestrator.master import Master, simulate
-from orchestrator.recorder import read_metadata
+from orchestrator.engine.errors import ConfigError
+from orchestrator.engine.master import Master, simulate
+from orchestrator.engine.recorder import read_metadata
 from orchestrator.runner import study_system
-from orchestrator.ssp import export_ssp, read_ssp
+from orchestrator.engine.ssp import export_ssp, read_ssp
 from orchestrator.study import load_study
-from orchestrator.system import load_system
+from orchestrator.engine.system import load_system
 from support import cranewear
 
 H = 1 / 64  # s: a binary fraction, so fmpy.ssp's accumulated time hits the stop time exactly

@@ -18,7 +18,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from orchestrator import dataset
-from orchestrator.errors import ConfigError
+from orchestrator.engine.errors import ConfigError
 from orchestrator.results import fmu_guids
 from orchestrator.sweep import parse_sweep_study, run_sweep
 

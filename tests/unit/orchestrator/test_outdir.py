@@ -12,7 +12,7 @@ import textwrap
 
 import pytest
 
-from orchestrator.errors import ConfigError
+from orchestrator.engine.errors import ConfigError
 from orchestrator.outdir import (LOCK, OutputLock, atomic, check_output_folder, prepare_folder, remove_stale_scratch,
                                  remove_temporaries, scratch, temporary)
 from orchestrator.runner import signals_deferred
@@ -31,7 +31,7 @@ def test_the_lock_is_reentrant_in_a_process_and_removes_the_folders_it_made(tmp_
 def test_a_second_process_is_refused_while_the_lock_is_held_and_gets_it_after(tmp_path):
     out = tmp_path / "out"
     code = textwrap.dedent(f"""
-        from orchestrator.errors import ConfigError
+        from orchestrator.engine.errors import ConfigError
         from orchestrator.outdir import OutputLock
         try:
             with OutputLock({str(out)!r}, "sweep"):

@@ -13,7 +13,7 @@ import pytest
 from components.crane_params import PAPER_CRANE
 from components.motion import MotionParameters
 from components.variables import STRIPS_PER_PATCH, TREAD_POINTS
-from orchestrator.errors import ConfigError
+from orchestrator.engine.errors import ConfigError
 from orchestrator.runner import WheelState, chunk_specs
 from orchestrator.study import load_study, parse_study
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.errors import ConfigError
+from orchestrator.engine.errors import ConfigError
 from orchestrator.sweep import Axis, SweepSpec, case_parameters, load_sweep, parse_sweep, parse_sweep_study
 from orchestrator.sweep_report import cycles_until_limit, planning, spread
 

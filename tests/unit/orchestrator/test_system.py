@@ -9,10 +9,10 @@ import pytest
 
 from fmus.examples import LAG
 from fmus.examples.oscillator import OSC_COUPLING, OSC_MASS
-from orchestrator.errors import ConfigError
-from orchestrator.master import simulate
-from orchestrator.recorder import ParquetRecorder
-from orchestrator.system import gauss_seidel_order, load_system
+from orchestrator.engine.errors import ConfigError
+from orchestrator.engine.master import simulate
+from orchestrator.engine.recorder import ParquetRecorder
+from orchestrator.engine.system import gauss_seidel_order, load_system
 
 
 @pytest.fixture(scope="module")

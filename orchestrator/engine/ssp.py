@@ -261,3 +261,28 @@ def read_ssp(path: str | Path) -> dict:
     if problems:
         raise ConfigError(problems, source=str(path))
     return raw
+
+
+def read_system_file(path: str | Path) -> tuple[dict, Path]:
+    """The system description in a .toml, .json or .ssp (SSP 1.0) file, and the folder its
+    relative FMU paths start from."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError([f"{path}: no such file"])
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".ssp":
+            return read_ssp(path), path.parent
+        if suffix == ".toml":
+            import tomllib
+
+            return tomllib.loads(path.read_text()), path.parent
+        if suffix == ".json":
+            import json
+
+            return json.loads(path.read_text()), path.parent
+    except (ValueError, UnicodeDecodeError) as e:  # tomllib and json errors are ValueErrors
+        if isinstance(e, ConfigError):
+            raise
+        raise ConfigError([f"{path}: cannot read it: {e}"]) from e
+    raise ConfigError([f"{path}: a system file is .toml, .json or .ssp, not {suffix or 'without suffix'}"])

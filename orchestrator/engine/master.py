@@ -2,13 +2,13 @@
 
 Two layers, after FMPy's own: :class:`FmuInstance` is the thin typed layer over one FMU's C
 calls (every bad status becomes a :class:`SimulationError`); :class:`Master` steps a validated
-:class:`~orchestrator.system.System` at the communication step H, Gauss-Seidel along the data
+:class:`~orchestrator.engine.system.System` at the communication step H, Gauss-Seidel along the data
 flow (default) or Jacobi.  Initial values are exchanged in initialization mode before the first
 step, along the same order, repeated until they settle where connections feed back.
 Communication points are ``start + k H`` from k, the last one the stop time exactly; an FMU
 asking to end the run (FMI 2 Discard + fmi2Terminated, FMI 3 terminateSimulation) ends it
 cleanly with its final values recorded.  FMI 2 log messages are formatted in C
-(orchestrator/native/fmi2_logger.c).  The hot loop calls the FMI 2 functions through ctypes with
+(orchestrator/engine/native/fmi2_logger.c).  The hot loop calls the FMI 2 functions through ctypes with
 preallocated arrays: an upstream ``fmi2GetReal`` writes straight into the array that the
 downstream ``fmi2SetReal`` reads, so no value is copied in Python; Boolean connections between
 FMI 2 FMUs likewise (``fmi2GetBoolean`` into a C int buffer that ``fmi2SetBoolean`` reads).
@@ -28,76 +28,12 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import SimulationError
-from .system import FmuInfo, System, load_system, read_system_file, record_columns, record_types
+from .binaries import _unzip
+from .ssp import read_system_file
+from .system import FmuInfo, System, load_system, record_columns, record_types
 
-#: Kinds of a connection group of the fast loops (orchestrator/native/master_loop.c ml_pair.kind).
+#: Kinds of a connection group of the fast loops (orchestrator/engine/native/master_loop.c ml_pair.kind).
 REAL, BOOLEAN = 0, 1
-_UNZIPPED: dict[tuple[str, float], str] = {}
-_SCRATCH: list[Path] = []  # this process's folder of extracted FMUs (orchestrator.outdir.scratch)
-
-
-def _unzip(path: Path) -> str:
-    """Extract each FMU once per process (instances of one FMU share the folder) into this
-    process's scratch folder, removed by ``remove_extracted`` at the end of the run (or at
-    exit; a killed process's folder by the next run: outdir.remove_stale_scratch)."""
-    from fmpy import extract
-
-    from .outdir import scratch
-
-    key = (str(path), path.stat().st_mtime)
-    if key not in _UNZIPPED:
-        if not _SCRATCH:
-            import atexit
-
-            _SCRATCH.append(scratch("fmus"))
-            atexit.register(remove_extracted)
-        _UNZIPPED[key] = extract(str(path), unzipdir=str(_SCRATCH[0] / f"{len(_UNZIPPED)}-{path.stem}"))
-    return _UNZIPPED[key]
-
-
-def remove_extracted() -> None:
-    """Remove the FMUs this process extracted (their instances must be freed)."""
-    import shutil
-
-    _UNZIPPED.clear()
-    while _SCRATCH:
-        shutil.rmtree(_SCRATCH.pop(), ignore_errors=True)
-
-
-#: Functions a co-simulation FMU's binary must export for the master (FMI 2.0.4 / 3.0).
-_REQUIRED = {"2": ("fmi2Instantiate", "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-                   "fmi2DoStep", "fmi2GetReal", "fmi2SetReal", "fmi2Terminate", "fmi2FreeInstance"),
-             "3": ("fmi3InstantiateCoSimulation", "fmi3EnterInitializationMode", "fmi3ExitInitializationMode",
-                   "fmi3DoStep", "fmi3Terminate", "fmi3FreeInstance")}
-
-
-def binary_problem(info: FmuInfo) -> str | None:
-    """What keeps an FMU's binary for this platform from loading (None: it loads and exports
-    the FMI functions the master calls)."""
-    import fmpy
-
-    major = info.fmi_version.split(".")[0]
-    folder = fmpy.platform_tuple if major == "3" else fmpy.platform
-    rel = f"binaries/{folder}/{info.model_identifier}{fmpy.sharedLibraryExtension}"
-    try:
-        lib = Path(_unzip(info.path)) / rel
-    except Exception as e:
-        return f"cannot extract {info.path}: {e}"
-    if not lib.is_file():
-        bins = Path(_unzip(info.path)) / "binaries"
-        held = sorted(str(p.relative_to(bins.parent)) for p in bins.rglob("*") if p.is_file()) if bins.is_dir() else []
-        return (f"{info.path.name} has no binary {rel} for this platform (modelIdentifier {info.model_identifier!r}; "
-                f"it holds {', '.join(held) if held else 'no binaries'})")
-    try:
-        dll = ctypes.CDLL(str(lib))
-    except OSError as e:
-        return f"the binary {rel} of {info.path.name} does not load: {e}"
-    missing = [f for f in _REQUIRED.get(major, ()) if not hasattr(dll, f)]
-    if missing:
-        return f"the binary {rel} of {info.path.name} lacks {', '.join(missing)}"
-    return None
-
-
 class FmuInstance:
     """One FMU instance: instantiate, set and get by name or value reference, step, log."""
 
@@ -331,7 +267,7 @@ class RunResult:
 
 
 class Master:
-    """Fixed-step master over a validated system (see ``orchestrator.system.load_system``)."""
+    """Fixed-step master over a validated system (see ``orchestrator.engine.system.load_system``)."""
 
     def __init__(self, system: System | dict | str | Path, base_dir: str | Path | None = None, logging_on: bool = False,
                  native: bool = True):
@@ -840,7 +776,7 @@ class _FastLoop:
 
 
 class _NativeLoop(_FastLoop):
-    """The same loop in C (orchestrator/native/master_loop.c) over the FMUs' own functions,
+    """The same loop in C (orchestrator/engine/native/master_loop.c) over the FMUs' own functions,
     FMI 2 and FMI 3."""
 
     def __init__(self, master: Master):

@@ -36,7 +36,7 @@ class ParquetRecorder:
     def open(self, columns: list[str], types: list[str] | None = None) -> None:
         """Columns and their types (float64 by default; int64, uint64, bool)."""
         self.columns = list(columns)
-        from .outdir import temporary
+        from .files import temporary
 
         self.types = list(types or ["float64"] * len(columns))
         meta = {b"cranewear.config": json.dumps(self.metadata, default=str).encode()}

@@ -298,33 +298,6 @@ def _algebraic_loops(spec: SystemSpec, fmus: dict[str, FmuInfo]) -> list[list[st
     return loops
 
 
-def read_system_file(path: str | Path) -> tuple[dict, Path]:
-    """The system description in a .toml, .json or .ssp (SSP 1.0) file, and the folder its
-    relative FMU paths start from."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError([f"{path}: no such file"])
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".ssp":
-            from .ssp import read_ssp
-
-            return read_ssp(path), path.parent
-        if suffix == ".toml":
-            import tomllib
-
-            return tomllib.loads(path.read_text()), path.parent
-        if suffix == ".json":
-            import json
-
-            return json.loads(path.read_text()), path.parent
-    except (ValueError, UnicodeDecodeError) as e:  # tomllib and json errors are ValueErrors
-        if isinstance(e, ConfigError):
-            raise
-        raise ConfigError([f"{path}: cannot read it: {e}"]) from e
-    raise ConfigError([f"{path}: a system file is .toml, .json or .ssp, not {suffix or 'without suffix'}"])
-
-
 def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, where: str = "",
                 check_binaries: bool = True) -> System:
     """Validate a system description; raise one ConfigError listing every problem (with
@@ -355,7 +328,7 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
             problems.append(f"{place}.fmu: FMI {info.fmi_version} is not supported (2.0 or 3.0)")
             continue
         if check_binaries:
-            from .master import binary_problem
+            from .binaries import binary_problem
 
             why = binary_problem(info)
             if why is not None:
