@@ -268,7 +268,7 @@ def _evolution_section(it: pd.DataFrame, config: dict, meta: dict, folder: Path,
         lines += ["## Variants stopped before the end", ""] + [f"- `{v}`: {why}" for v, why in stopped.items()] + [""]
     if "scheme" not in it.columns:
         return lines
-    life = it[it["scheme"].isin(["fixed", "adaptive"]) & (it["wheel"] == "front")]
+    life = it[it["scheme"].isin(["fixed", "adaptive", "rkc"]) & (it["wheel"] == "front")]
     if not len(life):
         return lines
     ev = config["evolution"]
@@ -502,6 +502,37 @@ def _spread_and_slip(front: pd.DataFrame, config: dict) -> list[str]:
     ]
 
 
+def _life_story(front: pd.DataFrame, config: dict) -> list[str]:
+    """What the converged life (orchestrator.evolution) shows against the paper's Fig. 8 and
+    Table 2, from its front-wheel rows: the rates by the paper's stages, whether there is a
+    stage II, and the contact where the rate changes."""
+    out: list[str] = []
+    up = front[front["variant"] == "update"].sort_values("real_cycles")
+    if len(up) < 3:
+        return out
+    n = np.concatenate([[0.0], up["real_cycles"].to_numpy(float)])
+    d = np.concatenate([[0.0], up["depth_max_mm"].to_numpy()])
+    bounds = [0.0, 3e4, 7e4, n[-1]]
+    rates = [(np.interp(b1, n, d) - np.interp(b0, n, d)) / (b1 - b0) * 1e4 for b0, b1 in zip(bounds, bounds[1:]) if b1 > b0]
+    shown = ", ".join(f"{r:.3g}" for r in rates)
+    peak = len(rates) == 3 and rates[1] > 1.5 * max(rates[0], rates[2])
+    out.append(f"- The converged life with profile update (`{config['evolution']['scheme']}` integrator, DESIGN 10) wears "
+               f"{shown} mm per 10^4 cycles in the paper's stages (paper: 0.73, 2.8, 0.56), {up['depth_max_mm'].iloc[-1]:.3g} "
+               f"mm after {n[-1]:,.0f} cycles. " + (
+                   "It has a stage II of faster wear, as the paper's." if peak else
+                   "It has no stage II of faster wear: the paper's stage II comes from its scheme, one explicit step of "
+                   "10^4 cycles far beyond the stability limit of the wear ODE (a few hundred cycles on the new wheel, "
+                   "tens on the worn tread), whose overshoot grooves the tread (variant paper_update)."))
+    late = up[up["real_cycles"] > 0.9 * n[-1]]
+    h = config["wear"]["hardness"]
+    if len(late) and late["p0_max_MPa"].max() * 1e6 > h:
+        out.append(f"- In the last tenth of the life the peak pressure reaches {late['p0_max_MPa'].max():.0f} MPa, above "
+                   f"the hardness {h * 1e-6:.0f} MPa, with {late['multi_patch_share'].mean():.0%} of the volume worn on "
+                   "two or more patches: the elastic contact on the grooved tread loads the groove's edges beyond what "
+                   "the steel carries; a pressure cap at the hardness (elastic-perfectly-plastic) is not modelled.")
+    return out
+
+
 def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
     """Where and why our figures differ from the paper's, with the numbers of this study."""
     out = ["## Where and why our figures differ from the paper's", ""]
@@ -521,6 +552,11 @@ def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
                    "by 100, is at most 0.061 mm per 10^4 cycles (the normal amplification only lowers the peak), but its "
                    "Table 2 reports 0.73 mm per 10^4 cycles in stage I. Our stage I rate is close to Table 2, so our "
                    "Table 1 depth is correspondingly higher than the paper's.")
+    life = it["scheme"].isin(["fixed", "adaptive", "rkc"]) if "scheme" in it.columns else pd.Series(False, it.index)
+    out += _life_story(it[life & (it["wheel"] == "front")], config)
+    it = it[~life]  # the paper scheme's iterations, under their own names or prefixed paper_
+    if len(it) and it["variant"].str.startswith("paper_").all():
+        it = it.assign(variant=it["variant"].str.slice(6))
     nu = it[(it["variant"] == "no_update") & (it["wheel"] == "front")]
     up = it[(it["variant"] == "update") & (it["wheel"] == "front")]
     if len(nu):
@@ -534,8 +570,9 @@ def _differences(it: pd.DataFrame, config: dict, folder: Path) -> str:
     elif len(up):
         out.append(_update_story(up, config))
     out += _spread_and_slip(it[it["wheel"] == "front"], config)
-    rear = it[it["wheel"] == "rear"]["depth_max"].max() if len(it) else 0.0
-    front = it[it["wheel"] == "front"]["depth_max"].max() if len(it) else 0.0
+    settled = it[it["variant"] == "no_update"] if (it["variant"] == "no_update").any() else it
+    rear = settled[settled["wheel"] == "rear"]["depth_max"].max() if len(settled) else 0.0
+    front = settled[settled["wheel"] == "front"]["depth_max"].max() if len(settled) else 0.0
     share = f" ({100 * rear / front:.2g} % of the front wheel's)" if front > 0 else ""
     out += [
         f"- The idle rear wheel wears {rear * 1e3:.2g} mm at most{share}: it only rolls against its rolling "

@@ -11,7 +11,7 @@ Sections (every field optional but those marked; units SI):
               "random"), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
-``[evolution]`` scheme ("paper", "fixed", "adaptive"), cycles, step, tolerance (m), max_step,
+``[evolution]`` scheme ("paper", "fixed", "adaptive", "rkc"), cycles, step, tolerance (m), max_step,
               resimulate, stride, probe, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
               paper_beside (DESIGN 10)
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
@@ -102,9 +102,10 @@ class EvolutionSection(_Section):
     """How the wear evolves over real cycles (DESIGN 10): the paper's iterations, or the
     profile ODE integrated with a fixed or an adaptive step (orchestrator.evolution)."""
 
-    scheme: Literal["paper", "fixed", "adaptive"] = Field(
+    scheme: Literal["paper", "fixed", "adaptive", "rkc"] = Field(
         "paper", description='"paper": [study] iterations of cycles_per_iteration cycles amplified by [wear] N_amp; '
-                             '"fixed" / "adaptive": the profile ODE in real cycles (orchestrator.evolution)')
+                             '"fixed" (Euler), "adaptive" (Heun-Euler, PI control), "rkc" (Runge-Kutta-Chebyshev, '
+                             'stabilised): the profile ODE in real cycles (orchestrator.evolution)')
     cycles: float = Field(150_000.0, ge=1.0, le=1e9, description="real cycles to integrate to (fixed, adaptive)")
     step: float = Field(100.0, ge=1.0, description="the fixed step, or the adaptive first step, real cycles")
     tolerance: float = Field(2.0e-6, gt=0.0, description="adaptive: local error per step, m of depth")

@@ -119,3 +119,51 @@ def test_roll_sum_keeps_the_volume_for_any_shift():
     # a wheel that comes back to the same angle every cycle wears the same cells every time
     same = roll_sum(grid, 0.0, 41.0, 0.0)
     assert same[10, 1] == pytest.approx(41.0) and same.sum() == pytest.approx(41.0)
+
+
+# ---- rkc: the damped second-order Runge-Kutta-Chebyshev method ---------------------------------
+
+
+def _rkc_amplification(s: int, z: float) -> float:
+    """R(z) of one RKC step on dy/dn = lam y, z = h lam, from the recurrence itself (eq. 2.4 of
+    Sommeijer, Shampine and Verwer 1997), written out for the scalar case."""
+    from orchestrator.evolution import rkc_coefficients
+
+    mu, nu, mut, gat = rkc_coefficients(s)
+    y0 = 1.0
+    y_prev2, y_prev = y0, y0 + mut[1] * z * y0
+    for j in range(2, s + 1):
+        y = (1 - mu[j] - nu[j]) * y0 + mu[j] * y_prev + nu[j] * y_prev2 + mut[j] * z * y_prev + gat[j] * z * y0
+        y_prev2, y_prev = y_prev, y
+    return y_prev
+
+
+@pytest.mark.parametrize("s", [2, 5, 10, 25])
+def test_rkc_is_stable_up_to_its_bound_and_second_order(s):
+    from orchestrator.evolution import rkc_bound
+
+    beta = rkc_bound(s)
+    assert beta == pytest.approx(2.0 / 3.0 * (s * s - 1) * (1 - 2.0 / 15.0 * 2.0 / 13.0), rel=0.02)  # Verwer et al.
+    zs = np.linspace(-beta, 0.0, 400)
+    assert max(abs(_rkc_amplification(s, z)) for z in zs) <= 1.0 + 1e-9
+    assert abs(_rkc_amplification(s, -1.5 * beta)) > 1.0  # past the bound the Chebyshev polynomial grows
+    for z in (1e-2, -1e-2):  # R(z) = exp(z) + O(z^3): second order
+        assert abs(_rkc_amplification(s, z) - math.exp(z)) < 0.2 * abs(z) ** 3
+
+
+def test_rkc_steps_far_beyond_eulers_limit_on_a_stiff_problem():
+    """dp/dn = -lam (p - target) with lam = 0.1 (Euler stable below 20 cycles): RKC takes steps of
+    hundreds of cycles with more stages and lands on the solution."""
+    lam, target = 1e-1, 1e-3
+    p, n, why, steps = run(linear(lam, target), 5000.0, scheme="rkc", step=1.0, tolerance=1e-9, max_step=1e4)
+    assert abs(p - target) < 1e-9
+    assert max(a.h for a in steps) > 20 * 2.0 / lam
+    assert all(a.h * lam <= __import__("orchestrator.evolution", fromlist=["rkc_bound"]).rkc_bound(a.stages) * 1.0001
+               for a in steps)
+
+
+def test_rkc_error_follows_the_tolerance_on_a_smooth_problem():
+    lam, target, end = 5e-4, 1e-3, 10000.0
+    errs = [abs(run(linear(lam, target), end, scheme="rkc", step=10.0, tolerance=tol, max_step=1e5)[0]
+                - exact(lam, target, end)) for tol in (1e-7, 1e-8, 1e-9)]
+    assert errs[0] > errs[1] > errs[2] and errs[2] < 1e-8
