@@ -8,6 +8,7 @@ each) in this process (workers = 0)."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import re
 from pathlib import Path
 
@@ -443,3 +444,30 @@ def test_fig7_shows_the_studys_n_whatever_n_the_first_update_ran_with(tmp_path):
     front = f_free[f_free["instance"] == "wear_front"]
     assert front["amplified"].sum() == pytest.approx(front["linear"].sum(), rel=1e-3)
     assert front["amplified"].max() < front["linear"].max()
+
+
+def test_a_variant_that_fails_stops_alone_and_the_other_finishes(monkeypatch, fmu_path, tmp_path):
+    """Issue 20: the update variant's FMU fails in iteration 2; the no_update variant runs its
+    three iterations, the study completes, and the tables and the result name the stopped
+    variant with the instance, the time and the status."""
+    original = runner.chunk_specs
+    lag = fmu_path(LAG)
+
+    def specs(study, variant, iteration, *args, **kwargs):
+        out = original(study, variant, iteration, *args, **kwargs)
+        if variant != "update" or iteration != 1:
+            return out
+        return [dataclasses.replace(s, system={**s.system, "instances": {
+            **s.system["instances"], "probe": {"fmu": lag, "parameters": {"tau": 0.1, "fail_at": 1.0}}}}) for s in out]
+
+    monkeypatch.setattr(runner, "chunk_specs", specs)
+    study = _study(tmp_path, study={"iterations": 3, "profile_update": "both"})
+    result = _run(study, write=True)
+    assert result.complete and set(result.stopped) == {"update"}
+    assert re.search(r"iteration 2, variant update, chunk 0: instance 'probe': fmi2DoStep returned Error at t = 1\.000",
+                     result.stopped["update"])
+    it = pd.read_parquet(study.output / "iterations.parquet")
+    assert sorted(it[it["variant"] == "no_update"]["iteration"].unique()) == [1, 2, 3]
+    assert sorted(it[it["variant"] == "update"]["iteration"].unique()) == [1]
+    meta = read_meta(study.output / "iterations.parquet")
+    assert meta["cranewear.complete"] == "true" and "'probe'" in json.loads(meta["cranewear.stopped"])["update"]
