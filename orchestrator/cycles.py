@@ -77,12 +77,6 @@ class CycleWear:
         return self.grid[wheel].mean(axis=0)
 
 
-def _grid(study: Study):
-    from components.wear.grid import TreadGrid
-
-    return TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
-
-
 def _wear_params(study: Study, profile, path: Path, wear_from: float) -> dict:
     """A wear instance that counts unamplified wear from ``wear_from`` (the evolution amplifies)."""
     p = study.wear_parameters(profile, seed=0, output_path=str(path), wear_from=wear_from)

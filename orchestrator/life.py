@@ -58,9 +58,7 @@ class LifeResult:
 def _kernel(study: Study, sigma: float, factor: float):
     from components.wear.amplify import gaussian_kernel
 
-    from .cycles import _grid
-
-    return {0: float(factor)} if sigma <= 0.0 else gaussian_kernel(factor, sigma, _grid(study).dy)
+    return {0: float(factor)} if sigma <= 0.0 else gaussian_kernel(factor, sigma, study.tread_grid().dy)
 
 
 class _Rates:
@@ -69,11 +67,9 @@ class _Rates:
     def __init__(self, study: Study, spec: LifeSpec, result: LifeResult):
         from components.wear.profile import smoothing_half_width
 
-        from .cycles import _grid
-
         self.study, self.spec, self.result = study, spec, result
         self.ev = study.evolution
-        self.grid = _grid(study)
+        self.grid = study.tread_grid()
         self.half = smoothing_half_width(self.grid, study.wear.smoothing)
         self.kernel = _kernel(study, spec.sigma, 1.0)
         self.kinematics = None
@@ -120,14 +116,15 @@ def _stats(cw: CycleWear, wheel: str, wearing_time: float) -> dict:
 def run_life(study: Study, spec: LifeSpec) -> LifeResult:
     """Integrate one variant to ``[evolution] cycles`` real cycles; an FMU failing stops it with
     its message, the steps before it kept."""
-    from .cycles import _grid
+    from components.wear.profile import UPDATE_LIMIT
+
     from .results import contact_statistics
 
     t0 = time.perf_counter()
     ev = study.evolution
     result = LifeResult(spec)
     rates = _Rates(study, spec, result)
-    grid = _grid(study)
+    grid = study.tread_grid()
     y = profile_positions(study.wheel.tread_width)
     acc = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
     phase = {w: 0.0 for w in WHEELS}
@@ -164,7 +161,7 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
                 "volume": cw1.stats[w]["volume"] * a.h, "volume_unamplified": cw1.stats[w]["volume"],
                 "volume_archard": cw1.stats[w]["volume_archard"], "volume_lost": 0.0,
                 "out_of_roundness": float((result.grids[w].max(axis=0) - mean).max()),
-                "update_exceeds_0_1mm": bool(inc.max() > 1e-4), "sigma_mm": spec.sigma * 1e3,
+                "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT), "sigma_mm": spec.sigma * 1e3,
                 **contact_statistics(_stats(cw1, w, wearing)),
                 "scheme": ev.scheme, "step_cycles": a.h, "error_estimate_m": a.error, "rejected": a.rejected,
                 "evaluation": cw1.path, "cycle_difference": cw1.difference, "multirate_mismatch": rates.mismatch,

@@ -150,7 +150,7 @@ def run_jump(study: Study, spec: JumpSpec) -> ChunkResult:
     result = ChunkResult(spec)
     t0 = time.perf_counter()
     count = study.study.cycles_per_iteration
-    g = _tread_grid(study)
+    g = study.tread_grid()
     try:
         cw = cosimulate(study, spec.profiles, stride=study.evolution.stride, probe=study.evolution.probe)
     except SimulationError as e:
@@ -461,12 +461,6 @@ def _volume_weighted(outs: list[dict], name: str) -> float:
     return float(sum(o[name] * o["volume_archard"] for o in outs) / total) if total > 0.0 else 0.0
 
 
-def _tread_grid(study: Study):
-    from components.wear.grid import TreadGrid
-
-    return TreadGrid(study.wheel.R0, study.wheel.tread_width, study.wear.cell)
-
-
 def sigma_of(study: Study, comb: dict[str, Any]) -> float:
     """The sigma of eq. (7) an iteration amplifies with, m: the study's, or with sigma =
     "measured" the wheel's wear-weighted spread of the contact position over the iteration (all
@@ -478,7 +472,7 @@ def _amplified_grid(study: Study, grid: np.ndarray, seed: int, n_amp: int, sigma
     """The iteration's wear grid amplified by n_amp (paper eq. 7 with sigma for "normal")."""
     from components.wear.amplify import amplify
 
-    amplified, _lost = amplify(grid, _tread_grid(study), AMPLIFICATIONS[study.wear.amplification], n_amp, sigma, seed)
+    amplified, _lost = amplify(grid, study.tread_grid(), AMPLIFICATIONS[study.wear.amplification], n_amp, sigma, seed)
     return amplified
 
 
@@ -486,7 +480,7 @@ def amplified_profile(study: Study, grid: np.ndarray, seed: int, n_amp: int, sig
     """The circumferential mean of an iteration's grid amplified by n_amp (the study's
     amplification, unsmoothed), at the profile points: Fig. 7's curve at the study's N whatever
     N an iteration ran with."""
-    return _tread_grid(study).at_profile_points(_amplified_grid(study, grid, seed, n_amp, sigma).mean(axis=0))
+    return study.tread_grid().at_profile_points(_amplified_grid(study, grid, seed, n_amp, sigma).mean(axis=0))
 
 
 def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, seed: int, sigma: float) -> np.ndarray:
@@ -495,7 +489,7 @@ def _increment(study: Study, grid: np.ndarray, profile: np.ndarray, n_amp: int, 
     measured one: each chunk's FMU amplified with its own)."""
     from components.wear.profile import profile_update
 
-    g = _tread_grid(study)
+    g = study.tread_grid()
     new = profile_update(g, _amplified_grid(study, grid, seed, n_amp, sigma), profile, study.wear.smoothing).wheel_dr_new
     return np.asarray(new) - profile
 

@@ -199,6 +199,12 @@ class Study:
         """The fixed sigma of eq. (7), m (0 with sigma = "measured": the wear FMU then uses its yc_std)."""
         return 0.0 if self.sigma_measured else float(self.wear.sigma)
 
+    def tread_grid(self):
+        """The wear FMU's 1 x 1 mm tread grid of this wheel (components.wear.grid.TreadGrid)."""
+        from components.wear.grid import TreadGrid
+
+        return TreadGrid(self.wheel.R0, self.wheel.tread_width, self.wear.cell)
+
     def crane_parameters(self) -> dict[str, float]:
         from components.crane import crane_parameters
 
