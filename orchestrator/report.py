@@ -520,9 +520,11 @@ def _life_story(front: pd.DataFrame, config: dict) -> list[str]:
                f"{shown} mm per 10^4 cycles in the paper's stages (paper: 0.73, 2.8, 0.56), {up['depth_max_mm'].iloc[-1]:.3g} "
                f"mm after {n[-1]:,.0f} cycles. " + (
                    "It has a stage II of faster wear, as the paper's." if peak else
-                   "It has no stage II of faster wear: the paper's stage II comes from its scheme, one explicit step of "
-                   "10^4 cycles far beyond the stability limit of the wear ODE (a few hundred cycles on the new wheel, "
-                   "tens on the worn tread), whose overshoot grooves the tread (variant paper_update)."))
+                   "It has no stage II of faster wear. The paper scheme's runaway (variant paper_update) is its "
+                   "scheme's: one explicit step of 10^4 cycles far beyond the stability limit of the wear ODE (a few "
+                   "hundred cycles on the new wheel, tens on the worn tread) grooves the tread. The life's multi-rate "
+                   "evaluation is not yet the brute force's model beyond 10,000 cycles (DESIGN 10.5): compare it with "
+                   "studies/brute_force.toml (`cranewear compare`)."))
     late = up[up["real_cycles"] > 0.9 * n[-1]]
     h = config["wear"]["hardness"]
     if len(late) and late["p0_max_MPa"].max() * 1e6 > h:
