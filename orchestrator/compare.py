@@ -44,13 +44,20 @@ class Curve:
         return np.interp(cycles, self.cycles, self.depth)
 
 
-def _label(config: dict, variant: str, n_amp: np.ndarray) -> str:
+def _label(config: dict, variant: str, n_amp: np.ndarray, scheme: str = "paper") -> str:
+    """A curve's legend: the study, the variant, and how its wear was extrapolated (the paper
+    scheme's amplification and N; a life's integrator and step sizes)."""
+    update = "without update" if "no_update" in variant else "with update"
+    if scheme != "paper":
+        sigma = f", eq. (7) sigma = {config['evolution']['sensitivity_sigma'] * 1e3:g} mm" if variant == "update_sigma" else ""
+        return (f"{config['study']['name']}: life ({scheme}), {update}{sigma}, steps {n_amp.min():,.0f}-"
+                f"{n_amp.max():,.0f} cycles")
     wear = config["wear"]
     mode = wear["amplification"]
     lo, hi = int(n_amp.min()), int(n_amp.max())
     n = f"N = {lo}" if lo == hi else f"N = {lo}-{hi}"
-    update = "with update" if variant == "update" else "without update"
-    return f"{config['study']['name']}: {update}, {mode} {n}"
+    scheme_text = "paper scheme, " if variant.startswith("paper_") else ""
+    return f"{config['study']['name']}: {scheme_text}{update}, {mode} {n}"
 
 
 def read_curves(folders: list[str | Path], wheel: str = "front") -> list[Curve]:
@@ -85,8 +92,9 @@ def read_curves(folders: list[str | Path], wheel: str = "front") -> list[Curve]:
             g = g.sort_values("iteration")
             cycles = np.concatenate([[0.0], g["real_cycles"].to_numpy(float)])
             depth = np.concatenate([[0.0], g["depth_max"].to_numpy(float)])
+            scheme = str(g["scheme"].iloc[0]) if "scheme" in g.columns and isinstance(g["scheme"].iloc[0], str) else "paper"
             curves.append(Curve(folder, config["study"]["name"], str(variant),
-                                _label(config, str(variant), g["amplification"].to_numpy()), cycles, depth))
+                                _label(config, str(variant), g["amplification"].to_numpy(), scheme), cycles, depth))
     if problems:
         raise ConfigError(problems, "cranewear compare")
     return curves
@@ -151,7 +159,7 @@ def write_comparison(folders: list[str | Path], out: str | Path, wheel: str = "f
     out.mkdir(parents=True, exist_ok=True)
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for k, c in enumerate(curves):
-        ax.plot(c.cycles, c.depth * 1e3, "o-" if c.variant == "update" else "s--", ms=3, color=f"C{k}", label=c.label)
+        ax.plot(c.cycles, c.depth * 1e3, "o-" if "no_update" not in c.variant else "s--", ms=3, color=f"C{k}", label=c.label)
     ax.axvline(cycles[-1], color="grey", lw=0.7, ls=":", label=f"common range: up to {cycles[-1]:,.0f} cycles")
     ax.set_xlabel("real work cycles")
     ax.set_ylabel(f"accumulated maximum wear depth ({wheel} wheel) / mm")

@@ -160,14 +160,14 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     stage_notes: list[str] = []
     for ax, wheel in zip(axes, ("front", "rear")):
         shade_paper_stages(ax, float(it[it["wheel"] == wheel]["real_cycles"].max()), per_it)
-        converged = it[(it["wheel"] == wheel) & ~it["variant"].str.startswith("paper_")]["depth_max_mm"]
+        lives = it[(it["wheel"] == wheel) & ~it["variant"].str.startswith("paper_")]["depth_max_mm"]
         for variant, g in it[it["wheel"] == wheel].groupby("variant"):
             g = g.sort_values("iteration")
             n = g["real_cycles"].to_numpy(float) / per_it  # = iterations, unless max_update lowered N
             z = g["depth_max_mm"].to_numpy()
             style = ("o-" if "no_update" not in variant else "s--") if len(g) < 40 else ("-" if "no_update" not in variant else "--")
             label = variant_label(variant, config)
-            if len(converged) and variant.startswith("paper_") and z.max() > 1.5 * converged.max():
+            if len(lives) and variant.startswith("paper_") and z.max() > 1.5 * lives.max():
                 label += f" (runs away: {z.max():.3g} mm at {n[int(np.argmax(z))] * per_it:,.0f} cycles)"
             ax.plot(n, z, style, ms=3, label=label)
             cycles = np.concatenate([[0.0], g["real_cycles"].to_numpy(float)])
@@ -189,8 +189,8 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
                 rows, note = table2_rows(wheel, variant, cycles, depth, study["stage_bounds"])
                 rates_lines += rows
                 stage_notes.append(note)
-        if len(converged) and it[it["wheel"] == wheel]["depth_max_mm"].max() > 1.5 * converged.max():
-            ax.set_ylim(0.0, 1.3 * max(converged.max(), limit * 1e3))  # a runaway curve is cut, its peak in the legend
+        if len(lives) and it[it["wheel"] == wheel]["depth_max_mm"].max() > 1.5 * lives.max():
+            ax.set_ylim(0.0, 1.3 * max(lives.max(), limit * 1e3))  # a runaway curve is cut, its peak in the legend
         ax.set_title(f"{wheel} wheel")
         ax.set_xlabel(f"real work cycles / {per_it:,} (= iterations at the full N)")
         ax.set_ylabel("accumulated maximum wear depth / mm")
@@ -250,9 +250,9 @@ def variant_label(variant: str, config: dict) -> str:
     n_amp = config["wear"]["N_amp"]
     base = {"update": "with profile update", "no_update": "without profile update"}
     if variant in base:
-        return base[variant] if scheme == "paper" else f"converged ({scheme}), {base[variant]}"
+        return base[variant] if scheme == "paper" else f"life ({scheme}), {base[variant]}"
     if variant == "update_sigma":
-        return f"converged, with update, eq. (7) sigma = {ev.get('sensitivity_sigma', 0.0) * 1e3:g} mm"
+        return f"life, with update, eq. (7) sigma = {ev.get('sensitivity_sigma', 0.0) * 1e3:g} mm"
     if variant.startswith("paper_"):
         return f"paper scheme N = {n_amp}, {base.get(variant[6:], variant[6:])}"
     return variant
@@ -503,7 +503,7 @@ def _spread_and_slip(front: pd.DataFrame, config: dict) -> list[str]:
 
 
 def _life_story(front: pd.DataFrame, config: dict) -> list[str]:
-    """What the converged life (orchestrator.evolution) shows against the paper's Fig. 8 and
+    """What the life (orchestrator.evolution) shows against the paper's Fig. 8 and
     Table 2, from its front-wheel rows: the rates by the paper's stages, whether there is a
     stage II, and the contact where the rate changes."""
     out: list[str] = []
@@ -516,7 +516,7 @@ def _life_story(front: pd.DataFrame, config: dict) -> list[str]:
     rates = [(np.interp(b1, n, d) - np.interp(b0, n, d)) / (b1 - b0) * 1e4 for b0, b1 in zip(bounds, bounds[1:]) if b1 > b0]
     shown = ", ".join(f"{r:.3g}" for r in rates)
     peak = len(rates) == 3 and rates[1] > 1.5 * max(rates[0], rates[2])
-    out.append(f"- The converged life with profile update (`{config['evolution']['scheme']}` integrator, DESIGN 10) wears "
+    out.append(f"- The life with profile update (`{config['evolution']['scheme']}` integrator, DESIGN 10) wears "
                f"{shown} mm per 10^4 cycles in the paper's stages (paper: 0.73, 2.8, 0.56), {up['depth_max_mm'].iloc[-1]:.3g} "
                f"mm after {n[-1]:,.0f} cycles. " + (
                    "It has a stage II of faster wear, as the paper's." if peak else
