@@ -304,5 +304,5 @@ def test_the_paper_study_integrates_the_life_and_runs_the_paper_scheme_beside():
     study = load_study(ROOT / "studies" / "paper.toml")
     ev = study.evolution
     assert ev.scheme == "adaptive" and ev.cycles == 150_000 and ev.paper_beside and ev.cycle_jump
-    assert ev.sigma == 0.0  # the converged curve is the brute force's model: no extra spread
+    assert ev.sigma == 0.0  # the life is the brute force's model: no extra spread
     assert study.wear.N_amp == 100 and study.study.max_update == 0.0  # the paper's own scheme beside it
