@@ -224,6 +224,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
 
     lines += _evolution_section(it, config, meta, folder, plt)
     paper_rows = it[it["scheme"].fillna("paper") == "paper"] if "scheme" in it.columns else it
+    lines += _jump_check(paper_rows, config)
     lines += ["## Iterations", "", _iteration_table(paper_rows), ""]
     it_all, it = it, paper_rows
     if "p0_max_MPa" in it.columns:
@@ -241,6 +242,27 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     path = folder / "report.md"
     write_text(path, "\n".join(lines))
     return path
+
+
+def _jump_check(rows: pd.DataFrame, config: dict) -> list[str]:
+    """The paper scheme's iterations done by the cycle jump whose last two co-simulated cycles
+    differ by more than ``[evolution] repeat_tolerance``: there the cycles do not repeat and the
+    jump is not what co-simulating every cycle gives (DESIGN 10.2)."""
+    if "evaluation" not in rows.columns:
+        return []
+    jumped = rows[(rows["evaluation"] == "jump") & (rows["wheel"] == "front")]
+    tol = config.get("evolution", {}).get("repeat_tolerance", math.inf)
+    bad = jumped[jumped["cycle_difference"] > tol]
+    if not len(bad):
+        return []
+    lines = ["## Cycle jump: cycles that do not repeat", "",
+             f"In {len(bad)} of {len(jumped)} iterations done by the cycle jump the last co-simulated cycle differed "
+             f"from the one before by more than `[evolution] repeat_tolerance` = {tol:g} of its largest depth "
+             f"(up to {bad['cycle_difference'].max():.3g}; variants {', '.join(sorted(bad['variant'].unique()))}, "
+             f"from {bad['real_cycles'].min():,.0f} real cycles): there the cycles do not repeat, and counting the "
+             "iteration's other cycles as repeats of the last is not what co-simulating them gives. Rerun those "
+             "iterations without the jump (`cycle_jump = false`).", ""]
+    return lines
 
 
 def variant_label(variant: str, config: dict) -> str:
