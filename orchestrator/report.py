@@ -196,7 +196,10 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
         ax.set_ylabel("accumulated maximum wear depth / mm")
         if it[it["wheel"] == wheel]["depth_max"].max() > 0.3 * limit:  # else the limit would flatten the curve
             ax.axhline(limit * 1e3, color="red", lw=0.8, ls="-.", label="wear limit")
-        legend(ax)
+        many = it["variant"].nunique() > 2  # many curves: the legend below the axes, not over the curves
+        legend(ax, **({"loc": "upper center", "bbox_to_anchor": (0.5, -0.15), "fontsize": 7} if many else {}))
+    if it["variant"].nunique() > 2:
+        fig.set_size_inches(11, 4 + 0.22 * (it["variant"].nunique() + 4))
     fig.tight_layout()
     save_figure(fig, folder / "fig8_iterations.png")
     plt.close(fig)
@@ -331,13 +334,13 @@ def _evolution_section(it: pd.DataFrame, config: dict, meta: dict, folder: Path,
     for v, g in life.groupby("variant"):
         g = g.sort_values("real_cycles")
         axes[0].semilogy(g["real_cycles"], g["step_cycles"], ".-", ms=2, lw=0.6, label=variant_label(v, config))
-        axes[1].plot(g["real_cycles"], g["p0_max_MPa"], ".-", ms=2, lw=0.6, label=variant_label(v, config))
+        axes[1].semilogy(g["real_cycles"], g["p0_max_MPa"], ".-", ms=2, lw=0.6, label=variant_label(v, config))
     axes[0].set_xlabel("real work cycles")
     axes[0].set_ylabel("accepted step / real cycles")
     axes[0].set_title("the integrator's steps (front wheel)")
     axes[1].axhline(config["wear"]["hardness"] * 1e-6, color="red", lw=0.8, ls="-.", label="hardness")
     axes[1].set_xlabel("real work cycles")
-    axes[1].set_ylabel("peak contact pressure p0 / MPa")
+    axes[1].set_ylabel("peak contact pressure p0 / MPa (log)")
     axes[1].set_title("front wheel: p0 of each step's first evaluation")
     for ax in axes:
         legend(ax)
