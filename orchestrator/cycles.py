@@ -114,7 +114,7 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     h = study.study.step
     motion = study.motion_parameters(first_cycle, probe + 1)
     plan = schedule(**motion)
-    starts = [math.ceil(float(t) / h - 1e-9) * h for t in plan.cycle_starts]
+    last_start = math.ceil(float(plan.cycle_starts[probe]) / h - 1e-9) * h  # on the step grid
     stop = math.ceil(plan.duration / h - 1e-9) * h
     tmp = Path(tempfile.mkdtemp(prefix="cycle-", dir=scratch))
     wear = {w: _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", float(plan.cycle_starts[probe - 1])) for w in WHEELS}
@@ -127,13 +127,12 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     master = Master(system)
     try:
         master.initialize()
-        master.run(stop=starts[probe])
+        master.run(stop=last_start)
         s_start = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
         run = master.run(stop=stop)
         stats = {w: _outputs(master, f"wear_{w}_last") for w in WHEELS}
         master.terminate()
-        frame = run.frame()
-        rows = frame  # the samples after the last cycle's start (a run records its start only at t = 0)
+        rows = run.frame()  # the samples after the last cycle's start (a run records its start only at t = 0)
         signals = {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}
         grids = {w: read_grid(tmp / f"wear_{w}_last.npy") for w in WHEELS}
         diff = _difference({w: read_grid(tmp / f"wear_{w}.npy").mean(axis=0) for w in WHEELS},
@@ -171,24 +170,26 @@ class _Wheel:
         self.roll = (ctypes.c_double * 2)()
 
     def step(self, t: float, h: float, kin: np.ndarray, s_roll: float) -> None:
+        """One replay step of the contact, then the wear; the first call that fails raises at
+        once (nothing more is called on an instance in error)."""
         c, w = self.c, self.w
-        for k in range(len(kin)):
-            self.kin[k] = kin[k]
-        calls = ((c, "fmi2SetReal", c.c_set_real(c.component, self.kin_vr, len(kin), self.kin)),
-                 (c, "fmi2DoStep", c.c_do_step(c.component, t, h, 1)),
-                 (c, "fmi2GetReal", c.c_get_real(c.component, self.src_vr, self.n, self.buf)),
-                 (c, "fmi2GetBoolean", c.c_get_boolean(c.component, self.slip_src, 1, self.slip)))
-        for inst, what, status in calls:
-            if status > 1:
-                raise SimulationError(inst.name, t, status, inst.log, what=what)
+        self.kin[:] = kin
         self.roll[0], self.roll[1] = s_roll, kin[1]
-        calls = ((w, "fmi2SetReal", w.c_set_real(w.component, self.dst_vr, self.n, self.buf)),
-                 (w, "fmi2SetBoolean", w.c_set_boolean(w.component, self.slip_dst, 1, self.slip)),
-                 (w, "fmi2SetReal", w.c_set_real(w.component, self.roll_vr, 2, self.roll)),
-                 (w, "fmi2DoStep", w.c_do_step(w.component, t, h, 1)))
-        for inst, what, status in calls:
-            if status > 1:
-                raise SimulationError(inst.name, t, status, inst.log, what=what)
+        _ok(c, t, "fmi2SetReal", c.c_set_real(c.component, self.kin_vr, len(kin), self.kin))
+        _ok(c, t, "fmi2DoStep", c.c_do_step(c.component, t, h, 1))
+        _ok(c, t, "fmi2GetReal", c.c_get_real(c.component, self.src_vr, self.n, self.buf))
+        _ok(c, t, "fmi2GetBoolean", c.c_get_boolean(c.component, self.slip_src, 1, self.slip))
+        _ok(w, t, "fmi2SetReal", w.c_set_real(w.component, self.dst_vr, self.n, self.buf))
+        _ok(w, t, "fmi2SetBoolean", w.c_set_boolean(w.component, self.slip_dst, 1, self.slip))
+        _ok(w, t, "fmi2SetReal", w.c_set_real(w.component, self.roll_vr, 2, self.roll))
+        _ok(w, t, "fmi2DoStep", w.c_do_step(w.component, t, h, 1))
+
+
+def _ok(inst, t: float, what: str, status: int) -> None:
+    """An FMI 2 call's status: Error or Fatal (above Warning) is a SimulationError naming the
+    instance, the time and the call."""
+    if status > 1:
+        raise SimulationError(inst.name, t, status, inst.log, what=what)
 
 
 class Replayer:

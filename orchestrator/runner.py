@@ -170,8 +170,7 @@ def run_jump(study: Study, spec: JumpSpec) -> ChunkResult:
         stats["volume_lost"] = 0.0
         stats["wearing_time"] = count * (cw.kinematics.h * len(cw.kinematics.signals[w]["N"]))
         stats["depth_profile"] = g.at_profile_points(grid.mean(axis=0))
-        sigma = float(stats["yc_std"]) if study.sigma_measured else study.sigma_fixed
-        inc = _increment(study, grid, spec.profiles[w], n_amp, seed, sigma)
+        inc = _increment(study, grid, spec.profiles[w], n_amp, seed, sigma_of(study, stats))
         stats["wheel_dr_new"] = spec.profiles[w] + inc
         stats["exceeds"] = bool(inc.max() > UPDATE_LIMIT)
         stats["cycle_difference"] = cw.difference
@@ -410,7 +409,7 @@ def life_variants(study: Study):
     ev = study.evolution
     if ev.scheme == "paper":
         return []
-    specs = [LifeSpec(v, v == "update", ev.sigma) for v in _update_variants(study)]
+    specs = [LifeSpec(v, updates(v), ev.sigma) for v in _update_variants(study)]
     if ev.sensitivity_sigma > 0.0 and study.study.profile_update in (True, "both"):
         specs.append(LifeSpec("update_sigma", True, ev.sensitivity_sigma))
     return specs
@@ -699,8 +698,8 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             if not running:
                 break
             specs: list = []
-            pair = [v for v in variants if updates(v)] and [v for v in variants if not updates(v)]
-            shared = it == 0 and len(running) == 2 and bool(pair)  # identical first iteration: run it once
+            # update and no_update (variants_of gives them as a pair): their first iteration is the same, run it once
+            shared = it == 0 and len(running) == 2
             for v in running:
                 if shared and not updates(v):
                     continue
