@@ -705,13 +705,13 @@ static void refresh_update(cw_instance *inst, wear_model *m) {
             smoothed[c] = mean[c];
             continue;
         }
-        for (o = -h; o <= h; o++) {
+        for (o = -h; o <= h; o++) {  /* the triangular window (h + 1 - |o|) / (h + 1)^2 */
             int j = c + o;
             if (j < 0) j = -1 - j;
             else if (j >= n_y) j = 2 * n_y - 1 - j;
-            sum += mean[j];
+            sum += (double)(h + 1 - abs(o)) * mean[j];
         }
-        smoothed[c] = sum / (2 * h + 1);
+        smoothed[c] = sum / ((double)(h + 1) * (h + 1));
     }
     for (k = 0; k < CW_N_wheel_dr_new; k++) {
         double d = at_point(m, smoothed, k);

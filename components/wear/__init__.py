@@ -56,7 +56,7 @@ VARIABLES = table(
     Variable("seed", "parameter", type="Integer", start=0,
              description="seed of the lateral shifts of the normal amplification (splitmix64)"),
     Variable("smoothing", "parameter", unit="m", start=0.0,
-             description="lateral moving-average window of the profile update (volume kept); 0 off"),
+             description="lateral smoothing window of the profile update (triangular, volume kept); 0 off"),
     Variable("wear_from", "parameter", unit="s", start=0.0,
              description="no wear is counted in steps ending at or before this time (a warm-up whose transients are not wear)"),
     Variable("volume_conserving", "parameter", type="Boolean", start=False,

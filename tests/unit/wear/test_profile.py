@@ -67,9 +67,29 @@ def test_smoothing_keeps_volume_and_flattens():
     assert h == 2
     out = smooth(profile, h)
     assert out.sum() == pytest.approx(profile.sum(), rel=1e-14)
-    assert out[28:33] == pytest.approx([1.0] * 5)
+    assert out[28:33] == pytest.approx(5.0 * np.array([1, 2, 3, 2, 1]) / 9.0)  # the triangle over 5 columns
     with pytest.raises(ValueError, match="smoothing"):
         smoothing_half_width(grid, 1.0)
+
+
+@pytest.mark.parametrize("h", [1, 2, 3, 6, 15])
+def test_smoothing_inverts_no_wavelength(h):
+    """The smoothing matrix (mirrored edges) is symmetric with eigenvalues in [0, 1], and in the
+    interior it multiplies a cosine of frequency f (per column) by the Fejer kernel
+    (sin(pi f L) / (L sin(pi f)))^2, L = h + 1: every lateral mode is damped, none turned round.
+    A moving average over 2h + 1 columns fails this (gain -0.23 on 5 columns' period, h = 3)."""
+    n = TreadGrid().n_y
+    matrix = np.column_stack([smooth(e, h) for e in np.eye(n)])
+    assert matrix == pytest.approx(matrix.T, abs=1e-15)
+    eig = np.linalg.eigvalsh(matrix)
+    assert eig.min() >= -1e-12 and eig.max() <= 1.0 + 1e-12
+    y = np.arange(n)
+    length = h + 1
+    for f in (0.1, 0.2, 1.0 / 3.0, 0.45):
+        out = smooth(np.cos(2.0 * np.pi * f * y), h)
+        fejer = (np.sin(np.pi * f * length) / (length * np.sin(np.pi * f))) ** 2
+        inner = slice(h, n - h)
+        assert out[inner] == pytest.approx(fejer * np.cos(2.0 * np.pi * f * y[inner]), abs=1e-12)
 
 
 def test_exceeding_one_tenth_mm_is_flagged():
