@@ -69,7 +69,8 @@ FMUS: dict[str, NativeSpec | CasadiSpec] = {
         "contact",
         "Wheel-rail contact: 60E1 rail, worn wheel, Hertz or Kik-Piotrowski patches, Kalker, strip-exact FASTSIM",
         "components.contact",
-        ("contact.c", "contact_geometry.c", "normal_table.c", "normal_contact.c", "strip_tangential.c"),
+        ("contact.c", "contact_geometry.c", "kalker.c", "normal_table.c", "normal_contact.c",
+         "strip_tangential.c"),
     ),
     "wear": NativeSpec(
         "wear",

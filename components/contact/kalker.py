@@ -1,11 +1,12 @@
 """Kalker's creepage coefficients C11, C22, C23 of the linear theory of rolling contact.
 
 Source: J.J. Kalker, *Three-Dimensional Elastic Bodies in Rolling Contact*, Kluwer 1990,
-Table E.3 (elliptic contact areas, nu = 0, 0.25, 0.5, 0.1 <= a/b <= 10) and the asymptotic
-expressions of appendix E for slender ellipses (first given in Kalker's 1967 thesis), in the
-form used by E.A.H. Vollebregt's CONTACT (``linrol``).  The table is read from
-``data/kalker_linear_coefficients.csv``, a copy of the project's reference data; the C kernel
-(``components/native/contact.c``) carries the same numbers.
+Table E.3 (elliptic contact areas, nu = 0, 0.25, 0.5, 0.1 <= a/b <= 10) and, beyond it, the
+asymptotic expressions of appendix E for slender ellipses (first given in Kalker's 1967 thesis),
+in the form of E.A.H. Vollebregt's CONTACT (``linrol`` in ``src/m_hertz.f90`` of
+github.com/eve70a/CONTACT, Apache 2.0), which also switches from the table to the asymptotes
+without a blend.  The table is read from ``data/kalker_linear_coefficients.csv``, a copy of the
+project's reference data; the C kernel (``components/native/kalker.c``) carries the same numbers.
 
 Linear theory (Kalker 1990): Fx = -G c^2 C11 xi, Fy = -G c^2 C22 eta - G c^3 C23 phi,
 c = sqrt(a b), a the semi-axis in the rolling direction, b the lateral one.
@@ -70,7 +71,16 @@ def _table_coefficients(a_over_b: float, nu: float) -> np.ndarray:
 
 
 def kalker_asymptotes(a_over_b: float, nu: float) -> np.ndarray:
-    """Kalker's slender-ellipse asymptotes (Kalker 1990 appendix E) for a/b -> 0 or a/b -> inf."""
+    """Kalker's slender-ellipse asymptotes (Kalker 1990 appendix E; Kalker 1967) for a/b -> 0 or inf.
+
+    With g = min(a/b, b/a) and Lambda = ln(16 / g^2), as in CONTACT's ``linrol``:
+
+    - a/b -> 0: C11 = pi^2 / (4 (1 - nu)), C22 = pi^2 / 4,
+      C23 = pi sqrt(g) / (3 (1 - nu)) (1 + nu (Lambda / 2 + ln 4 - 5));
+    - b/a -> 0: with S = Lambda - 2 nu and W = (1 - nu) Lambda + 2 nu,
+      C11 = 2 pi / (S g) (1 + (3 - ln 4) / S), C22 = 2 pi / (W g) (1 + (1 - nu) (3 - ln 4) / W),
+      C23 = 2 pi / (3 g^(3/2) ((1 - nu) Lambda - 2 + 4 nu)).
+    """
     if a_over_b <= 1.0:
         g = a_over_b
         c11 = math.pi ** 2 / (4.0 * (1.0 - nu))
@@ -90,19 +100,18 @@ def kalker_asymptotes(a_over_b: float, nu: float) -> np.ndarray:
 def kalker_coefficients(a_over_b: float, nu: float) -> tuple[float, float, float]:
     """(C11, C22, C23) for an elliptic patch with semi-axis ratio a/b and Poisson ratio nu.
 
-    Kalker 1990 Table E.3 inside 0.1 <= a/b <= 10; outside, Kalker's asymptotes (appendix E)
-    times a correction that is 1 in the slender limit and joins the table end continuously:
-    C = C_asym(g) * (1 + (r - 1) g / 0.1), g = min(a/b, b/a), r = C_table / C_asym at g = 0.1.
+    Kalker 1990 Table E.3 inside 0.1 <= a/b <= 10; outside, Kalker's asymptotes (appendix E,
+    ``kalker_asymptotes``) themselves, as CONTACT's ``linrol`` does.  The two do not meet at
+    the table's ends: the leading-order asymptotes are a few per cent off Kalker's numerical
+    values there, so the coefficients jump as a/b leaves the table (DESIGN 6.5; at nu = 0.3 by
+    -0.3, -2.2, -5.5 % in C11, C22, C23 at a/b = 0.1 and by -3.7, -2.2, -0.05 % at a/b = 10).
     """
     if not (math.isfinite(a_over_b) and a_over_b > 0.0):
         raise ValueError(f"a_over_b: must be a finite positive semi-axis ratio, got {a_over_b}")
     if not (math.isfinite(nu) and 0.0 <= nu <= 0.5):
         raise ValueError(f"nu: Poisson ratio must lie in [0, 0.5] (Kalker's table), got {nu}")
-    g = min(a_over_b, 1.0 / a_over_b)
-    if g >= TABLE_END:
+    if min(a_over_b, 1.0 / a_over_b) >= TABLE_END:
         c = _table_coefficients(a_over_b, nu)
     else:
-        end = TABLE_END if a_over_b < 1.0 else 1.0 / TABLE_END
-        ratio = _table_coefficients(end, nu) / kalker_asymptotes(end, nu)
-        c = kalker_asymptotes(a_over_b, nu) * (1.0 + (ratio - 1.0) * g / TABLE_END)
+        c = kalker_asymptotes(a_over_b, nu)
     return float(c[0]), float(c[1]), float(c[2])
