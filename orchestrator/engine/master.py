@@ -12,7 +12,8 @@ cleanly with its final values recorded.  FMI 2 log messages are formatted in C
 preallocated arrays: an upstream ``fmi2GetReal`` writes straight into the array that the
 downstream ``fmi2SetReal`` reads, so no value is copied in Python; Boolean connections between
 FMI 2 FMUs likewise (``fmi2GetBoolean`` into a C int buffer that ``fmi2SetBoolean`` reads).
-Other non-Real connections and recorded signals take a general path through fmpy's methods.
+Other non-Real connections and recorded signals take a general path through fmpy's methods:
+Integers, Booleans, Strings (text) and FMI 3 Binaries (bytes), connected and recorded.
 """
 
 from __future__ import annotations
@@ -132,17 +133,22 @@ class FmuInstance:
             self._call(f"set{t}", self._setter(t), vrs, vals, time=time)
 
     def get_values(self, names: Sequence[str], time: float = math.nan) -> list:
-        """Values by name; Strings as text (fmpy's FMI 2 getString gives the C bytes), arrays as
-        lists."""
+        """Values by name; Strings as text (fmpy's FMI 2 getString gives the C bytes, read as
+        UTF-8 as fmpy's FMI 3 getString does; other bytes are a SimulationError naming the
+        variable), Binaries as bytes (b"" for a null pointer, which fmpy gives as None), arrays
+        as lists."""
         out = []
         for n in names:
             t = self._accessor_type(n)
             var = self.info.variables[n]
             if var.shape:  # an FMI 3 array: the list of its elements, row-major
-                out.append(self._call(f"get{t}", self._getter(t), [var.vr], var.size, time=time))
+                values = self._call(f"get{t}", self._getter(t), [var.vr], var.size, time=time)
+                out.append([b"" if x is None else x for x in values] if t == "Binary" else values)
                 continue
             value = self._call(f"get{t}", self._getter(t), [var.vr], time=time)[0]
-            out.append(value.decode("utf-8") if t == "String" and isinstance(value, bytes) else value)
+            if t == "String" and isinstance(value, bytes):
+                value = self._call(f"get{t} (UTF-8 text of {n})", value.decode, "utf-8", time=time)
+            out.append(b"" if t == "Binary" and value is None else value)
         return out
 
     def _setter(self, t: str):
@@ -212,10 +218,16 @@ class FmuInstance:
 def _change(a, b) -> float:
     """Relative change between two exchanged values (absolute below 1); inf for any change
     of a non-numeric value."""
-    if isinstance(a, (bytes, str)) or isinstance(b, (bytes, str)):
+    if not (_numeric(a) and _numeric(b)):
         return 0.0 if a == b else math.inf
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     return float(np.max(np.abs(a - b) / np.maximum(1.0, np.maximum(np.abs(a), np.abs(b))), initial=0.0))
+
+
+def _numeric(value) -> bool:
+    """Whether an exchanged value (a scalar, or an FMI 3 array's list) is a number, not text or bytes."""
+    first = value[0] if isinstance(value, list) and value else value
+    return not isinstance(first, (bytes, str)) and first is not None
 
 
 class EndRequested(Exception):
@@ -504,23 +516,28 @@ class _Points:
         return self.stop if k >= self.k_end else self.start + k * self.step
 
 
-_NUMPY_TYPE = {"float64": float, "int64": np.int64, "uint64": np.uint64, "bool": bool}
+_NUMPY_TYPE = {"float64": float, "int64": np.int64, "uint64": np.uint64, "bool": bool, "string": object,
+               "binary": object}
 
 
 class _MemoryRecorder:
-    """Rows kept in memory: as floats (``array``) and, when some column is not Real, also with
-    each column's own type (``typed``: Integers exact, Booleans as bool)."""
+    """Rows kept in memory: as floats (``array``; a String or Binary column NaN) and, when some
+    column is not Real, also with each column's own type (``typed``: Integers exact, Booleans as
+    bool, Strings as str, Binaries as bytes)."""
 
     def __init__(self, columns, types):
         self.columns = columns
         self.types = types
         self.blocks: list[np.ndarray] = []
         self.rows: list | None = None if all(t == "float64" for t in types) else []
+        self.numeric = [t not in ("string", "binary") for t in types]
 
     def write(self, rows) -> None:
-        self.blocks.append(np.array(rows, dtype=float, ndmin=2))
         if self.rows is not None:
             self.rows.extend(rows)
+            if not all(self.numeric):
+                rows = [[x if keep else math.nan for keep, x in zip(self.numeric, r)] for r in rows]
+        self.blocks.append(np.array(rows, dtype=float, ndmin=2))
 
     def array(self) -> np.ndarray:
         return np.concatenate(self.blocks) if self.blocks else np.empty((0, len(self.columns)))
@@ -561,12 +578,14 @@ class _GeneralLoop:
             self.links.setdefault(si, []).append((sv, di, dv))
         self.signals = [r.split(".", 1) for r in spec.record.signals]
         self.record_columns = record_columns(master.system, spec.record.signals)
-        self.casts = [{"float64": float, "bool": bool}.get(t, int) for t in record_types(master.system, self.record_columns)[1:]]
+        keep = lambda x: x  # noqa: E731  (text and bytes as the FMU gave them; None is a null in Parquet)
+        self.casts = [{"float64": float, "bool": bool, "string": keep, "binary": keep}.get(t, int)
+                      for t in record_types(master.system, self.record_columns)[1:]]
         self.jacobi = spec.scheme == "jacobi"
         self.steps_done = 0
 
     def record_row(self, t: float) -> list[list]:
-        """One row [t, values...], each value of its column's type (float, int, bool)."""
+        """One row [t, values...], each value of its column's type (float, int, bool, str, bytes)."""
         row = [t]
         for i, v in self.signals:
             value = self.m.instances[i].get_values([v], time=t)[0]
@@ -580,7 +599,8 @@ class _GeneralLoop:
             if di in ended:
                 continue
             value = inst.get_values([sv], time=t)[0]
-            finite = math.isfinite(value) if isinstance(value, float) else not isinstance(value, list) or np.all(np.isfinite(value))
+            finite = (math.isfinite(value) if isinstance(value, float) else
+                      not isinstance(value, list) or not _numeric(value) or np.all(np.isfinite(value)))
             if not finite:
                 raise SimulationError(inst.name, t, f"non-finite output {sv} = {value}", inst.log, what="output")
             self.m.instances[di].set_values({dv: value}, time=t)

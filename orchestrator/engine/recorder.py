@@ -1,5 +1,8 @@
 """Recorded signals streamed into a Parquet file as pyarrow record batches.
 
+Each column in its type: float64, int64, uint64, bool, string (Parquet UTF-8 text: an FMU's
+String) and binary (Parquet bytes: an FMI 3 Binary, zero bytes and all).
+
 Memory stays bounded for long runs: rows arrive in blocks from the master and are written as
 they come.  The resolved configuration goes into the file's key-value metadata when the file
 is opened; whether the run completed (and its error, or why it ended early) is added when it is
@@ -34,14 +37,15 @@ class ParquetRecorder:
         self.rows = 0
 
     def open(self, columns: list[str], types: list[str] | None = None) -> None:
-        """Columns and their types (float64 by default; int64, uint64, bool)."""
+        """Columns and their types (float64 by default; int64, uint64, bool, string, binary)."""
         self.columns = list(columns)
         from .files import temporary
 
         self.types = list(types or ["float64"] * len(columns))
         meta = {b"cranewear.config": json.dumps(self.metadata, default=str).encode()}
         meta.update({k.encode(): v.encode() for k, v in self.key_values.items()})
-        arrow = {"float64": pa.float64(), "int64": pa.int64(), "uint64": pa.uint64(), "bool": pa.bool_()}
+        arrow = {"float64": pa.float64(), "int64": pa.int64(), "uint64": pa.uint64(), "bool": pa.bool_(),
+                 "string": pa.string(), "binary": pa.binary()}
         self.schema = pa.schema([pa.field(c, arrow[t]) for c, t in zip(columns, self.types)], metadata=meta)
         self._typed = any(t != "float64" for t in self.types)
         self.path.parent.mkdir(parents=True, exist_ok=True)

@@ -80,7 +80,7 @@ _TYPE_OF = {
 class VarInfo:
     name: str
     vr: int
-    type: str  # Real, Integer, Boolean, String
+    type: str  # Real, Integer, Boolean, String, Binary (FMI 3)
     causality: str
     variability: str
     unit: str
@@ -99,7 +99,9 @@ class VarInfo:
 
 def column_type(var: VarInfo) -> str:
     """The type a recorded variable's column has: float64, int64 (uint64 for an FMI 3 UInt64,
-    which int64 cannot hold), bool."""
+    which int64 cannot hold), bool, string (UTF-8 text), binary (an FMI 3 Binary's bytes)."""
+    if var.type in ("String", "Binary"):
+        return var.type.lower()
     if var.type == "Boolean":
         return "bool"
     if var.type == "Integer":
@@ -380,8 +382,6 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
         (si, sv), (di, dv) = ends["src"], ends["dst"]
         if sv.type != dv.type:
             problems.append(f"{place}: type mismatch: {c.src} is {sv.type}, {c.dst} is {dv.type}")
-        elif sv.type == "Binary":
-            problems.append(f"{place}: Binary connections are not supported ({c.src} -> {c.dst})")
         if sv.shape != dv.shape:
             problems.append(f"{place}: shape mismatch: {c.src} is {sv.describe()}, {c.dst} is {dv.describe()}")
         if not _same_unit(sv.unit, dv.unit):
@@ -405,8 +405,6 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
             problems.append(f"{place}: unknown instance {parts[0]!r}")
         elif parts[0] in fmus and parts[1] not in fmus[parts[0]].variables:
             problems.append(f"{place}: unknown variable {parts[1]!r} of instance {parts[0]!r}")
-        elif parts[0] in fmus and fmus[parts[0]].variables[parts[1]].type in ("String", "Binary"):
-            problems.append(f"{place}: {fmus[parts[0]].variables[parts[1]].type} variables cannot be recorded")
     dup = {s for s in spec.record.signals if spec.record.signals.count(s) > 1}
     if dup:
         problems.append(f"{where}record.signals: recorded twice: {sorted(dup)}")

@@ -274,3 +274,34 @@ def test_an_fmi2_string_connection_carries_text(vendor):
         assert m.get("b.label") == "wheel 3, grüner Lauf"
     finally:
         m.free()
+
+
+def test_an_fmi2_string_output_is_recorded_as_text_in_memory_and_in_parquet(vendor, tmp_path):
+    """Issue 18 item 3 (recording a String was refused); label = label_in from the first step on."""
+    import pyarrow.parquet as pq
+
+    text = "Rad 3 – grüner Lauf, 車輪 🚧"
+    raw = {"instances": {"a": {"fmu": vendor["vendor_edge2"], "parameters": {"label_in": text}}},
+           "step": H, "stop": 3 * H, "record": {"signals": ["a.label", "a.y"]}}
+    assert simulate(raw).frame()["a.label"].tolist() == ["", text, text, text]
+    path = tmp_path / "label.parquet"
+    simulate(raw, recorder=ParquetRecorder(path))
+    table = pq.read_table(path)
+    assert [str(t) for t in table.schema.types] == ["double", "string", "double"]
+    assert table["a.label"].to_pylist() == ["", text, text, text]
+
+
+def test_an_fmi2_string_that_is_not_utf8_is_a_simulation_error_naming_it(vendor):
+    """FMI 2 Strings are UTF-8; bytes that are not (set here through the C call) name the variable."""
+    import ctypes
+
+    m = Master({"instances": {"a": {"fmu": vendor["vendor_edge2"]}}, "step": H, "stop": 2 * H,
+                "record": {"signals": ["a.label"]}})
+    try:
+        m.initialize()
+        a = m.instances["a"]
+        a.fmu.fmi2SetString(a.component, (ctypes.c_uint * 1)(a.vr("label_in")), 1, (ctypes.c_char_p * 1)(b"\xff\xfe"))
+        with pytest.raises(SimulationError, match=r"UTF-8 text of label"):
+            m.run()
+    finally:
+        m.free()

@@ -1,7 +1,8 @@
 """FMI 3 arrays and the non-Real types through the master, with the hand-written vendor FMUs
 (tests/fmu/third_party): array connections, parameters and recording against the element-wise
-recurrence, scalar-array and Binary mismatches refused by the check, Integers beyond 2^53
-recorded exactly, Booleans as bool, in memory and in Parquet."""
+recurrence, scalar-array mismatches and Binary parameters refused by the check, Integers beyond
+2^53 recorded exactly, Booleans as bool, Binary and String connections carried and recorded
+byte for byte (zero bytes, non-ASCII text), in memory and in Parquet."""
 
 from __future__ import annotations
 
@@ -59,7 +60,6 @@ def test_the_check_refuses_array_and_binary_mismatches(vendor):
         "connections[1]: shape mismatch: f.y is a scalar, g.u_vec is an array of shape (3,)",
         "connections[1].dst: input g.u_vec is already connected by connections[0]",
         "connections[2]: shape mismatch: f.y_vec is an array of shape (3,), g.u is a scalar",
-        "record.signals[2]: Binary variables cannot be recorded",
     ])
 
 
@@ -95,3 +95,54 @@ def test_binary_outputs_are_read_as_bytes(vendor):
         assert m.get("f.blob") == b"step 3"
     finally:
         m.free()
+
+
+#: f's Binary key: zero bytes, a byte that is no UTF-8, and the UTF-8 of "é"
+KEY = b"\x00\xff\x00\xc3\xa9\x00"
+#: f's String label_in: Latin, Greek, CJK and a character beyond the BMP
+LABEL = "Rad 3, grüner Lauf: μ = 0.3, 車輪 🚧"
+
+
+def _binary_pair(vendor, scheme):
+    """f.blob ("step <n>" + key) into g.blob_in, f.label into g.label_in, FMI 3 to FMI 3."""
+    return {"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"label_in": LABEL}},
+                          "g": {"fmu": vendor["vendor_lag3"]}},
+            "connections": [{"src": "f.blob", "dst": "g.blob_in"}, {"src": "f.label", "dst": "g.label_in"}],
+            "step": H, "stop": 0.04, "scheme": scheme, "record": {"signals": ["f.blob", "g.blob", "f.label", "g.label"]}}
+
+
+def _expected_pair(scheme):
+    """The rows the vendor FMU's definition gives (blob = "step <n>" + key + blob_in and label =
+    label_in as sampled at the last doStep): g samples f's output of the same step (Gauss-Seidel)
+    or of the step before (Jacobi); before its first step g has sampled nothing."""
+    lag = 1 if scheme == "jacobi" else 0
+    f_blob = [b"step %d" % k + KEY for k in range(5)]
+    g_blob = [b"step 0"] + [b"step %d" % k + f_blob[k - lag] for k in range(1, 5)]
+    f_label = [""] + [LABEL] * 4
+    g_label = [""] * (1 + lag) + [LABEL] * (4 - lag)
+    return f_blob, g_blob, f_label, g_label
+
+
+@pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
+def test_binary_and_string_connections_between_fmi3_fmus_are_recorded_byte_for_byte(vendor, scheme):
+    """Issue 18 item 3: Binary connections and String / Binary recording were refused."""
+    f_blob, g_blob, f_label, g_label = _expected_pair(scheme)
+    result = simulate(_binary_pair(vendor, scheme), parameters={"f": {"key": KEY}})
+    frame = result.frame()
+    assert list(frame.columns) == ["time", "f.blob", "g.blob", "f.label", "g.label"]
+    assert frame["f.blob"].tolist() == f_blob
+    assert frame["g.blob"].tolist() == g_blob
+    assert frame["f.label"].tolist() == f_label
+    assert frame["g.label"].tolist() == g_label
+    assert np.isnan(result.data[:, 1:]).all()  # the float view has no value for text and bytes
+
+
+def test_string_and_binary_columns_in_parquet(vendor, tmp_path):
+    path = tmp_path / "pair.parquet"
+    simulate(_binary_pair(vendor, "gauss-seidel"), recorder=ParquetRecorder(path), parameters={"f": {"key": KEY}})
+    table = pq.read_table(path)
+    assert [str(t) for t in table.schema.types] == ["double", "binary", "binary", "string", "string"]
+    f_blob, g_blob, f_label, g_label = _expected_pair("gauss-seidel")
+    assert table["f.blob"].to_pylist() == f_blob and table["g.blob"].to_pylist() == g_blob
+    assert table["f.label"].to_pylist() == f_label and table["g.label"].to_pylist() == g_label
+    assert table["g.blob"].to_pylist()[-1].count(0) == 3  # the key's zero bytes, none dropped or added
