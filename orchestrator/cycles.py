@@ -43,6 +43,8 @@ KINEMATICS = (*CRANE_TO_CONTACT, "s_roll")
 #: mast swinging out), the wheels roll less than 0.1 mm per second and wear nothing measurable
 #: (tests/integration/test_cycles.py: the replay's volume within 2e-3 of the co-simulation's).
 V_STANDSTILL = 1e-4
+#: Wear FMU outputs that sum over the counted cycles (the others are means or extremes).
+PER_CYCLE_STATS = ("volume", "volume_archard", "gross_slip_time", "volume_gross_slip", *(f"volume_region[{k}]" for k in range(4)))
 #: Wear FMU outputs of an evaluation (orchestrator.runner.WEAR_OUTPUTS, less the totals).
 STAT_OUTPUTS = ("volume", "volume_archard", "depth_max_cell", "p0_max", "p0_mean", "a_mean", "b_mean",
                 "multi_patch_share", "yc_mean", "yc_std", "gross_slip_time", "volume_gross_slip",
@@ -88,19 +90,21 @@ def _outputs(master, name: str) -> dict[str, float]:
     return {k: float(master.get(f"{name}.{k}")) for k in STAT_OUTPUTS}
 
 
-def _difference(both: dict[str, np.ndarray], last: dict[str, np.ndarray]) -> float:
-    """Largest change of any wheel's circumferential-mean wear from the cycle before the last to
-    the last, over the cycle's largest depth on any wheel (``both`` counts the two cycles)."""
+def _difference(counted: dict[str, np.ndarray], last: dict[str, np.ndarray], cycles: int = 2) -> float:
+    """Largest difference of any wheel's circumferential-mean wear in the last cycle from the
+    mean of the cycles before it, over the cycle's largest depth on any wheel (``counted`` sums
+    the last ``cycles`` cycles; with two, the last against the one before)."""
     top = max(float(np.max(np.abs(v))) for v in last.values())
-    change = max(float(np.max(np.abs(last[w] - (both[w] - last[w])))) for w in last)
+    change = max(float(np.max(np.abs(last[w] - (counted[w] - last[w]) / (cycles - 1)))) for w in last)
     return change / top if top > 0.0 else 0.0
 
 
 def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, probe: int = 2,
-               first_cycle: int = 0, scratch: Path | None = None) -> CycleWear:
+               first_cycle: int = 0, scratch: Path | None = None, mean: int = 1) -> CycleWear:
     """Co-simulate a warm-up cycle and ``probe`` >= 2 cycles on ``profiles`` (wheel -> radius
-    loss at the profile points); the last cycle's wear, its difference from the one before and
-    its kinematics (module docstring).  An FMU failing raises its SimulationError."""
+    loss at the profile points); the wear of the last cycle, or the mean of the last ``mean``
+    cycles, its spread and its kinematics (module docstring).  An FMU failing raises its
+    SimulationError."""
     from components.motion import schedule
     from components.wear.grid import read_grid
 
@@ -110,14 +114,18 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
 
     if probe < 2:
         raise ValueError(f"probe = {probe}: the cycle jump compares two cycles at least")
+    if not 1 <= mean <= probe:
+        raise ValueError(f"mean = {mean}: between 1 and probe = {probe} cycles")
     t0 = time.perf_counter()
     h = study.study.step
     motion = study.motion_parameters(first_cycle, probe + 1)
     plan = schedule(**motion)
-    last_start = math.ceil(float(plan.cycle_starts[probe]) / h - 1e-9) * h  # on the step grid
+    counted = max(mean, 2)  # the wear instance that counts more than the last cycle
+    first = probe + 1 - counted
+    starts = [math.ceil(float(plan.cycle_starts[c]) / h - 1e-9) * h for c in range(first, probe + 1)]  # on the step grid
     stop = math.ceil(plan.duration / h - 1e-9) * h
     tmp = Path(tempfile.mkdtemp(prefix="cycle-", dir=scratch))
-    wear = {w: _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", float(plan.cycle_starts[probe - 1])) for w in WHEELS}
+    wear = {w: _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", float(plan.cycle_starts[first])) for w in WHEELS}
     last = {f"wear_{w}_last": _wear_params(study, profiles[w], tmp / f"wear_{w}_last.npy", float(plan.cycle_starts[probe]))
             for w in WHEELS}
     record = [f"crane.{k}_{w}" for w in WHEELS for k in KINEMATICS]
@@ -127,22 +135,51 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     master = Master(system)
     try:
         master.initialize()
-        master.run(stop=last_start)
-        s_start = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
-        run = master.run(stop=stop)
-        stats = {w: _outputs(master, f"wear_{w}_last") for w in WHEELS}
+        recorded = starts[-mean:]
+        master.run(stop=recorded[0])
+        cycles = []  # per recorded cycle: its s_roll at the start and its samples (a run records its start only at t = 0)
+        for c, end in enumerate(recorded):
+            start_roll = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
+            rows = master.run(stop=recorded[c + 1] if c + 1 < len(recorded) else stop).frame()
+            cycles.append((start_roll, {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}))
+        s_end = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
+        stats = {w: _outputs(master, f"wear_{w}" if mean > 1 else f"wear_{w}_last") for w in WHEELS}
         master.terminate()
-        rows = run.frame()  # the samples after the last cycle's start (a run records its start only at t = 0)
-        signals = {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}
-        grids = {w: read_grid(tmp / f"wear_{w}_last.npy") for w in WHEELS}
-        diff = _difference({w: read_grid(tmp / f"wear_{w}.npy").mean(axis=0) for w in WHEELS},
-                           {w: g.mean(axis=0) for w, g in grids.items()})
-        roll = {w: float(signals[w]["s_roll"][-1]) - s_start[w] for w in WHEELS}
+        counted_grids = {w: read_grid(tmp / f"wear_{w}.npy") for w in WHEELS}
+        last_grids = {w: read_grid(tmp / f"wear_{w}_last.npy") for w in WHEELS}
     finally:
         master.free()
         shutil.rmtree(tmp, ignore_errors=True)
-    kin = Kinematics(stride * h, 1, {w: {**signals[w], "s_start": np.array([s_start[w]])} for w in WHEELS})
+    diff = _difference({w: g.mean(axis=0) for w, g in counted_grids.items()},
+                       {w: g.mean(axis=0) for w, g in last_grids.items()}, counted)
+    if mean > 1:
+        grids = {w: g / mean for w, g in counted_grids.items()}
+        for st in stats.values():
+            for k in PER_CYCLE_STATS:
+                st[k] /= mean
+    else:
+        grids = last_grids
+    s_start = cycles[0][0]
+    roll = {w: (s_end[w] - s_start[w]) / mean for w in WHEELS}
+    kin = Kinematics(stride * h, 1, {w: {**_mixture([(r[w], sig[w]) for r, sig in cycles], s_start[w]),
+                                         "s_start": np.array([s_start[w]])} for w in WHEELS})
     return CycleWear(grids, stats, roll, "cosim", diff, kin, time.perf_counter() - t0, probe + 1, stop)
+
+
+def _mixture(cycles: list[tuple[float, dict[str, np.ndarray]]], s_start: float) -> dict[str, np.ndarray]:
+    """One cycle's record made of several cycles' (start s_roll, samples every stride H from the
+    cycle's start): sample k from cycle k mod M, so that a replay of one cycle's length samples
+    all M (each cycle every M strides, the cycles interleaved); s_roll taken relative to its own
+    cycle's start and put after ``s_start``, so each sample's arc is its own cycle's.  One cycle
+    is its own record."""
+    if len(cycles) == 1:
+        return cycles[0][1]
+    m = len(cycles)
+    n = min(len(sig["N"]) for _, sig in cycles)
+    pick = np.arange(n) % m
+    out = {k: np.array([cycles[c][1][k][i] for i, c in enumerate(pick)]) for k in KINEMATICS}
+    out["s_roll"] = s_start + np.array([cycles[c][1]["s_roll"][i] - cycles[c][0] for i, c in enumerate(pick)])
+    return out
 
 
 #: Contact outputs the wear reads (crane_system.wear_connections), in the order they are copied.
@@ -248,8 +285,7 @@ class Replayer:
         master.terminate()  # writes the grids
         grids = {w: read_grid(self.tmp / f"wear_{w}.npy") / kin.cycles for w in WHEELS}
         for s in stats.values():
-            for k in ("volume", "volume_archard", "gross_slip_time", "volume_gross_slip",
-                      *(f"volume_region[{i}]" for i in range(4))):
+            for k in PER_CYCLE_STATS:
                 s[k] /= kin.cycles
         roll = {w: (float(kin.signals[w]["s_roll"][-1]) - float(kin.signals[w]["s_start"][0])) / kin.cycles
                 for w in WHEELS}

@@ -91,7 +91,7 @@ class _Rates:
             ev.resimulate <= 0 or n - self.last_cosim >= ev.resimulate * (1.0 - 1e-9)))
         counts = self.result.evaluations
         if due:
-            cw = cosimulate(self.study, p, stride=ev.stride, probe=ev.probe, scratch=self.scratch)
+            cw = cosimulate(self.study, p, stride=ev.stride, probe=ev.probe, scratch=self.scratch, mean=ev.mean_cycles)
             self.result.cosimulated_cycles += cw.simulated
             self.result.sim_time += cw.sim_time
             dp = self.per_cycle(cw)

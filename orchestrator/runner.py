@@ -151,8 +151,9 @@ def run_jump(study: Study, spec: JumpSpec) -> ChunkResult:
     t0 = time.perf_counter()
     count = study.study.cycles_per_iteration
     g = study.tread_grid()
+    ev = study.evolution
     try:
-        cw = cosimulate(study, spec.profiles, stride=study.evolution.stride, probe=study.evolution.probe)
+        cw = cosimulate(study, spec.profiles, stride=ev.stride, probe=ev.probe, mean=ev.mean_cycles)
     except SimulationError as e:
         result.error = str(e)
         return result

@@ -12,7 +12,7 @@ Sections (every field optional but those marked; units SI):
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
 ``[evolution]`` scheme ("paper", "fixed", "adaptive", "rkc"), cycles, step, tolerance (m), max_step,
-              resimulate, stride, probe, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
+              resimulate, stride, probe, mean_cycles, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
               paper_beside (DESIGN 10)
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma (m, or "measured"), seed, smoothing, volume_conserving, hardness, k1..k4,
@@ -113,7 +113,9 @@ class EvolutionSection(_Section):
     resimulate: float = Field(5000.0, ge=0.0, description="real cycles between co-simulations of the crane (multi-rate; "
                                                           "0: every evaluation co-simulated)")
     stride: int = Field(20, ge=1, le=200, description="communication steps per replay step")
-    probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last one counts")
+    probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last mean_cycles count")
+    mean_cycles: int = Field(1, ge=1, le=20, description="the last co-simulated cycles whose mean is an evaluation and "
+                                                        "its replayed record (<= probe)")
     repeat_tolerance: float = Field(2.0e-3, gt=0.0, description="largest change of a cycle's wear from the one before, "
                                                                 "relative to its largest depth, for the cycle jump")
     cycle_jump: bool = Field(False, description='"paper" scheme: after its first iteration co-simulate the probe cycles '
@@ -428,7 +430,10 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
                             f"{' x 2 variants' if n_variants == 2 else ''} = {total:,} simulated work cycles, more than "
                             f"{MAX_SIMULATED_CYCLES:,} (about {total * 0.2 / 3600:,.0f} h at 0.2 s per cycle); "
                             "raise [wear] N_amp instead")
-    e = checkable("evolution", "scheme", "cycle_jump")
+    e = checkable("evolution", "scheme", "cycle_jump", "probe", "mean_cycles")
+    if e is not None and e.mean_cycles > e.probe:
+        problems.append(f"[evolution] mean_cycles: {e.mean_cycles} cycles averaged, but only probe = {e.probe} are "
+                        "co-simulated after the warm-up; mean_cycles <= probe")
     if e is not None and motion.get("placement") == PLACEMENTS["random"]:
         if e.scheme != "paper":
             problems.append(f"[evolution] scheme: {e.scheme!r} co-simulates one cycle per evaluation and counts the rest "

@@ -131,8 +131,8 @@ def fastsim(a: float, b: float, normal_force: float, mu: float, shear_modulus: f
     total_area = float(np.sum(2.0 * half_length * dy_strip))
     strip_vs = np.divide(power_sum, traction_sum, out=np.zeros(n_strips), where=traction_sum > 0.0)
     strip_p = p_hertz0 * np.sqrt(np.maximum(bound_lateral, 0.0))
-    tangential = math.hypot(Fx, Fy)
-    v_slide = P_fric / tangential if tangential > 0.0 else 0.0
+    traction = float(np.sum(traction_sum) * dy_strip)
+    v_slide = P_fric / traction if traction > 0.0 else 0.0
     if not forward:
         Fx, Fy = -Fx, -Fy
         work, strip_p, strip_vs = work[::-1], strip_p[::-1], strip_vs[::-1]

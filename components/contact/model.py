@@ -193,9 +193,9 @@ class ContactModel:
         P_fric = sum(r.P_fric for r in results)
         area = sum(q.area for q in patches)
         slip = sum(r.slip_fraction * q.area for r, q in zip(results, patches)) / area
-        tangential = math.hypot(Fx, Fy)
+        traction = sum(float(np.sum(r.strip_traction * q.w)) for r, q in zip(results, patches))
         return TangentialSum(Fx, Fy, sum(r.Mz for r in results), slip, P_fric,
-                             P_fric / tangential if tangential > 0.0 else 0.0, tuple(results), J)
+                             P_fric / traction if traction > 0.0 else 0.0, tuple(results), J)
 
     def evaluate(self, N: float, V: float, omega: float, dy: float, yaw: float, eta: float) -> dict[str, float]:
         """FMU outputs (name -> value, Booleans as bool) for one set of inputs (DESIGN 3.4): N (N),

@@ -831,13 +831,13 @@ def strip_tangential(y, w, xl, p_peak, q_peak, L1: float, L2: float, L3: float, 
         out["fy"][j] = sign * st.fy
         out["traction"][j] = st.traction
     Fx, Fy = sign * Fx, sign * Fy
-    tangential = _norm(Fx, Fy)
+    traction = float(np.sum(out["traction"] * w))
     J = None
     if jacobian:
         # gx = -(sign xi / L1 - ...), gy0 = -(sign eta / L2 + ...); Fx, Fy = sign (rolling frame's)
         J = dF * np.array([-1.0 / L1, -1.0 / L2])
         J[2] *= sign
     return StripTangentialResult(Fx, Fy, Mz, slip_area / area if area > 0.0 else 0.0, P,
-                                 P / tangential if tangential > 0.0 else 0.0, y.copy(),
+                                 P / traction if traction > 0.0 else 0.0, y.copy(),
                                  out["work"], p_peak.copy(), out["vs"], out["slip"], out["fx"],
                                  out["fy"], out["traction"], J)

@@ -134,7 +134,7 @@ typedef struct {
 static void tangential_sum(const contact_model *m, const patch *patches, int n_patches, double mu,
                            const double *xi, double eta, const double *phi, double speed, tangential *out) {
     const double G = m->shear_modulus;
-    double slip_weighted = 0.0, area_sum = 0.0, ft;
+    double slip_weighted = 0.0, area_sum = 0.0, traction = 0.0;
     int i, j;
     memset(out, 0, sizeof *out);
     for (i = 0; i < n_patches; i++) {
@@ -154,6 +154,7 @@ static void tangential_sum(const contact_model *m, const patch *patches, int n_p
         out->Fy += t.Fy;
         out->Mz += t.Mz;
         out->P_fric += t.P_fric;
+        traction += t.traction_total;
         out->patch_v_slide[i] = t.v_slide;
         for (j = 0; j < q->n; j++) {
             out->work[i][j] = t.work[j];
@@ -163,8 +164,7 @@ static void tangential_sum(const contact_model *m, const patch *patches, int n_p
         area_sum += q->area;
     }
     out->slip_fraction = area_sum > 0.0 ? slip_weighted / area_sum : 0.0;
-    ft = sqrt(out->Fx * out->Fx + out->Fy * out->Fy);
-    out->v_slide = ft > 0.0 ? out->P_fric / ft : 0.0;
+    out->v_slide = traction > 0.0 ? out->P_fric / traction : 0.0;
 }
 
 /* ---- The FMU -------------------------------------------------------------------------------- */

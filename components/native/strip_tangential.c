@@ -853,7 +853,7 @@ static int solve(int n, const double *y, const double *w, const double *xl, cons
     const double sign = forward ? 1.0 : -1.0;
     const double xi_f = sign * xi, eta_f = sign * eta, v_abs = fabs(speed);
     const int elliptic = bound == ST_BOUND_ELLIPTIC;
-    double area = 0.0, slip_area = 0.0, P = 0.0, Fx = 0.0, Fy = 0.0, Mz = 0.0, tangential;
+    double area = 0.0, slip_area = 0.0, P = 0.0, Fx = 0.0, Fy = 0.0, Mz = 0.0, traction_total = 0.0;
     double dF[3][2] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}}; /* d(Fx, Fy, Mz)/d(gx, gy0), rolling frame */
     int j, t;
     memset(out, 0, sizeof *out);
@@ -901,14 +901,15 @@ static int solve(int n, const double *y, const double *w, const double *xl, cons
         out->fx[j] = sign * st.fx;
         out->fy[j] = sign * st.fy;
         out->traction[j] = st.traction;
+        traction_total += st.traction * w[j];
     }
     out->Fx = sign * Fx;
     out->Fy = sign * Fy;
     out->Mz = Mz;
     out->slip_fraction = area > 0.0 ? slip_area / area : 0.0;
     out->P_fric = P;
-    tangential = norm2(out->Fx, out->Fy);
-    out->v_slide = tangential > 0.0 ? P / tangential : 0.0;
+    out->traction_total = traction_total;
+    out->v_slide = traction_total > 0.0 ? P / traction_total : 0.0;
     if (jacobian) /* gx = -(sign xi / L1 - ...), gy0 = -(sign eta / L2 + ...); Fx, Fy = sign (rolling frame's) */
         for (j = 0; j < 3; j++) {
             jacobian[j][0] = -dF[j][0] / L1 * (j == 2 ? sign : 1.0);

@@ -12,7 +12,7 @@
 enum { ST_BOUND_ELLIPTIC = 0, ST_BOUND_PARABOLIC = 1 };
 
 /* Patch totals (forces of the rail on the wheel, N; Mz N m about the patch reference point;
- * P_fric W; v_slide m/s) and per strip (in the order of the input strips): work = integral of
+ * P_fric W; v_slide = P_fric / integral |p| dA, the traction-weighted mean sliding speed, m/s) and per strip (in the order of the input strips): work = integral of
  * p_bound |s| dx (N/m), vs traction-weighted mean sliding speed (m/s), slip_length (m), fx, fy
  * the traction integrated along the strip (N/m), traction = integral |p| dx (N/m).  Slots past
  * the patch's strips are zero. */
@@ -20,6 +20,7 @@ typedef struct {
     double Fx, Fy, Mz, slip_fraction, P_fric, v_slide;
     double work[STRIPS_PER_PATCH], vs[STRIPS_PER_PATCH], slip_length[STRIPS_PER_PATCH];
     double fx[STRIPS_PER_PATCH], fy[STRIPS_PER_PATCH], traction[STRIPS_PER_PATCH];
+    double traction_total; /* integral of |p| over the patch, sum of traction w (N) */
 } st_result;
 
 /* n strips (1..STRIPS_PER_PATCH) at y (m) of width w (m), half-length xl (m), elliptic peak

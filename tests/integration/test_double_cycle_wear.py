@@ -7,6 +7,12 @@ that commit and kept here.  The Jacobian enters the wear only through the crane'
 law between communication points (DESIGN 5.5), so a more exact one may move the volumes by
 the law's own fit error times the change (measured 3.0e-7 at most: the rear wheel, method
 strip), never by more: a larger change means the physics changed.
+
+Method "paper" was measured again when its physics did change on purpose: the patch's mean
+sliding speed became P_fric over the traction's magnitude integrated over the patch instead of
+over the resultant |F_t| (DESIGN 6.5; bounded where traction of two directions cancels).  On
+the new wheel that moved its volumes by -4.4e-6 (front) and -2.4e-4 (rear), measured on the
+commit that made it; method "strip" does not read v_slide and kept the values of 97364d4.
 """
 
 from __future__ import annotations
@@ -25,10 +31,10 @@ H = 0.005
 VOLUMES_97364D4 = {
     (1, "wear_front.volume"): 5.10255278113751e-10,
     (1, "wear_rear.volume"): 9.295419780086536e-13,
-    (0, "wear_front.volume"): 7.616618272079325e-10,
-    (0, "wear_rear.volume"): 2.5153081247702217e-11,
-    (0, "wear_front.volume_archard"): 9.521992864962226e-10,
-    (0, "wear_rear.volume_archard"): 3.142461934762374e-11,
+    (0, "wear_front.volume"): 7.616584816405515e-10,  # v_slide over integral |p| dA (see above)
+    (0, "wear_rear.volume"): 2.5146934799621497e-11,
+    (0, "wear_front.volume_archard"): 9.521951213887375e-10,
+    (0, "wear_rear.volume_archard"): 3.141693711445815e-11,
 }
 
 

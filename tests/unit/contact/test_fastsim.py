@@ -74,7 +74,10 @@ def test_friction_power_is_traction_times_sliding_velocity():
     for xi, eta, phi in ((1e-3, 0.0, 0.0), (2e-3, -1e-3, 0.8), (-5e-2, 1e-3, 0.0)):
         result = run(a, b, xi=xi, eta=eta, phi=phi, speed=-2.5, n=n)
         assert result.P_fric == pytest.approx(MU * 2.5 * np.sum(result.strip_work) * 2 * b / n, rel=1e-12)
-        assert result.v_slide == pytest.approx(result.P_fric / math.hypot(result.Fx, result.Fy), rel=1e-12)
+        if eta == 0.0 and phi == 0.0:  # parallel traction: integral |p| dA = |F_t|
+            assert result.v_slide == pytest.approx(result.P_fric / math.hypot(result.Fx, result.Fy), rel=1e-12)
+        moving = result.strip_vs > 0.0
+        assert result.strip_vs[moving].min() * (1 - 1e-12) <= result.v_slide <= result.strip_vs.max() * (1 + 1e-12)
 
 
 def test_friction_power_balances_the_creep_force_power_on_fine_grids():

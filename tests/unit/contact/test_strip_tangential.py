@@ -257,15 +257,36 @@ def test_small_creepage_gives_kalkers_linear_theory():
 @pytest.mark.parametrize("xi, eta, phi, speed", [(1e-3, 0.0, 0.0, 3.0), (2e-3, -1e-3, 0.8, -2.5), (0.0, -6.25e-4, 0.625, 1.0),
                                                  (-5e-2, 1e-3, 0.0, 4.0)])
 def test_strip_power_sums_to_the_patch_friction_power(bound, xi, eta, phi, speed):
-    """P_fric = mu |V| sum_j work_j w_j = sum_j vs_j traction_j w_j = |F_t| v_slide (to 1e-9)."""
+    """P_fric = mu |V| sum_j work_j w_j = sum_j vs_j traction_j w_j = v_slide integral |p| dA
+    (to 1e-9): v_slide is the traction-weighted mean of the strips' sliding speeds."""
     strips = hertz_strips(MODEL_STRIPS)
     w = strips[1]
     result = model(strips, bound, xi, eta, phi, speed=speed)
     assert MU * abs(speed) * np.sum(result.strip_work * w) == pytest.approx(result.P_fric, rel=1e-9)
     assert np.sum(result.strip_vs * result.strip_traction * w) == pytest.approx(result.P_fric, rel=1e-9)
-    assert math.hypot(result.Fx, result.Fy) * result.v_slide == pytest.approx(result.P_fric, rel=1e-9)
+    assert np.sum(result.strip_traction * w) * result.v_slide == pytest.approx(result.P_fric, rel=1e-9)
     assert np.sum(result.strip_fx * w) == pytest.approx(result.Fx, rel=1e-9)
     assert np.array_equal(result.strip_y, strips[0]) and np.array_equal(result.strip_p, strips[3])
+
+
+@pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
+def test_mean_sliding_speed_stays_bounded_where_the_resultant_force_vanishes(bound):
+    """v_slide is P_fric over integral |p| dA, so it lies between the strips' smallest and largest
+    sliding speeds.  P_fric / |F_t| (the paper's form) equals it where the traction is parallel
+    (pure longitudinal creep: |F_t| = integral |p| dA) and diverges where traction of opposite
+    directions cancels: pure spin in large slip (Fx = 0 by symmetry, Fy a few % of the traction),
+    what a worn tread's two-direction slip passes through for single 5 ms steps when the drive's
+    force changes sign (there P_fric / |F_t| spiked to 0.2-1 m/s from 0.02)."""
+    strips = hertz_strips(MODEL_STRIPS)
+    w = strips[1]
+    parallel = model(strips, bound, 2e-3, 0.0, 0.0, speed=4.0)
+    assert parallel.v_slide == pytest.approx(parallel.P_fric / math.hypot(parallel.Fx, parallel.Fy), rel=1e-9)
+    for xi, eta, phi in ((0.0, 0.0, 40.0), (0.0, 0.0, 400.0)):
+        r = model(strips, bound, xi, eta, phi, speed=4.0)
+        moving = r.strip_traction > 0.0
+        assert r.P_fric > 0.0
+        assert r.strip_vs[moving].min() * (1 - 1e-9) <= r.v_slide <= r.strip_vs[moving].max() * (1 + 1e-9)
+        assert r.P_fric / math.hypot(r.Fx, r.Fy) > 2.0 * r.strip_vs.max()  # the paper's form: above every strip's speed
 
 
 @pytest.mark.parametrize("bound", ["elliptic", "parabolic"])
@@ -344,7 +365,8 @@ _PD = ctypes.POINTER(_D)
 
 class CResult(ctypes.Structure):
     _fields_ = ([(name, _D) for name in ("Fx", "Fy", "Mz", "slip_fraction", "P_fric", "v_slide")]
-                + [(name, _D * STRIPS_PER_PATCH) for name in ("work", "vs", "slip_length", "fx", "fy", "traction")])
+                + [(name, _D * STRIPS_PER_PATCH) for name in ("work", "vs", "slip_length", "fx", "fy", "traction")]
+                + [("traction_total", _D)])
 
 
 @pytest.fixture(scope="module")
