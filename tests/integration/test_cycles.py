@@ -66,6 +66,47 @@ def test_a_kept_replayer_gives_what_a_fresh_one_gives(cycle):
         assert again.stats[w] == fresh.stats[w]
 
 
+#: A worn tread like the adaptive life's at 30,000 cycles: 0.85 mm deep, conformal over 20-40 mm.
+WORN = 0.85e-3 * np.clip(1.0 - ((np.arange(TREAD_POINTS) - 30.0) / 26.0) ** 2, 0.0, None) ** 1.5
+
+
+def test_on_a_worn_tread_the_cycles_repeat_and_the_replay_wears_what_the_cycle_wore():
+    """On a tread worn conformal to the rail head the cycles of the FEM placement still repeat
+    (the last against the one before, within 1 % of the largest depth), and the replay every
+    20 H of the last cycle's kinematics wears what it wore (volume within 1 %).  With the patch's
+    mean sliding speed as P_fric / |F_t| single steps spiked past Jendel's bounds where the
+    resultant passed zero, and neither held (DESIGN 6.6)."""
+    study = _study()
+    worn = {w: WORN.copy() for w in WHEELS}
+    cw = cosimulate(study, worn, stride=20, probe=3)
+    assert 0.0 <= cw.difference < 1e-2
+    rp = replay(study, worn, cw.kinematics)
+    for w in WHEELS:
+        assert rp.stats[w]["volume"] == pytest.approx(cw.stats[w]["volume"], rel=1e-2)
+        assert np.max(np.abs(rp.depth(w) - cw.depth(w))) <= 2e-2 * np.max(cw.depth(w))
+
+
+def test_the_mean_of_several_cycles_and_its_interleaved_record():
+    """mean = 3: the wear and statistics of the last three co-simulated cycles per cycle, and a
+    record of one cycle's length that takes every third sample from each of them; replayed, it
+    wears what the three cycles wore on average (volume within 2e-3, depth within 5e-3), and since
+    the cycles repeat, that is the last cycle's wear (within 1 %)."""
+    study = _study()
+    new = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
+    last = cosimulate(study, new, stride=20, probe=3)
+    mean = cosimulate(study, new, stride=20, probe=3, mean=3)
+    n_last = len(last.kinematics.signals["front"]["N"])
+    assert abs(len(mean.kinematics.signals["front"]["N"]) - n_last) <= 1
+    rp = replay(study, new, mean.kinematics)
+    for w in WHEELS:
+        assert mean.stats[w]["volume"] == pytest.approx(last.stats[w]["volume"], rel=1e-2)
+        assert mean.roll[w] == pytest.approx(last.roll[w], rel=1e-2, abs=1e-6)
+        assert rp.stats[w]["volume"] == pytest.approx(mean.stats[w]["volume"], rel=2e-3)
+        assert np.max(np.abs(rp.depth(w) - mean.depth(w))) <= 5e-3 * np.max(mean.depth(w))
+    with pytest.raises(ValueError, match="mean = 4"):
+        cosimulate(study, new, stride=20, probe=3, mean=4)
+
+
 def test_the_fem_cycles_repeat(cycle):
     """With the FEM 9.851 placement the cycle after the warm-up repeats the one before to within
     1 % of its largest depth (the mast's slow transient; the difference falls with the probe)."""

@@ -291,6 +291,9 @@ def test_evolution_bad_settings_are_each_named_with_their_place(tmp_path):
     assert _has(problems, "[evolution] stride")
     problems = _problems(tmp_path, '[evolution]\ntolerance = -1e-6\nunknown = 1\n')
     assert _has(problems, "[evolution] tolerance") and _has(problems, "[evolution] unknown")
+    problems = _problems(tmp_path, '[evolution]\nprobe = 3\nmean_cycles = 4\n')
+    assert _has(problems, "[evolution] mean_cycles", "probe = 3")
+    assert _has(_problems(tmp_path, '[evolution]\nmean_cycles = 0\n'), "[evolution] mean_cycles")
 
 
 def test_the_cycle_jump_with_random_placement_is_refused(tmp_path):
