@@ -203,6 +203,7 @@ def _simulate(args) -> int:
     from .engine.recorder import ParquetRecorder
     from .engine.ssp import read_system_file
     from .engine.system import load_system
+    from .outdir import check_output_file
 
     raw, base = read_system_file(args.system)
     raw = dict(raw)
@@ -214,7 +215,9 @@ def _simulate(args) -> int:
         signals = [f"{i}.{n}" for i, info in system.fmus.items() for n, v in info.variables.items()
                    if v.causality == "output" and v.type in ("Real", "Integer", "Boolean")]
         system = load_system({**raw, "record": {**raw.get("record", {}), "signals": signals}}, base)
-    out = Path(args.out) if args.out else Path(args.system).with_suffix(".parquet").name
+    out = args.out if args.out is not None else Path(args.system).with_suffix(".parquet").name
+    check_output_file(out, "--out" if args.out is not None else "the result file")  # before the run, not after
+    out = Path(out)
     recorder = ParquetRecorder(out, {"system": str(args.system), "spec": system.spec.model_dump()})
     spec = system.spec
     master = Master(system)
@@ -236,9 +239,11 @@ def _export_ssp(args) -> int:
 
     from .runner import study_system
     from .engine.ssp import export_ssp
+    from .outdir import check_output_file
     from .study import load_study
 
     study = load_study(args.study)  # every problem of the file, before anything is written
+    check_output_file(args.out, "out")
     build_all()
     path = export_ssp(study_system(study), args.out, name=study.study.name)
     print(f"SSP 1.0 archive of {args.study} (its first chunk's system) in {path}")

@@ -1,8 +1,9 @@
 """Output folders of studies and sweeps: checked before the first step, locked while written,
 never mixed with an earlier run's files, every file appearing only complete.
 
-- ``check_output_folder``: the folder can be made and written (not a file, not under a file,
-  writable, not an empty path); nothing is written.
+- ``check_output_folder``, ``check_output_file``: the folder (or a file's folder) can be made
+  and written (not a file, resp. not a folder, not under a file, writable, not an empty path);
+  nothing is written.
 - ``OutputLock``: an advisory lock (``flock`` on ``OUT/.cranewear.lock``, which holds the
   holder's PID, start time and command).  A second writer is refused naming the holder; the
   kernel drops the lock of a killed process, and the next run takes its file over with a note.
@@ -61,7 +62,23 @@ def check_output_folder(path: str | Path, place: str = "--out") -> None:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ConfigError([f"{place}: {path} is a file, not a folder"])
-    existing = path
+    _check_writable(path, path, place)
+
+
+def check_output_file(path: str | Path, place: str = "--out") -> None:
+    """Raise a ConfigError when no file can be written (or replaced) at ``path``; writes
+    nothing, as ``check_output_folder``."""
+    if str(path).strip() == "":
+        raise ConfigError([f"{place}: the output file is an empty path"])
+    path = Path(path)
+    if path.is_dir():
+        raise ConfigError([f"{place}: {path} is a folder, not a file"])
+    _check_writable(path.parent, path, place)
+
+
+def _check_writable(folder: Path, path: Path, place: str) -> None:
+    """``folder`` (made if missing, for ``path``) lies in a writable folder, not under a file."""
+    existing = folder
     while not existing.exists():
         existing = existing.parent
     if not existing.is_dir():
@@ -216,7 +233,7 @@ def prepare_folder(folder: str | Path, overwrite: bool, keep: tuple[str, ...] = 
 
 
 #: Folders of a process in TMPDIR (extracted FMUs, wear grids): cranewear-<kind>-<pid>-<random>.
-__all__ = ["LOCK", "STUDY_FILES", "SWEEP_FILES", "temporary", "atomic", "remove_temporaries", "check_output_folder",
+__all__ = ["LOCK", "STUDY_FILES", "SWEEP_FILES", "temporary", "atomic", "remove_temporaries", "check_output_folder", "check_output_file",
            "OutputLock", "earlier_results", "remove_results", "prepare_folder", "alive", "scratch", "remove_stale_scratch"]
 
 

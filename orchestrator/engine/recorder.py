@@ -88,7 +88,11 @@ class ParquetRecorder:
         self._writer.add_key_value_metadata(status)
         self._writer.close()
         self._writer = None
-        os.replace(self._tmp, self.path)
+        try:
+            os.replace(self._tmp, self.path)
+        except OSError:  # the place became a folder meanwhile: no temporary left beside it
+            self._tmp.unlink(missing_ok=True)
+            raise
 
     def abort(self) -> None:
         """Drop the file being written (an interrupted run)."""

@@ -1,4 +1,4 @@
-"""Every kind of bad input of issue 12, tried through the command line (``orchestrator.cli.main``
+"""Every kind of bad input of issues 12 and 18, tried through the command line (``orchestrator.cli.main``
 in this process; a second process holds the lock where one is needed): exit code 2, one
 ``error:`` message naming the place or file, no traceback, and nothing written into the test's
 folder.  The four broken FMUs go through ``orchestrator.engine.master.simulate`` (the master's check
@@ -123,13 +123,41 @@ def _earlier(tmp: Path) -> list[str]:
     return ["run", _study(tmp), "--quiet"]
 
 
-def _read_only(tmp: Path) -> list[str]:
+def _unwritable(tmp: Path, name: str) -> str:
+    """A path in a folder that cannot be written."""
     if os.geteuid() == 0:  # root writes through file modes: a folder of a read-only file system
-        return ["run", _study(tmp), "--out", "/sys/cranewear-out", "--quiet"]
+        return f"/sys/cranewear-{name}"
     ro = tmp / "ro"
     ro.mkdir()
     ro.chmod(0o555)
-    return ["run", _study(tmp), "--out", str(ro / "out"), "--quiet"]
+    return str(ro / name)
+
+
+def _read_only(tmp: Path) -> list[str]:
+    return ["run", _study(tmp), "--out", _unwritable(tmp, "out"), "--quiet"]
+
+
+def _system(tmp: Path) -> str:
+    """A system file of one lag FMU (fmus.examples.LAG)."""
+    import json
+
+    from fmus.build import build_fmu
+    from fmus.examples import LAG
+
+    system = {"instances": {"lag": {"fmu": str(build_fmu(LAG)), "parameters": {"tau": 0.05, "u": 1.0}}},
+              "step": 0.01, "stop": 0.1}
+    return _file(tmp, json.dumps(system), "system.json")
+
+
+#: Output files that cannot be written (issue 18, item 10): how to make one, what the message says.
+BAD_OUTPUT_FILES = {
+    "in a read-only folder": (lambda t, name: _unwritable(t, name), "is not writable"),
+    "under a file": (lambda t, name: _file(t, "x", "a_file") + "/" + name, "lies under the file"),
+    "an existing folder": (lambda t, name: str(t), "is a folder, not a file"),
+    '""': (lambda t, name: "", "the output file is an empty path"),
+    "in /proc": (lambda t, name: f"/proc/{name}", "/proc is not writable (No such file or directory)"),
+}
+QUICK = ROOT / "studies" / "quick.toml"
 
 
 def _free_port() -> int:
@@ -218,6 +246,10 @@ CASES = [
     Case("10 corrupt sweep partition", _corrupt_partition, "case=0000/part-0.parquet: not a readable Parquet file"),
     Case("10 `build` / `validate` an unknown FMU", lambda t: ["build", "nosuch"], "unknown FMU 'nosuch'"),
     Case("10 `run` on a sweep file", lambda t: ["run", _file(t, SWEEP.format(out=t / "out"))], "cranewear sweep"),
+    *(Case(f"18.10 `simulate --out` {what}", lambda t, make=make: ["simulate", _system(t), "--quiet", "--out", make(t, "r.parquet")],
+           expect) for what, (make, expect) in BAD_OUTPUT_FILES.items()),
+    *(Case(f"18.10 `export-ssp` {what}", lambda t, make=make: ["export-ssp", str(QUICK), make(t, "x.ssp")], expect)
+      for what, (make, expect) in BAD_OUTPUT_FILES.items()),
 ]
 
 
