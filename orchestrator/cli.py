@@ -195,6 +195,7 @@ def _show(args) -> int:
 
 
 def _simulate(args) -> int:
+    import math
     from pathlib import Path
 
     from tqdm import tqdm
@@ -205,16 +206,19 @@ def _simulate(args) -> int:
     from .engine.system import load_system
     from .outdir import check_output_file
 
+    for key in ("stop", "step"):
+        if getattr(args, key) is not None and not math.isfinite(getattr(args, key)):
+            raise ConfigError([f"--{key}: {getattr(args, key)} is not a finite number of seconds"])
     raw, base = read_system_file(args.system)
     raw = dict(raw)
     for key in ("stop", "step", "scheme"):
         if getattr(args, key) is not None:
             raw[key] = getattr(args, key)
-    system = load_system(raw, base)  # every problem of the system, before anything runs
+    system = load_system(raw, base, source=args.system)  # every problem of the system, before anything runs
     if not system.spec.record.signals:  # nothing named: every output that a column can hold
         signals = [f"{i}.{n}" for i, info in system.fmus.items() for n, v in info.variables.items()
                    if v.causality == "output" and v.type in ("Real", "Integer", "Boolean")]
-        system = load_system({**raw, "record": {**raw.get("record", {}), "signals": signals}}, base)
+        system = load_system({**raw, "record": {**raw.get("record", {}), "signals": signals}}, base, source=args.system)
     out = args.out if args.out is not None else Path(args.system).with_suffix(".parquet").name
     check_output_file(out, "--out" if args.out is not None else "the result file")  # before the run, not after
     out = Path(out)

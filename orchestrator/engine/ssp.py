@@ -18,6 +18,7 @@ problem is reported at once, before anything runs.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import tempfile
 import zipfile
@@ -186,7 +187,27 @@ def _parameter_sets(binding: ET.Element, folder: Path, where: str, problems: lis
     if not file.is_file():
         problems.append(f"{where}: parameter source {source!r} is not in the archive")
         return []
-    return [ET.parse(file).getroot()]
+    try:
+        return [ET.parse(file).getroot()]
+    except ET.ParseError as e:
+        problems.append(f"{where}: parameter source {source!r} is not well-formed XML ({e})")
+        return []
+
+
+def _number(el: ET.Element, attr: str, kind: type, where: str, problems: list[str]):
+    """The attribute ``attr`` of ``el`` as a finite ``kind`` (float or int); None when absent or
+    not one (a problem)."""
+    raw = el.get(attr)
+    if not raw:
+        return None
+    try:
+        value = kind(raw)
+    except ValueError:
+        value = None
+    if value is None or not math.isfinite(value):
+        problems.append(f"{where} {el.tag.split('}')[-1]} {attr}: {raw!r} is not a finite number")
+        return None
+    return value
 
 
 def read_ssp(path: str | Path) -> dict:
@@ -243,21 +264,20 @@ def read_ssp(path: str | Path) -> dict:
                                    "dst": f"{c.get('endElement')}.{c.get('endConnector')}"})
     experiment = root.find("ssd:DefaultExperiment", NS)
     if experiment is not None:
-        for attr, key in (("startTime", "start"), ("stopTime", "stop")):
-            if experiment.get(attr) is not None:
-                raw[key] = float(experiment.get(attr))
         master = experiment.find(f"ssd:Annotations/ssc:Annotation[@type='{ANNOTATION}']/cw:Master", NS)
+        numbers = [(experiment, "startTime", "start", float), (experiment, "stopTime", "stop", float)]
         if master is not None:
-            if master.get("stepSize"):
-                raw["step"] = float(master.get("stepSize"))
+            numbers += [(master, "stepSize", "step", float), (master, "initTolerance", "init_tolerance", float),
+                        (master, "initPasses", "init_passes", int)]
             if master.get("scheme"):
                 raw["scheme"] = master.get("scheme")
-            if master.get("initTolerance"):
-                raw["init_tolerance"] = float(master.get("initTolerance"))
-            if master.get("initPasses"):
-                raw["init_passes"] = int(master.get("initPasses"))
+            every = _number(master, "recordEvery", int, where, problems)
             raw["record"] = {"signals": [r.get("signal") for r in master.findall("cw:Record", NS)],
-                             "every": int(master.get("recordEvery", "1"))}
+                             "every": 1 if every is None else every}
+        for el, attr, key, kind in numbers:
+            value = _number(el, attr, kind, where, problems)
+            if value is not None:
+                raw[key] = value
     if problems:
         raise ConfigError(problems, source=str(path))
     return raw
@@ -280,7 +300,11 @@ def read_system_file(path: str | Path) -> tuple[dict, Path]:
         if suffix == ".json":
             import json
 
-            return json.loads(path.read_text()), path.parent
+            raw = json.loads(path.read_text())
+            if not isinstance(raw, dict):
+                raise ConfigError([f"{path}: a system file holds one JSON object (instances, connections, step, "
+                                   f"stop, ...), not {'an array' if isinstance(raw, list) else 'a single value'}"])
+            return raw, path.parent
     except (ValueError, UnicodeDecodeError) as e:  # tomllib and json errors are ValueErrors
         if isinstance(e, ConfigError):
             raise

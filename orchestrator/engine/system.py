@@ -49,12 +49,12 @@ class RecordSpec(_Strict):
 class SystemSpec(_Strict):
     instances: dict[str, InstanceSpec]
     connections: list[Connection] = Field(default_factory=list)
-    step: float = Field(gt=0, description="communication step H, s")
-    start: float = 0.0
-    stop: float
+    step: float = Field(gt=0, allow_inf_nan=False, description="communication step H, s")
+    start: float = Field(0.0, allow_inf_nan=False)
+    stop: float = Field(allow_inf_nan=False)
     scheme: Literal["gauss-seidel", "jacobi"] = "gauss-seidel"
     record: RecordSpec = Field(default_factory=RecordSpec)
-    init_tolerance: float = Field(1e-10, gt=0, description="initial values settled: relative change per pass at most this")
+    init_tolerance: float = Field(1e-10, gt=0, allow_inf_nan=False, description="initial values settled: relative change per pass at most this")
     init_passes: int = Field(100, ge=1, description="passes of the initial-value exchange at most (with feedback); 1: one pass in order, unchecked")
 
     @field_validator("instances")
@@ -299,10 +299,10 @@ def _algebraic_loops(spec: SystemSpec, fmus: dict[str, FmuInfo]) -> list[list[st
 
 
 def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, where: str = "",
-                check_binaries: bool = True) -> System:
+                check_binaries: bool = True, source: str = "") -> System:
     """Validate a system description; raise one ConfigError listing every problem (with
     ``check_binaries``, also each FMU's binary: present for this platform, loadable, exporting
-    the FMI functions)."""
+    the FMI functions), headed by ``source`` (the file it came from)."""
     problems: list[str] = []
     base = Path(base_dir) if base_dir is not None else None
     if isinstance(raw, SystemSpec):
@@ -310,7 +310,7 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
     else:
         spec = _check_structure(raw, where, problems)
     if spec is None:
-        raise ConfigError(problems)
+        raise ConfigError(problems, source)
 
     fmus: dict[str, FmuInfo] = {}
     for name, inst in spec.instances.items():
@@ -415,13 +415,15 @@ def load_system(raw: dict | SystemSpec, base_dir: str | Path | None = None, wher
         problems.append(f"{where}stop: {spec.stop} must be greater than start {spec.start}")
     elif spec.step > spec.stop - spec.start:
         problems.append(f"{where}step: {spec.step} s is longer than the run ({spec.stop - spec.start} s)")
+    elif not (spec.stop - spec.start) / spec.step < 2 ** 53:
+        problems.append(f"{where}step: {spec.step} s makes more than 2^53 steps of the run ({spec.stop - spec.start} s)")
 
     if len(fmus) == len(spec.instances):
         for loop in _algebraic_loops(spec, fmus):
             problems.append(f"{where}connections: algebraic loop through direct feedthrough: {' -> '.join(loop)}")
 
     if problems:
-        raise ConfigError(problems)
+        raise ConfigError(problems, source)
     order = gauss_seidel_order(list(spec.instances), edges)
     return System(spec, fmus, order)
 

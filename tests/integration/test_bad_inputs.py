@@ -9,6 +9,7 @@ before the first step), whose ConfigError is the CLI's exit 2.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -137,16 +138,30 @@ def _read_only(tmp: Path) -> list[str]:
     return ["run", _study(tmp), "--out", _unwritable(tmp, "out"), "--quiet"]
 
 
-def _system(tmp: Path) -> str:
-    """A system file of one lag FMU (fmus.examples.LAG)."""
-    import json
-
+def _lag() -> dict:
+    """A system of one lag FMU (fmus.examples.LAG)."""
     from fmus.build import build_fmu
     from fmus.examples import LAG
 
-    system = {"instances": {"lag": {"fmu": str(build_fmu(LAG)), "parameters": {"tau": 0.05, "u": 1.0}}},
-              "step": 0.01, "stop": 0.1}
-    return _file(tmp, json.dumps(system), "system.json")
+    return {"instances": {"lag": {"fmu": str(build_fmu(LAG)), "parameters": {"tau": 0.05, "u": 1.0}}},
+            "step": 0.01, "stop": 0.1}
+
+
+def _system(tmp: Path, system: object = None) -> str:
+    """A JSON system file: ``system``, by default ``_lag()``."""
+    return _file(tmp, json.dumps(_lag() if system is None else system), "system.json")
+
+
+def _ssp(tmp: Path, member: str, edit: Callable[[bytes], bytes]) -> str:
+    """``_lag()`` as an SSP 1.0 archive, its ``member`` edited."""
+    from orchestrator.engine.ssp import export_ssp
+
+    good = export_ssp(_lag(), tmp / "good.ssp")
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(tmp / "system.ssp", "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            zout.writestr(item, edit(data) if item.filename == member else data)
+    return str(tmp / "system.ssp")
 
 
 #: Output files that cannot be written (issue 18, item 10): how to make one, what the message says.
@@ -248,6 +263,19 @@ CASES = [
     Case("10 `run` on a sweep file", lambda t: ["run", _file(t, SWEEP.format(out=t / "out"))], "cranewear sweep"),
     *(Case(f"18.10 `simulate --out` {what}", lambda t, make=make: ["simulate", _system(t), "--quiet", "--out", make(t, "r.parquet")],
            expect) for what, (make, expect) in BAD_OUTPUT_FILES.items()),
+    Case("18.11 `simulate --stop inf`", lambda t: ["simulate", _system(t), "--stop", "inf"], "--stop: inf is not a finite number"),
+    Case("18.11 `stop = inf` in a system file",
+         lambda t: ["simulate", _file(t, f'step = 0.01\nstop = inf\n[instances.lag]\nfmu = "{_lag()["instances"]["lag"]["fmu"]}"\n',
+                                      "system.toml")],
+         "system.toml: 1 problem:\n  - stop: Input should be a finite number"),
+    Case('18.11 `stopTime="inf"` in an .ssp',
+         lambda t: ["simulate", _ssp(t, "SystemStructure.ssd", lambda d: d.replace(b'stopTime="0.1"', b'stopTime="inf"'))],
+         "system.ssp: DefaultExperiment stopTime: 'inf' is not a finite number"),
+    Case("18.11 a system file that is a JSON list", lambda t: ["simulate", _system(t, [_lag()])],
+         "system.json: a system file holds one JSON object"),
+    Case("18.11 a broken parameters.ssv in an .ssp",
+         lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d[:len(d) // 2])],
+         "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is not well-formed XML"),
     *(Case(f"18.10 `export-ssp` {what}", lambda t, make=make: ["export-ssp", str(QUICK), make(t, "x.ssp")], expect)
       for what, (make, expect) in BAD_OUTPUT_FILES.items()),
 ]

@@ -4,6 +4,7 @@ its place, and nothing is written (issue: foundation, part 4)."""
 from __future__ import annotations
 
 import copy
+import math
 
 import pytest
 
@@ -101,6 +102,12 @@ def _mutate(base, paths, kind):
         raw["record"]["signals"].append("b.z")
     elif kind == "stop before start":
         raw["start"] = 1.0
+    elif kind == "infinite stop":
+        raw["stop"] = math.inf
+    elif kind == "start not a number":
+        raw["start"] = math.nan
+    elif kind == "more steps than a double counts":
+        raw["start"], raw["stop"], raw["step"] = -1e308, 1e308, 1e-300
     elif kind == "reference without a dot":
         raw["connections"].append({"src": "ay", "dst": "b.u"})
     elif kind == "connected input also set":
@@ -130,6 +137,9 @@ KINDS = {
     "an output set as parameter": "instances.a.parameters.y",
     "unknown recorded signal": "record.signals[2]",
     "stop before start": "stop",
+    "infinite stop": "stop: Input should be a finite number",
+    "start not a number": "start: Input should be a finite number",
+    "more steps than a double counts": "step: 1e-300 s makes more than 2^53 steps",
     "reference without a dot": "connections[4].src",
     "connected input also set": "connections[0].dst",
 }
