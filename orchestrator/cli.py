@@ -201,11 +201,13 @@ def _simulate(args) -> int:
     from tqdm import tqdm
 
     from .engine.master import Master
+    from .engine.files import remove_stale_scratch
     from .engine.recorder import ParquetRecorder
     from .engine.ssp import read_system_file
     from .engine.system import load_system
     from .outdir import check_output_file
 
+    remove_stale_scratch()  # what a killed run left in TMPDIR
     for key in ("stop", "step"):
         if getattr(args, key) is not None and not math.isfinite(getattr(args, key)):
             raise ConfigError([f"--{key}: {getattr(args, key)} is not a finite number of seconds"])

@@ -17,15 +17,18 @@ problem is reported at once, before anything runs.
 
 from __future__ import annotations
 
+import atexit
 import hashlib
 import math
 import os
+import shutil
 import tempfile
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
 from .errors import ConfigError
+from .files import scratch
 from .system import System, load_system
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -143,19 +146,32 @@ def _xml(element: ET.Element) -> bytes:
 
 # ---- reading ---------------------------------------------------------------------------------
 
+_UNPACKED: dict[str, Path] = {}  # archive digest -> this process's scratch folder of its content
+
+
 def _unpacked(path: Path) -> Path:
-    """The archive extracted once per content (instances of one .ssp share the folder)."""
-    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
-    folder = Path(tempfile.gettempdir()) / f"cranewear-ssp-{digest}"
-    if not folder.exists():
-        tmp = Path(tempfile.mkdtemp(prefix="cranewear-ssp-", dir=folder.parent))
-        with zipfile.ZipFile(path) as z:
-            z.extractall(tmp)
+    """The archive extracted once per content and process (instances of one .ssp share the
+    folder) into a scratch folder, removed by ``remove_unpacked`` at exit (a killed process's by
+    the next run: files.remove_stale_scratch)."""
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    if digest not in _UNPACKED:
+        if not _UNPACKED:
+            atexit.register(remove_unpacked)
+        folder = scratch("ssp")
         try:
-            os.replace(tmp, folder)
-        except OSError:  # another process was first
-            pass
-    return folder
+            with zipfile.ZipFile(path) as z:
+                z.extractall(folder)
+        except BaseException:
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        _UNPACKED[digest] = folder
+    return _UNPACKED[digest]
+
+
+def remove_unpacked() -> None:
+    """Remove the archives this process extracted."""
+    while _UNPACKED:
+        shutil.rmtree(_UNPACKED.popitem()[1], ignore_errors=True)
 
 
 def _value(el: ET.Element, where: str, problems: list[str]):

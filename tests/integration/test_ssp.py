@@ -199,3 +199,29 @@ def test_cranewear_simulate_lists_every_problem_and_writes_nothing(fmu_path, tmp
     assert "instances.a.parameters.nope: unknown variable" in done.stderr
     assert "instances.b.fmu: no FMU file at" in done.stderr and "connections[0].dst: a.y is a output" in done.stderr
     assert not (tmp_path / "bad.parquet").exists()
+
+
+def test_simulate_on_an_ssp_leaves_tmpdir_empty_and_removes_a_killed_runs_folder(fmu_path, tmp_path, monkeypatch):
+    """The archive's FMUs go into a scratch folder of the process, removed at its end, also
+    after a bad input; a killed process's (one that skipped its exit) is removed by the next run
+    (issue 18, item 12)."""
+    import os
+    import subprocess
+    import sys
+
+    path = export_ssp(_lag_chain(fmu_path(LAG)), tmp_path / "chain.ssp")
+    tmpdir = tmp_path / "tmpdir"
+    tmpdir.mkdir()
+    monkeypatch.setenv("TMPDIR", str(tmpdir))
+    done = cranewear("simulate", "chain.ssp", "--quiet", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert list(tmpdir.iterdir()) == []
+    done = cranewear("simulate", "chain.ssp", "--step", "10", cwd=tmp_path)
+    assert done.returncode == 2 and "step: 10.0 s is longer than the run" in done.stderr, done.stderr
+    assert list(tmpdir.iterdir()) == []
+    killed = f"import os; from orchestrator.engine.ssp import read_ssp; read_ssp({str(path)!r}); os._exit(0)"
+    subprocess.run([sys.executable, "-c", killed], check=True, env=os.environ)
+    assert [p.name.split("-")[:2] for p in tmpdir.iterdir()] == [["cranewear", "ssp"]]
+    done = cranewear("simulate", "chain.ssp", "--quiet", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert list(tmpdir.iterdir()) == []
