@@ -585,14 +585,23 @@ def resume_point(study: Study) -> ResumePoint:
     if missing:
         raise ConfigError([f"--resume: {out} holds no finished iteration of a study to resume (missing "
                            f"{', '.join(missing)}); run without --resume"], study.source)
-    try:
-        meta = results_io.read_meta(needed[0])
-        table = pd.read_parquet(needed[0])
-        prof = pd.read_parquet(needed[1])
-        state_run, done, grids = results_io.read_state(needed[2])
-        was = json.loads(meta["cranewear.config"])
-    except (OSError, ValueError, KeyError) as e:
-        raise ConfigError([f"--resume: the results in {out} cannot be read ({e})"], study.source) from None
+
+    def read(path: Path, how):
+        try:
+            return how(path)
+        except Exception as e:  # a damaged ZIP or Parquet file fails in many ways (BadZipFile, ArrowInvalid, EOFError, ...)
+            why = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise ConfigError([f"--resume: {path} is damaged and cannot be read ({why}); run with --overwrite instead "
+                               "of --resume to start the study again"], study.source) from None
+
+    def configured(path: Path) -> tuple[dict, dict]:
+        meta = results_io.read_meta(path)
+        return meta, json.loads(meta["cranewear.config"])
+
+    meta, was = read(needed[0], configured)
+    table = read(needed[0], pd.read_parquet)
+    prof = read(needed[1], pd.read_parquet)
+    state_run, done, grids = read(needed[2], results_io.read_state)
     problems = []
     run_id = meta.get("cranewear.run_id", "")
     if results_io.run_id_of(needed[1]) != run_id or state_run != run_id:

@@ -126,3 +126,31 @@ def test_cranewear_run_resume_of_a_folder_without_a_run_is_a_bad_input(tmp_path)
     assert not (tmp_path / "nothing" / "iterations.parquet").exists()
     both = cranewear("run", str(path), "--resume", "--overwrite", cwd=tmp_path)
     assert both.returncode == 2 and "not allowed with argument" in both.stderr
+
+
+@pytest.mark.parametrize("damage", ["truncated", "bit-flipped"])
+def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path, uninterrupted, capsys):
+    """Issue 18, item 13: exit 2, the file named as damaged and what to do; nothing written."""
+    import shutil
+
+    from orchestrator.cli import main
+
+    out = tmp_path / "out"
+    shutil.copytree(uninterrupted, out)
+    state = out / STATE_FILE
+    data = bytearray(state.read_bytes())
+    if damage == "truncated":
+        del data[len(data) // 2:]
+    else:
+        data[len(data) // 2] ^= 0x10  # inside a grid: its CRC-32 no longer matches
+    state.write_bytes(data)
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    path = tmp_path / "study.toml"
+    path.write_text(f'[study]\nname = "resumable"\noutput = "{out}"\niterations = 4\ncycles_per_iteration = 1\nchunks = 1\n'
+                    'workers = 0\nprofile_update = "both"\n[motion]\nmode = "double"\n[wear]\nmethod = "strip"\n'
+                    'amplification = "normal"\nN_amp = 20\nsigma = "measured"\n')
+    assert main(["run", str(path), "--resume", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"--resume: {state} is damaged and cannot be read (" in err, err
+    assert "run with --overwrite instead of --resume" in err and "Traceback" not in err
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
