@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .engine.errors import ConfigError
 from .outdir import legend, save_figure, write_text
 from .results import read_meta, run_id_of
 
@@ -48,6 +49,16 @@ def _same_run(path: Path) -> bool:
     return not run or run_id_of(path) == run
 
 
+def _table(path: Path) -> tuple[pd.DataFrame, dict[str, str]]:
+    """A table of the study folder and its cranewear metadata; a ConfigError naming the file
+    when it cannot be read."""
+    try:
+        return pd.read_parquet(path), read_meta(path)
+    except (OSError, ValueError) as e:  # pyarrow's ArrowInvalid is a ValueError
+        raise ConfigError([f"{path}: not a readable Parquet file ({e}); run the study again (--overwrite) "
+                           "to write it anew"]) from None
+
+
 def _sigma_text(sigma) -> str:
     """The [wear] sigma of a configuration: a number in m, or "measured"."""
     return "measured (each iteration's yc_std per wheel)" if sigma == "measured" else f"{sigma * 1e3:g} mm"
@@ -73,9 +84,8 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
 
     folder = Path(folder)
     plt = _plt()
-    it = pd.read_parquet(folder / "iterations.parquet")
-    prof = pd.read_parquet(folder / "profiles.parquet")
-    meta = read_meta(folder / "iterations.parquet")
+    it, meta = _table(folder / "iterations.parquet")
+    prof, _ = _table(folder / "profiles.parquet")
     config = json.loads(meta["cranewear.config"])
     study = config["study"]
     n_amp = config["wear"]["N_amp"] if config["wear"]["amplification"] != "none" else 1

@@ -212,6 +212,16 @@ def _broken_fmu(tmp: Path, how: str) -> Callable[[], None]:
     return simulate
 
 
+def _truncated_results(tmp: Path) -> list[str]:
+    """A study's results folder whose iterations.parquet lost its second half."""
+    from support import synthetic_results
+
+    out = synthetic_results(tmp / "out", {"update": [0.0, 1e-4, 2e-4]}, [0, 100, 200])
+    table = out / "iterations.parquet"
+    table.write_bytes(table.read_bytes()[: table.stat().st_size // 2])
+    return ["report", str(out)]
+
+
 def _corrupt_partition(tmp: Path) -> list[str]:
     out = tmp / "out"
     for table in ("profiles", "iterations"):
@@ -276,6 +286,8 @@ CASES = [
     Case("18.11 a broken parameters.ssv in an .ssp",
          lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d[:len(d) // 2])],
          "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is not well-formed XML"),
+    Case("18.15 `report` on a truncated iterations.parquet", _truncated_results,
+         "out/iterations.parquet: not a readable Parquet file"),
     *(Case(f"18.10 `export-ssp` {what}", lambda t, make=make: ["export-ssp", str(QUICK), make(t, "x.ssp")], expect)
       for what, (make, expect) in BAD_OUTPUT_FILES.items()),
 ]
