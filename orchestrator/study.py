@@ -444,8 +444,8 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
 
 
 def read_toml(path: str | Path) -> dict:
-    """A study file's TOML document; a missing, unreadable, non-UTF-8 or malformed file is a
-    ConfigError naming the file."""
+    """A study file's TOML document; a missing, unreadable, non-UTF-8, malformed or empty file
+    is a ConfigError naming the file."""
     path = Path(path)
 
     def bad(reason: str):
@@ -473,9 +473,12 @@ def read_toml(path: str | Path) -> dict:
     if "\x00" in text:
         raise bad("not a text file (it holds NUL bytes)")
     try:
-        return tomllib.loads(text)
+        doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise bad(f"not valid TOML: {e}") from None
+    if all(value == {} for value in doc.values()):  # a run would be the default study, unasked
+        raise bad("the file sets nothing (it is empty or holds only empty sections); set at least [study] output")
+    return doc
 
 
 def load_study(path: str | Path, output: str | Path | None = None) -> Study:

@@ -286,6 +286,9 @@ CASES = [
     Case("18.11 a broken parameters.ssv in an .ssp",
          lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d[:len(d) // 2])],
          "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is not well-formed XML"),
+    Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
+    Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
+         "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.15 `report` on a truncated iterations.parquet", _truncated_results,
          "out/iterations.parquet: not a readable Parquet file"),
     *(Case(f"18.10 `export-ssp` {what}", lambda t, make=make: ["export-ssp", str(QUICK), make(t, "x.ssp")], expect)
