@@ -57,6 +57,8 @@ class StudyInterrupted(KeyboardInterrupt):
 
 #: Seconds to wait for an existing dask scheduler before refusing its address.
 CONNECT_TIMEOUT = 5.0
+#: Seconds between two looks at the dask futures an iteration waits for.
+POLL = 0.05
 
 
 @dataclass(frozen=True)
@@ -210,6 +212,7 @@ class _Executor:
     def __init__(self, workers: int, scheduler: str | None = None, source: str = ""):
         self.client = None
         self.cluster = None
+        self.interrupt_point = lambda: None  # where a deferred signal acts while waiting (run_study sets it)
         if workers > 0 or scheduler:
             from dask.distributed import Client
 
@@ -226,16 +229,24 @@ class _Executor:
 
         if self.client is None:
             return [fn(*args) for fn, *args in map(task, specs)]
-        futures = [self.client.submit(fn, *args, pure=False, retries=1) for fn, *args in map(task, specs)]
-        return self.client.gather(futures)
+        return self._results([self.client.submit(fn, *args, pure=False, retries=1) for fn, *args in map(task, specs)])
 
     def submit(self, fn, *args):
-        """A long task beside the iterations (a variant's life): a dask future, or serially a
-        thunk run when its result is asked for."""
+        """A long task beside the iterations (a variant's life): a dask future's result, or
+        serially a thunk run, when it is asked for."""
         if self.client is None:
             return lambda: fn(*args)
         future = self.client.submit(fn, *args, pure=False)
-        return future.result
+        return lambda: self._results([future])[0]
+
+    def _results(self, futures: list) -> list:
+        """The futures' results once all are done, polled: between two polls a deferred signal
+        acts (``interrupt_point``).  An interrupt raised inside dask's own wait is now and then
+        swallowed by one of its finalizers, or leaves its gather task to be reported at exit."""
+        while not all(f.done() for f in futures):
+            self.interrupt_point()
+            time.sleep(POLL)
+        return self.client.gather(futures)
 
     def close(self):
         """Shut the cluster down without a word (dask logs its closing comms as errors)."""
@@ -644,7 +655,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     (``resume_point``: the tables and the resume state are the state), under its run id.
     """
     from . import results as results_io
-    from .outdir import OutputLock, prepare_folder, remove_stale_scratch, scratch
+    from .outdir import OutputLock, prepare_folder, remove_stale_scratch, remove_temporaries, scratch
 
     t_wall = time.perf_counter()
     s = study.study
@@ -702,113 +713,116 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     lives = [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[:1]]
     stopped: dict[str, str] = {}  # variant -> why it stopped (a failing FMU); the other variants go on
     try:
-        for it in range(done, s.iterations if variants else done):
-            running = [v for v in variants if v not in stopped]
-            if not running:
-                break
-            specs: list = []
-            # update and no_update (variants_of gives them as a pair): their first iteration is the same, run it once
-            shared = it == 0 and len(running) == 2
-            for v in running:
-                if shared and not updates(v):
-                    continue
-                if it > 0 and study.evolution.cycle_jump:
-                    specs.append(JumpSpec(v, it, {w: states[v][w].profile for w in WHEELS}, run_id))
-                    continue
-                series = str(out / "timeseries.parquet") if (write and it == 0 and v == variants[0]) else ""
-                specs += chunk_specs(study, v, it, states[v], grid_root, compare=(it == 0 and s.compare_methods),
-                                     series_path=series, run_id=run_id)
-            results = executor.map(specs, study)
-            for r in results:
-                if r.error:
-                    for v in (running if shared else [r.spec.variant]):
-                        stopped.setdefault(v, f"iteration {it + 1}, variant {v}, chunk {r.spec.chunk}: {r.error}")
-            sim_time += sum(r.sim_time for r in results)
-            for v in running:
-                if v in stopped:
-                    continue
-                mine = [r for r in results if r.spec.variant == (running[0] if shared else v)]
-                combs = {w: _combine(study, mine, f"wear_{w}", states[v][w].profile) for w in WHEELS}
-                seed = study.wear.seed + it
-                sigmas = {w: sigma_of(study, combs[w]) for w in WHEELS}
-                if study.sigma_measured and s.chunks > 1:  # each chunk's FMU amplified with its own yc_std
+        # on dask, SIGINT and SIGTERM act only where the executor waits (_Executor._results)
+        with signals_deferred() if executor.client is not None else contextlib.nullcontext(lambda: None) as act:
+            executor.interrupt_point = act
+            for it in range(done, s.iterations if variants else done):
+                running = [v for v in variants if v not in stopped]
+                if not running:
+                    break
+                specs: list = []
+                # update and no_update (variants_of gives them as a pair): their first iteration is the same, run it once
+                shared = it == 0 and len(running) == 2
+                for v in running:
+                    if shared and not updates(v):
+                        continue
+                    if it > 0 and study.evolution.cycle_jump:
+                        specs.append(JumpSpec(v, it, {w: states[v][w].profile for w in WHEELS}, run_id))
+                        continue
+                    series = str(out / "timeseries.parquet") if (write and it == 0 and v == variants[0]) else ""
+                    specs += chunk_specs(study, v, it, states[v], grid_root, compare=(it == 0 and s.compare_methods),
+                                         series_path=series, run_id=run_id)
+                results = executor.map(specs, study)
+                for r in results:
+                    if r.error:
+                        for v in (running if shared else [r.spec.variant]):
+                            stopped.setdefault(v, f"iteration {it + 1}, variant {v}, chunk {r.spec.chunk}: {r.error}")
+                sim_time += sum(r.sim_time for r in results)
+                for v in running:
+                    if v in stopped:
+                        continue
+                    mine = [r for r in results if r.spec.variant == (running[0] if shared else v)]
+                    combs = {w: _combine(study, mine, f"wear_{w}", states[v][w].profile) for w in WHEELS}
+                    seed = study.wear.seed + it
+                    sigmas = {w: sigma_of(study, combs[w]) for w in WHEELS}
+                    if study.sigma_measured and s.chunks > 1:  # each chunk's FMU amplified with its own yc_std
+                        for w in WHEELS:
+                            combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_amp, seed,
+                                                               sigmas[w])
+                    n_eff = _capped_amplification(study, v, combs)
+                    if n_eff != n_amp:
+                        for w in WHEELS:
+                            combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_eff, seed,
+                                                               sigmas[w])
+                    cycles[v] += s.cycles_per_iteration * n_eff
                     for w in WHEELS:
-                        combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_amp, seed,
-                                                           sigmas[w])
-                n_eff = _capped_amplification(study, v, combs)
-                if n_eff != n_amp:
-                    for w in WHEELS:
-                        combs[w]["increment"] = _increment(study, combs[w]["grid"], states[v][w].profile, n_eff, seed,
-                                                           sigmas[w])
-                cycles[v] += s.cycles_per_iteration * n_eff
-                for w in WHEELS:
-                    st = states[v][w]
-                    comb = combs[w]
-                    inc = comb["increment"]
-                    if float(inc.max()) > UPDATE_LIMIT and (v, w) not in warned:
-                        warned.add((v, w))  # once per variant and wheel; the table flags every iteration
-                        warnings.warn(f"{v}, wheel {w}, iteration {it + 1}: one update of {inc.max() * 1e3:.3f} mm exceeds "
-                                      f"Braghin's 0.1 mm (see update_exceeds_0_1mm in iterations.parquet; [study] max_update "
-                                      f"limits it)", stacklevel=2)
-                    previous = float(st.accumulated.max())
-                    st.accumulated = st.accumulated + inc
-                    amp = _amplified_grid(study, comb["grid"], seed, n_eff, sigmas[w])
-                    st.grid = amp if st.grid is None else st.grid + amp
-                    if updates(v):
-                        st.profile = st.profile + inc
-                    k = int(np.argmax(st.accumulated))
-                    depth = float(st.accumulated[k])
-                    mean = st.grid.mean(axis=0)
-                    jumped = [r.outputs[f"wear_{w}"].get("cycle_difference") for r in mine if isinstance(r.spec, JumpSpec)]
-                    iterations.append({
-                        "variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
-                        "simulated_cycles": (it + 1) * s.cycles_per_iteration, "amplification": n_eff,
-                        "depth_max": depth, "depth_max_mm": depth * 1e3, "depth_max_y": float(y[k]),
-                        "depth_increment_max": float(inc.max()),
-                        "wear_rate_mm_per_1e4": (depth - previous) * 1e3 / (s.cycles_per_iteration * n_eff) * 1e4,
-                        "volume": comb["volume"] * n_eff,
-                        "volume_unamplified": comb["volume"], "volume_archard": comb["volume_archard"],
-                        "volume_lost": comb["volume_lost"], "out_of_roundness": float((st.grid.max(axis=0) - mean).max()),
-                        "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
-                        "sigma_mm": sigmas[w] * 1e3,
-                        **contact_statistics(comb),
-                        "scheme": "paper", "evaluation": "jump" if jumped else "cosim",
-                        "cycle_difference": jumped[0] if jumped else math.nan,
-                    })
-                    profiles += [
-                        {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
-                         "y": float(yk), "wheel_dr": float(st.profile[j]), "wear": float(st.accumulated[j])}
-                        for j, yk in enumerate(y)
-                    ]
-                    if it == 0 and v == variants[0]:
-                        other = {"paper": "strip", "strip": "paper"}[study.wear.method]
-                        names = [f"wear_{w}"] + ([f"wear_{w}_{other}"] if s.compare_methods else [])
-                        for name in names:
-                            c = comb if name == f"wear_{w}" else _combine(study, mine, name, np.zeros(TREAD_POINTS))
-                            first[name] = {**c, "amplified_n_amp": amplified_profile(study, c["grid"], seed, n_amp,
-                                                                                     sigma_of(study, c))}
-            if write:
-                if first and it == 0:  # now, so that a resumed run has it too
-                    results_io.write_first_iteration(study, first, run_id)
-                results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id,
-                                        stopped=stopped)
-                results_io.write_state(study, {(v, w): states[v][w].grid for v in variants for w in WHEELS}, it + 1,
-                                       run_id)
-            if bar is not None:
-                bar.update(1)
-        lives += [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[1:]]
-        for spec, result in lives:
-            life = result()
-            iterations += life.iterations
-            profiles += life.profiles
-            sim_time += life.sim_time
-            if life.error:
-                stopped[spec.variant] = life.error
-            if bar is not None:
-                bar.write(f"{spec.variant}: {life.cycles:,.0f} real cycles in {len(life.iterations) // len(WHEELS)} steps, "
-                          f"{life.wall_time:.0f} s ({', '.join(f'{n} {k}' for k, n in life.evaluations.items())})")
-        if stopped and len(stopped) == len(variants) + len(life_specs):  # nothing finished: the study failed
-            error = next(iter(stopped.values()))
+                        st = states[v][w]
+                        comb = combs[w]
+                        inc = comb["increment"]
+                        if float(inc.max()) > UPDATE_LIMIT and (v, w) not in warned:
+                            warned.add((v, w))  # once per variant and wheel; the table flags every iteration
+                            warnings.warn(f"{v}, wheel {w}, iteration {it + 1}: one update of {inc.max() * 1e3:.3f} mm exceeds "
+                                          f"Braghin's 0.1 mm (see update_exceeds_0_1mm in iterations.parquet; [study] max_update "
+                                          f"limits it)", stacklevel=2)
+                        previous = float(st.accumulated.max())
+                        st.accumulated = st.accumulated + inc
+                        amp = _amplified_grid(study, comb["grid"], seed, n_eff, sigmas[w])
+                        st.grid = amp if st.grid is None else st.grid + amp
+                        if updates(v):
+                            st.profile = st.profile + inc
+                        k = int(np.argmax(st.accumulated))
+                        depth = float(st.accumulated[k])
+                        mean = st.grid.mean(axis=0)
+                        jumped = [r.outputs[f"wear_{w}"].get("cycle_difference") for r in mine if isinstance(r.spec, JumpSpec)]
+                        iterations.append({
+                            "variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
+                            "simulated_cycles": (it + 1) * s.cycles_per_iteration, "amplification": n_eff,
+                            "depth_max": depth, "depth_max_mm": depth * 1e3, "depth_max_y": float(y[k]),
+                            "depth_increment_max": float(inc.max()),
+                            "wear_rate_mm_per_1e4": (depth - previous) * 1e3 / (s.cycles_per_iteration * n_eff) * 1e4,
+                            "volume": comb["volume"] * n_eff,
+                            "volume_unamplified": comb["volume"], "volume_archard": comb["volume_archard"],
+                            "volume_lost": comb["volume_lost"], "out_of_roundness": float((st.grid.max(axis=0) - mean).max()),
+                            "update_exceeds_0_1mm": bool(inc.max() > UPDATE_LIMIT),
+                            "sigma_mm": sigmas[w] * 1e3,
+                            **contact_statistics(comb),
+                            "scheme": "paper", "evaluation": "jump" if jumped else "cosim",
+                            "cycle_difference": jumped[0] if jumped else math.nan,
+                        })
+                        profiles += [
+                            {"variant": v, "iteration": it + 1, "wheel": w, "real_cycles": cycles[v],
+                             "y": float(yk), "wheel_dr": float(st.profile[j]), "wear": float(st.accumulated[j])}
+                            for j, yk in enumerate(y)
+                        ]
+                        if it == 0 and v == variants[0]:
+                            other = {"paper": "strip", "strip": "paper"}[study.wear.method]
+                            names = [f"wear_{w}"] + ([f"wear_{w}_{other}"] if s.compare_methods else [])
+                            for name in names:
+                                c = comb if name == f"wear_{w}" else _combine(study, mine, name, np.zeros(TREAD_POINTS))
+                                first[name] = {**c, "amplified_n_amp": amplified_profile(study, c["grid"], seed, n_amp,
+                                                                                         sigma_of(study, c))}
+                if write:
+                    if first and it == 0:  # now, so that a resumed run has it too
+                        results_io.write_first_iteration(study, first, run_id)
+                    results_io.write_tables(study, iterations, profiles, complete=False, error="", run_id=run_id,
+                                            stopped=stopped)
+                    results_io.write_state(study, {(v, w): states[v][w].grid for v in variants for w in WHEELS}, it + 1,
+                                           run_id)
+                if bar is not None:
+                    bar.update(1)
+            lives += [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[1:]]
+            for spec, result in lives:
+                life = result()
+                iterations += life.iterations
+                profiles += life.profiles
+                sim_time += life.sim_time
+                if life.error:
+                    stopped[spec.variant] = life.error
+                if bar is not None:
+                    bar.write(f"{spec.variant}: {life.cycles:,.0f} real cycles in {len(life.iterations) // len(WHEELS)} steps, "
+                              f"{life.wall_time:.0f} s ({', '.join(f'{n} {k}' for k, n in life.evaluations.items())})")
+            if stopped and len(stopped) == len(variants) + len(life_specs):  # nothing finished: the study failed
+                error = next(iter(stopped.values()))
     except KeyboardInterrupt:
         interrupted = True  # at the iteration after the last one recorded
         error = f"interrupted at iteration {len(iterations) // len(WHEELS) // max(1, len(variants)) + 1}"
@@ -817,6 +831,8 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             if bar is not None:
                 bar.close()
             executor.close()
+            if write:  # what a chunk was writing when its worker was stopped (the first chunk's time series)
+                remove_temporaries(out)
             shutil.rmtree(grid_root, ignore_errors=True)
             wall = time.perf_counter() - t_wall
             result = StudyResult(study, iterations, profiles, first, wall, sim_time, not error, error, stopped)
@@ -864,28 +880,35 @@ def sigint_ignored():
 
 @contextlib.contextmanager
 def signals_deferred():
-    """SIGINT and SIGTERM wait until the block is done (a write that must be whole), then act
-    as they would have (main thread only)."""
+    """SIGINT and SIGTERM are recorded meanwhile and act as they would have at a safe point:
+    where the block calls the function it is given, else when the block is done (a write that
+    must be whole).  Main thread only; elsewhere nothing changes."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield lambda: None
         return
     came: list[int] = []
     kinds = (signal.SIGINT, signal.SIGTERM)
     previous = {k: signal.signal(k, lambda signum, frame: came.append(signum)) for k in kinds}
+
+    def act() -> None:
+        while came:
+            signum = came.pop(0)
+            handler = previous[signum]
+            if callable(handler):
+                handler(signum, None)
+            elif handler == signal.SIG_DFL:
+                signal.signal(signum, handler)
+                signal.raise_signal(signum)
+
     try:
-        yield
+        yield act
     finally:
         for k, handler in previous.items():
             signal.signal(k, handler)
-    if came:
-        handler = previous[came[0]]
-        if callable(handler):
-            handler(came[0], None)
-        elif handler == signal.SIG_DFL:
-            signal.raise_signal(came[0])
+    act()
 
 
 __all__ = ["run_study", "run_chunk", "chunk_specs", "StudyResult", "StudyError"]
