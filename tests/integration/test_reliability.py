@@ -189,6 +189,28 @@ def test_ctrl_c_to_a_run_on_dask_workers_leaves_no_process_semaphore_or_noise(tm
     assert read_meta(out / "iterations.parquet")["cranewear.error"].startswith("interrupted at iteration")
 
 
+@pytest.mark.parametrize("how", ["SIGINT", "SIGTERM", "SIGINT to the group"])
+def test_an_interrupt_in_the_first_iteration_on_dask_workers_is_quiet_and_leaves_no_temporary(tmp_path, how):
+    """Issue 18, item 14: signalled while the first chunk's worker writes the time series (a
+    chunk long enough to be stopped with the cluster), the run ends with its one line and
+    leaves neither a dask traceback nor the series' temporary."""
+    out = tmp_path / "out"
+    proc = _start("run", str(_write(tmp_path, iterations=40, cycles=20, chunks=2, workers=2)), "--quiet", cwd=tmp_path,
+                  new_session=True)
+    _wait_for(lambda: out.is_dir() and any(p.name.startswith(".timeseries.") for p in out.iterdir()), proc=proc)
+    time.sleep(0.5)
+    if how == "SIGINT to the group":
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        os.kill(proc.pid, getattr(signal, how))
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    assert re.fullmatch(r"interrupted: interrupted at iteration 1 \(0 iterations finished before, kept in .*\)\n",
+                        stderr), stderr
+    assert _hidden(out) == []
+    assert read_meta(out / "iterations.parquet")["cranewear.error"] == "interrupted at iteration 1"
+
+
 @pytest.mark.parametrize("workers", [0, 2])
 def test_a_run_says_nothing_on_stderr_and_leaves_its_tmpdir_empty(tmp_path, workers):
     """Extracted FMUs, wear grids and dask's scratch space (of the driver and every worker) are
