@@ -189,6 +189,30 @@ def test_ctrl_c_to_a_run_on_dask_workers_leaves_no_process_semaphore_or_noise(tm
     assert read_meta(out / "iterations.parquet")["cranewear.error"].startswith("interrupted at iteration")
 
 
+def test_a_signal_that_comes_while_a_finalizer_runs_still_interrupts_a_run_on_dask(tmp_path, monkeypatch):
+    """Issue 18, item 17: a SIGINT raised while the main thread runs a finalizer (dask's run
+    there now and then) was swallowed ("Exception ignored in ...") and the run went on to its
+    end; recorded by the handler, it acts where the run next waits for its chunks."""
+    import orchestrator.results as results_io
+    from orchestrator.runner import StudyInterrupted, run_study
+    from orchestrator.study import load_study
+
+    class Finalized:
+        def __del__(self):
+            signal.raise_signal(signal.SIGINT)
+
+    real = results_io.write_state
+
+    def write_state(*args):
+        real(*args)
+        Finalized()  # dropped at once: the signal comes inside its finalizer
+
+    monkeypatch.setattr(results_io, "write_state", write_state)
+    with pytest.raises(StudyInterrupted, match="interrupted at iteration 2"):
+        run_study(load_study(_write(tmp_path, iterations=3, workers=1)), progress=False)
+    assert read_meta(tmp_path / "out" / "iterations.parquet")["cranewear.error"] == "interrupted at iteration 2"
+
+
 @pytest.mark.parametrize("how", ["SIGINT", "SIGTERM", "SIGINT to the group"])
 def test_an_interrupt_in_the_first_iteration_on_dask_workers_is_quiet_and_leaves_no_temporary(tmp_path, how):
     """Issue 18, item 14: signalled while the first chunk's worker writes the time series (a
