@@ -1,8 +1,8 @@
 """The ``cranewear`` command: build and validate the FMUs, run studies and sweeps, run the
 master on any system of FMUs, export a study's system as SSP.
 
-Exit codes (README, docs/SWEEPS.md): 0 done, 2 a bad input (study file, option, output
-folder, FMU; nothing is run or written), 1 a run that failed, 130 an interrupt (SIGINT or
+Exit codes (README, docs/SWEEPS.md): 0 done, 2 a bad input (study or system file, option, output
+folder or file, FMU; nothing is run or written), 1 a run that failed, 130 an interrupt (SIGINT or
 SIGTERM; the finished part is kept, marked incomplete).
 """
 
