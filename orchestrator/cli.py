@@ -1,8 +1,8 @@
 """The ``cranewear`` command: build and validate the FMUs, run studies and sweeps, run the
 master on any system of FMUs, export a study's system as SSP.
 
-Exit codes (README, docs/SWEEPS.md): 0 done, 2 a bad input (study file, option, output
-folder, FMU; nothing is run or written), 1 a run that failed, 130 an interrupt (SIGINT or
+Exit codes (README, docs/SWEEPS.md): 0 done, 2 a bad input (study or system file, option, output
+folder or file, FMU; nothing is run or written), 1 a run that failed, 130 an interrupt (SIGINT or
 SIGTERM; the finished part is kept, marked incomplete).
 """
 
@@ -195,26 +195,35 @@ def _show(args) -> int:
 
 
 def _simulate(args) -> int:
+    import math
     from pathlib import Path
 
     from tqdm import tqdm
 
     from .engine.master import Master
+    from .engine.files import remove_stale_scratch
     from .engine.recorder import ParquetRecorder
     from .engine.ssp import read_system_file
     from .engine.system import load_system
+    from .outdir import check_output_file
 
+    remove_stale_scratch()  # what a killed run left in TMPDIR
+    for key in ("stop", "step"):
+        if getattr(args, key) is not None and not math.isfinite(getattr(args, key)):
+            raise ConfigError([f"--{key}: {getattr(args, key)} is not a finite number of seconds"])
     raw, base = read_system_file(args.system)
     raw = dict(raw)
     for key in ("stop", "step", "scheme"):
         if getattr(args, key) is not None:
             raw[key] = getattr(args, key)
-    system = load_system(raw, base)  # every problem of the system, before anything runs
+    system = load_system(raw, base, source=args.system)  # every problem of the system, before anything runs
     if not system.spec.record.signals:  # nothing named: every output that a column can hold
         signals = [f"{i}.{n}" for i, info in system.fmus.items() for n, v in info.variables.items()
                    if v.causality == "output" and v.type in ("Real", "Integer", "Boolean")]
-        system = load_system({**raw, "record": {**raw.get("record", {}), "signals": signals}}, base)
-    out = Path(args.out) if args.out else Path(args.system).with_suffix(".parquet").name
+        system = load_system({**raw, "record": {**raw.get("record", {}), "signals": signals}}, base, source=args.system)
+    out = args.out if args.out is not None else Path(args.system).with_suffix(".parquet").name
+    check_output_file(out, "--out" if args.out is not None else "the result file")  # before the run, not after
+    out = Path(out)
     recorder = ParquetRecorder(out, {"system": str(args.system), "spec": system.spec.model_dump()})
     spec = system.spec
     master = Master(system)
@@ -236,9 +245,11 @@ def _export_ssp(args) -> int:
 
     from .runner import study_system
     from .engine.ssp import export_ssp
+    from .outdir import check_output_file
     from .study import load_study
 
     study = load_study(args.study)  # every problem of the file, before anything is written
+    check_output_file(args.out, "out")
     build_all()
     path = export_ssp(study_system(study), args.out, name=study.study.name)
     print(f"SSP 1.0 archive of {args.study} (its first chunk's system) in {path}")

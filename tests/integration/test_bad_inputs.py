@@ -1,4 +1,4 @@
-"""Every kind of bad input of issue 12, tried through the command line (``orchestrator.cli.main``
+"""Every kind of bad input of issues 12 and 18, tried through the command line (``orchestrator.cli.main``
 in this process; a second process holds the lock where one is needed): exit code 2, one
 ``error:`` message naming the place or file, no traceback, and nothing written into the test's
 folder.  The four broken FMUs go through ``orchestrator.engine.master.simulate`` (the master's check
@@ -9,6 +9,7 @@ before the first step), whose ConfigError is the CLI's exit 2.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -123,13 +124,55 @@ def _earlier(tmp: Path) -> list[str]:
     return ["run", _study(tmp), "--quiet"]
 
 
-def _read_only(tmp: Path) -> list[str]:
+def _unwritable(tmp: Path, name: str) -> str:
+    """A path in a folder that cannot be written."""
     if os.geteuid() == 0:  # root writes through file modes: a folder of a read-only file system
-        return ["run", _study(tmp), "--out", "/sys/cranewear-out", "--quiet"]
+        return f"/sys/cranewear-{name}"
     ro = tmp / "ro"
     ro.mkdir()
     ro.chmod(0o555)
-    return ["run", _study(tmp), "--out", str(ro / "out"), "--quiet"]
+    return str(ro / name)
+
+
+def _read_only(tmp: Path) -> list[str]:
+    return ["run", _study(tmp), "--out", _unwritable(tmp, "out"), "--quiet"]
+
+
+def _lag() -> dict:
+    """A system of one lag FMU (fmus.examples.LAG)."""
+    from fmus.build import build_fmu
+    from fmus.examples import LAG
+
+    return {"instances": {"lag": {"fmu": str(build_fmu(LAG)), "parameters": {"tau": 0.05, "u": 1.0}}},
+            "step": 0.01, "stop": 0.1}
+
+
+def _system(tmp: Path, system: object = None) -> str:
+    """A JSON system file: ``system``, by default ``_lag()``."""
+    return _file(tmp, json.dumps(_lag() if system is None else system), "system.json")
+
+
+def _ssp(tmp: Path, member: str, edit: Callable[[bytes], bytes]) -> str:
+    """``_lag()`` as an SSP 1.0 archive, its ``member`` edited."""
+    from orchestrator.engine.ssp import export_ssp
+
+    good = export_ssp(_lag(), tmp / "good.ssp")
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(tmp / "system.ssp", "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            zout.writestr(item, edit(data) if item.filename == member else data)
+    return str(tmp / "system.ssp")
+
+
+#: Output files that cannot be written (issue 18, item 10): how to make one, what the message says.
+BAD_OUTPUT_FILES = {
+    "in a read-only folder": (lambda t, name: _unwritable(t, name), "is not writable"),
+    "under a file": (lambda t, name: _file(t, "x", "a_file") + "/" + name, "lies under the file"),
+    "an existing folder": (lambda t, name: str(t), "is a folder, not a file"),
+    '""': (lambda t, name: "", "the output file is an empty path"),
+    "in /proc": (lambda t, name: f"/proc/{name}", "/proc is not writable (No such file or directory)"),
+}
+QUICK = ROOT / "studies" / "quick.toml"
 
 
 def _free_port() -> int:
@@ -167,6 +210,16 @@ def _broken_fmu(tmp: Path, how: str) -> Callable[[], None]:
         run({"instances": {"drive": {"fmu": str(dst)}}, "step": 0.01, "stop": 0.1})
 
     return simulate
+
+
+def _truncated_results(tmp: Path) -> list[str]:
+    """A study's results folder whose iterations.parquet lost its second half."""
+    from support import synthetic_results
+
+    out = synthetic_results(tmp / "out", {"update": [0.0, 1e-4, 2e-4]}, [0, 100, 200])
+    table = out / "iterations.parquet"
+    table.write_bytes(table.read_bytes()[: table.stat().st_size // 2])
+    return ["report", str(out)]
 
 
 def _corrupt_partition(tmp: Path) -> list[str]:
@@ -218,6 +271,28 @@ CASES = [
     Case("10 corrupt sweep partition", _corrupt_partition, "case=0000/part-0.parquet: not a readable Parquet file"),
     Case("10 `build` / `validate` an unknown FMU", lambda t: ["build", "nosuch"], "unknown FMU 'nosuch'"),
     Case("10 `run` on a sweep file", lambda t: ["run", _file(t, SWEEP.format(out=t / "out"))], "cranewear sweep"),
+    *(Case(f"18.10 `simulate --out` {what}", lambda t, make=make: ["simulate", _system(t), "--quiet", "--out", make(t, "r.parquet")],
+           expect) for what, (make, expect) in BAD_OUTPUT_FILES.items()),
+    Case("18.11 `simulate --stop inf`", lambda t: ["simulate", _system(t), "--stop", "inf"], "--stop: inf is not a finite number"),
+    Case("18.11 `stop = inf` in a system file",
+         lambda t: ["simulate", _file(t, f'step = 0.01\nstop = inf\n[instances.lag]\nfmu = "{_lag()["instances"]["lag"]["fmu"]}"\n',
+                                      "system.toml")],
+         "system.toml: 1 problem:\n  - stop: Input should be a finite number"),
+    Case('18.11 `stopTime="inf"` in an .ssp',
+         lambda t: ["simulate", _ssp(t, "SystemStructure.ssd", lambda d: d.replace(b'stopTime="0.1"', b'stopTime="inf"'))],
+         "system.ssp: DefaultExperiment stopTime: 'inf' is not a finite number"),
+    Case("18.11 a system file that is a JSON list", lambda t: ["simulate", _system(t, [_lag()])],
+         "system.json: a system file holds one JSON object"),
+    Case("18.11 a broken parameters.ssv in an .ssp",
+         lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d[:len(d) // 2])],
+         "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is not well-formed XML"),
+    Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
+    Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
+         "study.toml: 1 problem:\n  - the file sets nothing"),
+    Case("18.15 `report` on a truncated iterations.parquet", _truncated_results,
+         "out/iterations.parquet: not a readable Parquet file"),
+    *(Case(f"18.10 `export-ssp` {what}", lambda t, make=make: ["export-ssp", str(QUICK), make(t, "x.ssp")], expect)
+      for what, (make, expect) in BAD_OUTPUT_FILES.items()),
 ]
 
 
