@@ -74,6 +74,8 @@ class _Rates:
         self.kernel = _kernel(study, spec.sigma, 1.0)
         self.kinematics = None
         self.last_cosim = -math.inf
+        self.at_cosim: dict[str, np.ndarray] | None = None  # the profile of the last co-simulation
+        self.depth = self.ev.resimulate_depth  # the interval in profile change, adapted
         self.mismatch = math.nan
         self.scratch = Path(spec.scratch) if spec.scratch else None
         self.replay = Replayer(study, self.scratch)
@@ -85,10 +87,31 @@ class _Rates:
         return {w: self.grid.at_profile_points(smooth(apply_kernel(cw.grid[w], self.kernel).mean(axis=0), self.half))
                 for w in WHEELS}
 
+    def _due(self, p: dict[str, np.ndarray], n: float, stage: int) -> bool:
+        """Re-simulate the crane: first, then (updated profiles only, at a step's first stage)
+        every ``resimulate`` cycles, or once the profile has moved by the interval in depth."""
+        ev = self.ev
+        if self.kinematics is None:
+            return True
+        if not (self.spec.update and stage == 1):
+            return False
+        if ev.resimulate <= 0 or n - self.last_cosim >= ev.resimulate * (1.0 - 1e-9):
+            return True
+        return self.depth > 0.0 and max(float(np.max(np.abs(p[w] - self.at_cosim[w]))) for w in WHEELS) >= self.depth
+
+    def _adapt(self) -> None:
+        """The interval in depth after a re-simulation measured the split's error: the mismatch
+        grows about linearly with the profile change it replayed across, so the next interval
+        is the last times 0.9 tol / mismatch, within [1/5, 2] of it and [1 um, 1 mm]."""
+        tol = self.ev.resimulate_tolerance
+        if self.depth <= 0.0 or tol <= 0.0 or not math.isfinite(self.mismatch):
+            return
+        factor = 2.0 if self.mismatch <= 0.0 else min(2.0, max(0.2, 0.9 * tol / self.mismatch))
+        self.depth = min(1e-3, max(1e-6, self.depth * factor))
+
     def __call__(self, p: dict[str, np.ndarray], n: float, stage: int) -> Rate:
         ev = self.ev
-        due = self.kinematics is None or (self.spec.update and stage == 1 and (
-            ev.resimulate <= 0 or n - self.last_cosim >= ev.resimulate * (1.0 - 1e-9)))
+        due = self._due(p, n, stage)
         counts = self.result.evaluations
         if due:
             cw = cosimulate(self.study, p, stride=ev.stride, probe=ev.probe, scratch=self.scratch, mean=ev.mean_cycles)
@@ -99,8 +122,10 @@ class _Rates:
                 old = self.per_cycle(self.replay(p, self.kinematics))
                 top = max(float(np.max(np.abs(v))) for v in dp.values())
                 self.mismatch = max(float(np.max(np.abs(dp[w] - old[w]))) for w in WHEELS) / top if top > 0 else 0.0
+                self._adapt()
             self.kinematics = cw.kinematics
             self.last_cosim = n
+            self.at_cosim = {w: np.array(p[w]) for w in WHEELS}
         else:
             cw = self.replay(p, self.kinematics)
             dp = self.per_cycle(cw)
@@ -165,6 +190,7 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
                 **contact_statistics(_stats(cw1, w, wearing)),
                 "scheme": ev.scheme, "step_cycles": a.h, "error_estimate_m": a.error, "rejected": a.rejected,
                 "evaluation": cw1.path, "cycle_difference": cw1.difference, "multirate_mismatch": rates.mismatch,
+                "resimulate_depth_m": rates.depth,
                 "wall_s": time.perf_counter() - t0,
             })
             result.profiles += [{"variant": spec.variant, "iteration": k, "wheel": w, "real_cycles": a.n + a.h,

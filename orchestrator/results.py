@@ -95,7 +95,7 @@ CONTACT_COLUMNS = ("p0_max_MPa", "p0_mean_MPa", "a_mean_mm", "b_mean_mm", "multi
 
 #: Per accepted step of a fixed or adaptive life (orchestrator.life), or per iteration of the paper scheme.
 EVOLUTION_COLUMNS = ("scheme", "step_cycles", "error_estimate_m", "rejected", "evaluation", "cycle_difference",
-                     "multirate_mismatch", "wall_s")
+                     "multirate_mismatch", "resimulate_depth_m", "wall_s")
 
 
 def _share(part: float, whole: float) -> float:

@@ -12,7 +12,7 @@ Sections (every field optional but those marked; units SI):
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
 ``[evolution]`` scheme ("paper", "fixed", "adaptive", "rkc"), cycles, step, tolerance (m), max_step,
-              resimulate, stride, probe, mean_cycles, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
+              resimulate, resimulate_depth, resimulate_tolerance, stride, probe, mean_cycles, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
               paper_beside (DESIGN 10)
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma (m, or "measured"), seed, smoothing, volume_conserving, hardness, k1..k4,
@@ -112,6 +112,13 @@ class EvolutionSection(_Section):
     max_step: float = Field(5000.0, ge=1.0, description="adaptive: the largest step, real cycles")
     resimulate: float = Field(5000.0, ge=0.0, description="real cycles between co-simulations of the crane (multi-rate; "
                                                           "0: every evaluation co-simulated)")
+    resimulate_depth: float = Field(0.0, ge=0.0, le=1e-3, description="also re-simulate the crane once the profile has "
+                                                                    "changed by this much since the last co-simulation, "
+                                                                    "m (0: off); the first such interval, adapted by "
+                                                                    "resimulate_tolerance")
+    resimulate_tolerance: float = Field(0.0, ge=0.0, le=1.0, description="the largest multi-rate mismatch (the replayed "
+                                                                         "rate's relative error at a re-simulation) the "
+                                                                         "interval in depth is adapted to; 0: fixed")
     stride: int = Field(20, ge=1, le=200, description="communication steps per replay step")
     probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last mean_cycles count")
     mean_cycles: int = Field(1, ge=1, le=20, description="the last co-simulated cycles whose mean is an evaluation and "
