@@ -293,6 +293,16 @@ def variant_label(variant: str, config: dict) -> str:
     return variant
 
 
+def _depth_rule(ev: dict) -> str:
+    """The re-simulation's rule in profile change, in words ('' when off)."""
+    depth = float(ev.get("resimulate_depth", 0.0) or 0.0)
+    if depth <= 0.0:
+        return ""
+    tol = float(ev.get("resimulate_tolerance", 0.0) or 0.0)
+    adapted = f", adapted to a multi-rate mismatch of {tol:g}" if tol > 0.0 else ""
+    return f" or once the profile has moved by {depth * 1e6:g} um since the last co-simulation{adapted}"
+
+
 def _evolution_section(it: pd.DataFrame, config: dict, meta: dict, folder: Path, plt) -> list[str]:
     """The integrator of each fixed or adaptive life (orchestrator.evolution): steps, rejections,
     evaluations, the measured errors of the cycle jump and of the multi-rate split, and the
@@ -310,7 +320,8 @@ def _evolution_section(it: pd.DataFrame, config: dict, meta: dict, folder: Path,
     lines += ["## The wheel's life: the integrator", "",
               f"Scheme `{ev['scheme']}` to {ev['cycles']:,.0f} real cycles, tolerance {ev['tolerance'] * 1e6:g} um of depth "
               f"per step, largest step {ev['max_step']:,.0f} cycles, the crane re-simulated every {ev['resimulate']:,.0f} "
-              f"cycles and the contact and wear replayed from its kinematics in between (DESIGN 10). Cycle difference: the "
+              f"cycles{_depth_rule(ev)} and the contact and wear replayed from its kinematics in between (DESIGN 10). "
+              f"Cycle difference: the "
               f"last co-simulated cycle's wear against the one before (the cycle jump's check, tolerance "
               f"{ev['repeat_tolerance']:g}); multi-rate mismatch: the rate replayed on the old kinematics against the new "
               f"co-simulation, both over the largest rate.", "",
