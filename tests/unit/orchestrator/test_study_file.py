@@ -257,7 +257,7 @@ def test_the_brute_force_study_is_the_paper_study_without_amplification_updated_
     assert {k: a["study"][k] for k in same_study} == {k: b["study"][k] for k in same_study}
 
 
-@pytest.mark.parametrize("name", ["life_half_tolerance.toml", "life_fixed_100.toml", "life_resimulate_2500.toml"])
+@pytest.mark.parametrize("name", ["life_half_tolerance.toml", "life_fixed_100.toml", "life_resimulate_20um.toml"])
 def test_the_convergence_studies_are_the_paper_life_with_one_setting_changed(name):
     """studies/life_*.toml: studies/paper.toml's physics, its update variant, one integrator
     setting different (DESIGN 10.5)."""
@@ -271,7 +271,7 @@ def test_the_convergence_studies_are_the_paper_life_with_one_setting_changed(nam
     if life.evolution.scheme == "fixed":
         unread |= {"tolerance", "max_step"}  # the adaptive controller's
     differ = {k for k in a["evolution"] if a["evolution"][k] != b["evolution"][k]} - unread
-    assert differ in ({"tolerance"}, {"scheme"}, {"resimulate"})
+    assert differ in ({"tolerance"}, {"scheme"}, {"resimulate_depth"})
 
 
 @pytest.mark.parametrize("name", ["quick.toml", "paper.toml", "paper_capped.toml", "paper_long.toml", "brute_force.toml"])
