@@ -142,7 +142,6 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
             start_roll = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
             rows = master.run(stop=recorded[c + 1] if c + 1 < len(recorded) else stop).frame()
             cycles.append((start_roll, {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}))
-        s_end = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
         stats = {w: _outputs(master, f"wear_{w}" if mean > 1 else f"wear_{w}_last") for w in WHEELS}
         master.terminate()
         counted_grids = {w: read_grid(tmp / f"wear_{w}.npy") for w in WHEELS}
@@ -160,7 +159,7 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     else:
         grids = last_grids
     s_start = cycles[0][0]
-    roll = {w: (s_end[w] - s_start[w]) / mean for w in WHEELS}
+    roll = {w: (float(cycles[-1][1][w]["s_roll"][-1]) - s_start[w]) / mean for w in WHEELS}  # as the replay counts it
     kin = Kinematics(stride * h, 1, {w: {**_mixture([(r[w], sig[w]) for r, sig in cycles], s_start[w]),
                                          "s_start": np.array([s_start[w]])} for w in WHEELS})
     return CycleWear(grids, stats, roll, "cosim", diff, kin, time.perf_counter() - t0, probe + 1, stop)
