@@ -265,7 +265,10 @@ class _Executor:
 
 def local_cluster(n_workers: int):
     """A dask LocalCluster of single-threaded worker processes that ignore SIGINT, its scratch
-    space in this process's scratch folder (removed by ``shut_down``)."""
+    space in this process's scratch folder (removed by ``shut_down``).  The workers log only
+    what is critical: a task's failure reaches the run as its exception, and what dask logs at
+    ERROR is its own shutdown (a busy worker's heartbeat to a scheduler that an interrupt closed,
+    seen under load)."""
     import logging
 
     import dask
@@ -276,7 +279,7 @@ def local_cluster(n_workers: int):
     space = scratch("dask")
     with sigint_ignored(), dask.config.set({"temporary-directory": str(space)}):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                               silence_logs=logging.ERROR, local_directory=str(space))
+                               silence_logs=logging.CRITICAL, local_directory=str(space))
     cluster.cranewear_space = space
     return cluster
 
