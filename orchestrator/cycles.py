@@ -122,8 +122,8 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     plan = schedule(**motion)
     counted = max(mean, 2)  # the wear instance that counts more than the last cycle
     first = probe + 1 - counted
-    starts = [math.ceil(float(plan.cycle_starts[c]) / h - 1e-9) * h for c in range(first, probe + 1)]  # on the step grid
     stop = math.ceil(plan.duration / h - 1e-9) * h
+    recorded = [math.ceil(float(plan.cycle_starts[c]) / h - 1e-9) * h for c in range(probe + 1 - mean, probe + 1)]  # on the step grid
     tmp = Path(tempfile.mkdtemp(prefix="cycle-", dir=scratch))
     wear = {w: _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", float(plan.cycle_starts[first])) for w in WHEELS}
     last = {f"wear_{w}_last": _wear_params(study, profiles[w], tmp / f"wear_{w}_last.npy", float(plan.cycle_starts[probe]))
@@ -135,12 +135,11 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     master = Master(system)
     try:
         master.initialize()
-        recorded = starts[-mean:]
         master.run(stop=recorded[0])
         cycles = []  # per recorded cycle: its s_roll at the start and its samples (a run records its start only at t = 0)
-        for c, end in enumerate(recorded):
+        for end in [*recorded[1:], stop]:
             start_roll = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
-            rows = master.run(stop=recorded[c + 1] if c + 1 < len(recorded) else stop).frame()
+            rows = master.run(stop=end).frame()
             cycles.append((start_roll, {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}))
         stats = {w: _outputs(master, f"wear_{w}" if mean > 1 else f"wear_{w}_last") for w in WHEELS}
         master.terminate()
