@@ -355,9 +355,42 @@ class Master:
                 f"{si}.{sv} -> {di}.{dv} still changed by {worst:.3g})", self.instances[di].log,
                 what="initial-value exchange")
 
-    def terminate(self) -> None:
-        for inst in self.instances.values():
-            if inst.component is not None:
+    def reinitialize(self, parameters: dict[str, dict]) -> None:
+        """Re-initialize some instances at the current communication point while the others go
+        on: each named instance is reset (fmi2Reset / fmi3Reset), set up at the current time,
+        given its parameters (the spec's, updated by ``parameters[name]``) and the current
+        values of its inputs, and leaves initialization; then its outputs go to the instances
+        it feeds.  For a system whose stateful part must keep running while a stateless or
+        restartable part takes new parameters (a wear study's contact on a new profile beside
+        a crane in mid-run)."""
+        if not self._initialized:
+            raise RuntimeError("reinitialize: the system is not initialized")
+        spec, t = self.spec, self.time
+        names = [n for n in self.system.order if n in parameters]
+        unknown = sorted(set(parameters) - set(names))
+        if unknown:
+            raise KeyError(f"reinitialize: no instance {', '.join(unknown)}")
+        links = [(c.src.split(".", 1), c.dst.split(".", 1)) for c in spec.connections]
+        for name in names:
+            inst = self.instances[name]
+            inst.reset()
+            inst.setup(t, spec.stop)
+            values = dict(spec.instances[name].parameters)
+            values.update(parameters[name])
+            inst.set_values(values, time=t)
+            for (si, sv), (di, dv) in links:
+                if di == name:
+                    inst.set_values({dv: self.instances[si].get_values([sv], time=t)[0]}, time=t)
+        for name in names:
+            self.instances[name].exit_init(t)
+        for (si, sv), (di, dv) in links:
+            if si in parameters:
+                self.instances[di].set_values({dv: self.instances[si].get_values([sv], time=t)[0]}, time=t)
+
+    def terminate(self, names: Sequence[str] | None = None) -> None:
+        """fmi2Terminate every instance, or only the ``names`` given."""
+        for name, inst in self.instances.items():
+            if inst.component is not None and (names is None or name in names):
                 inst.terminate()
 
     def free(self) -> None:

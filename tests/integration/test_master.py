@@ -133,3 +133,33 @@ def test_recorded_columns_carry_their_own_signals(osc):
     exact = np.array([analytic(t) for t in frames[0]["time"]])
     assert np.abs(frames[0]["m.x1"] - exact[:, 0]).max() < 0.1
     assert np.abs(frames[0]["c.x2"] - exact[:, 2]).max() < 0.1
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_reinitialize_restarts_some_instances_while_the_others_go_on(fmu_path, native):
+    """b re-initialised at t = 0.5 with new parameters (y0 = 2, tau = 0.2) while a runs on: a
+    still follows exp(-t / tau) exactly, b starts at 2 with a's current output as its input,
+    and from there the chain equals a fresh chain started from those values (the lag is
+    time-invariant): the same rows, shifted by 0.5 s."""
+    lag = fmu_path(LAG)
+    m = Master(_chain(lag, y0=1.0), native=native)
+    m.initialize()
+    m.run(stop=0.5)
+    m.reinitialize({"b": {"tau": 0.2, "y0": 2.0}})
+    assert m.get("b.y") == 2.0 and m.get("b.u") == m.get("a.y")
+    after = m.run(stop=1.0).data
+    m.free()
+    np.testing.assert_allclose(after[:, 1], np.exp(-after[:, 0] / 0.1), rtol=1e-12)
+    fresh_system = _chain(lag, y0=float(np.exp(-0.5 / 0.1)))
+    fresh_system["instances"]["b"]["parameters"].update(tau=0.2, y0=2.0)
+    fresh_system["stop"] = 0.5
+    fresh = simulate(fresh_system, native=native).data
+    np.testing.assert_allclose(after[:, 0], fresh[1:, 0] + 0.5, rtol=1e-12)
+    np.testing.assert_allclose(after[:, 1:], fresh[1:, 1:], rtol=1e-12)
+    with pytest.raises(KeyError, match="no instance c"):
+        m2 = Master(_chain(lag))
+        try:
+            m2.initialize()
+            m2.reinitialize({"c": {}})
+        finally:
+            m2.free()
