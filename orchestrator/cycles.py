@@ -1,22 +1,30 @@
 """One work cycle's wear on a given wheel profile, the evaluation w(p) of the wear evolution
 (DESIGN 10): co-simulated with the cycle jump, or replayed from recorded contact kinematics.
 
-*Co-simulated* (``cosimulate``): the six instances of DESIGN 2.1 run a warm-up cycle from rest
-(uncounted) and then ``probe`` cycles.  Two wear instances listen to each contact: one counts
-the last two cycles, the other only the last, so the last cycle's wear and the one before it are
-both known; with the FEM 9.851 placement they repeat (DESIGN 10.2), and their measured
-difference says how well.  The crane's kinematics of each wheel in the last cycle (N, V, omega,
-dy, yaw, eta, s_roll: what the contact and the wear receive from the crane) are recorded every
-``stride`` communication steps.
+*Co-simulated* (``cosimulate``, ``CraneRun``): the six instances of DESIGN 2.1 run a warm-up
+cycle from rest (uncounted) and then ``probe`` cycles.  Two wear instances listen to each
+contact: one counts the last two cycles, the other only the last, so the last cycle's wear and
+the one before it are both known; with the FEM 9.851 placement they repeat (DESIGN 10.2), and
+their measured difference says how well.  A ``CraneRun`` keeps the crane running from one
+evaluation to the next: each later evaluation re-initialises only the contact and wear
+instances on the new profile and co-simulates ``warm_probe`` cycles from the crane's state at
+the end of the one before (its periodic state), without the warm-up.  The crane's kinematics of
+each wheel in the last cycle (N, V, omega, dy, yaw, eta, s_roll: what the contact and the wear
+receive from the crane) and what the contact made of them (the primary patch's rolling radius
+and tread position) are recorded every ``stride`` communication steps.
 
 *Replayed* (``replay``): a contact and a wear instance per wheel, initialised on the profile to
 evaluate, step through the recorded kinematics with a step of ``stride`` H (the rectangle rule in
 time; the wear is stamped along the arc the wheel rolled in that step, as in the co-simulation).
 Samples where the crane stands (|V| below ``V_STANDSTILL`` on both wheels, about a quarter of a
-double cycle) are skipped.  The crane is not re-simulated: this is the fast rate of the multi-rate scheme, valid while the
-kinematics the crane produces on the worn profile stay what they were when recorded; the
-evolution measures that (the co-simulated wear against the replayed one at every
-re-simulation).
+double cycle) are skipped.  The wheel speed is rescaled so that each sample keeps the recorded
+creepage, omega' = omega r_rec / r_now with r_now = r_rec + p_rec(yc) - p_now(yc): the crane's
+drive holds the travel and the idle wheel's torque balance holds its creepage, so a smaller
+rolling radius turns the wheel faster, not slip more (held, omega would move the creepage by
+dr / R, 8e-5 for 20 um, more than the idle wheel's whole creepage).  The crane is not
+re-simulated: this is the fast rate of the multi-rate scheme, valid while the kinematics the
+crane produces on the worn profile stay what they were when recorded; the evolution measures
+that (the co-simulated wear against the replayed one at every re-simulation).
 """
 
 from __future__ import annotations
@@ -39,6 +47,10 @@ from .study import Study
 
 #: What the crane gives each wheel's contact and wear (crane_system): the recorded kinematics.
 KINEMATICS = (*CRANE_TO_CONTACT, "s_roll")
+#: What the contact made of them on the recorded profile: the primary patch's rolling radius and
+#: tread position, from which a replay on another profile keeps the recorded creepage.
+CONTACT_RECORD = ("r_roll", "yc")
+RECORDED = (*KINEMATICS, *CONTACT_RECORD)
 #: Travel speed below which a replay skips the sample, m/s: the crane stands (handling, the
 #: mast swinging out), the wheels roll less than 0.1 mm per second and wear nothing measurable
 #: (tests/integration/test_cycles.py: the replay's volume within 2e-3 of the co-simulation's).
@@ -57,7 +69,8 @@ class Kinematics:
 
     h: float                                  # replay step, s (stride x H)
     cycles: int                               # work cycles the samples cover
-    signals: dict[str, dict[str, np.ndarray]]  # wheel -> KINEMATICS name -> samples
+    signals: dict[str, dict[str, np.ndarray]]  # wheel -> RECORDED name -> samples
+    profile: dict[str, np.ndarray] | None = None  # wheel -> the radius loss the record was made on, m
 
 
 @dataclass
@@ -105,63 +118,149 @@ def cosimulate(study: Study, profiles: dict[str, np.ndarray], stride: int = 10, 
     loss at the profile points); the wear of the last cycle, or the mean of the last ``mean``
     cycles, its spread and its kinematics (module docstring).  An FMU failing raises its
     SimulationError."""
-    from components.motion import schedule
-    from components.wear.grid import read_grid
-
-    from fmus.build import DEFAULT_OUT
-
-    from .engine.master import Master
-
-    if probe < 2:
-        raise ValueError(f"probe = {probe}: the cycle jump compares two cycles at least")
-    if not 1 <= mean <= probe:
-        raise ValueError(f"mean = {mean}: between 1 and probe = {probe} cycles")
-    t0 = time.perf_counter()
-    h = study.study.step
-    motion = study.motion_parameters(first_cycle, probe + 1)
-    plan = schedule(**motion)
-    counted = max(mean, 2)  # the wear instance that counts more than the last cycle
-    first = probe + 1 - counted
-    stop = math.ceil(plan.duration / h - 1e-9) * h
-    recorded = [math.ceil(float(plan.cycle_starts[c]) / h - 1e-9) * h for c in range(probe + 1 - mean, probe + 1)]  # on the step grid
-    tmp = Path(tempfile.mkdtemp(prefix="cycle-", dir=scratch))
-    wear = {w: _wear_params(study, profiles[w], tmp / f"wear_{w}.npy", float(plan.cycle_starts[first])) for w in WHEELS}
-    last = {f"wear_{w}_last": _wear_params(study, profiles[w], tmp / f"wear_{w}_last.npy", float(plan.cycle_starts[probe]))
-            for w in WHEELS}
-    record = [f"crane.{k}_{w}" for w in WHEELS for k in KINEMATICS]
-    system = crane_system(motion, study.crane_parameters(), {w: study.contact_parameters(profiles[w]) for w in WHEELS},
-                          wear, stop=stop, step=h, scheme=study.study.scheme, extra_wear=last, record=record,
-                          every=stride, fmu_dir=str(DEFAULT_OUT))
-    master = Master(system)
+    run = CraneRun(study, stride=stride, probe=probe, scratch=scratch, mean=mean, first_cycle=first_cycle,
+                   plan_cycles=probe + 1)
     try:
-        master.initialize()
+        return run(profiles)
+    finally:
+        run.close()
+
+
+#: Work cycles the motion plan of a kept crane run covers before it starts again from rest.
+PLAN_CYCLES = 4000
+
+
+class CraneRun:
+    """Co-simulated evaluations one after the other on one crane that keeps running (DESIGN
+    10.2): the first from rest (a warm-up cycle, uncounted, then ``probe`` cycles); each later
+    one goes on from the crane's state at the end of the one before, its periodic state on the
+    profile before, with the contact and wear instances re-initialised on the new profile
+    (``Master.reinitialize``) and ``warm_probe`` >= 2 cycles co-simulated, the last
+    ``mean`` counted.  ``warm_probe = 0``: every evaluation from rest, as ``cosimulate``.
+    Once the motion plan's ``plan_cycles`` are used up the next evaluation starts from rest."""
+
+    def __init__(self, study: Study, *, stride: int = 10, probe: int = 2, warm_probe: int = 0, mean: int = 1,
+                 scratch: Path | None = None, first_cycle: int = 0, plan_cycles: int = PLAN_CYCLES):
+        if probe < 2 or (warm_probe and warm_probe < 2):
+            raise ValueError(f"probe = {probe}, warm_probe = {warm_probe}: the cycle jump compares two cycles at least")
+        if not 1 <= mean <= min(probe, warm_probe or probe):
+            raise ValueError(f"mean = {mean}: between 1 and probe = {probe} (warm_probe = {warm_probe}) cycles")
+        self.study, self.stride, self.probe, self.warm_probe, self.mean = study, stride, probe, warm_probe, mean
+        self.scratch, self.first_cycle, self.plan_cycles = scratch, first_cycle, plan_cycles
+        self.master = None
+        self.plan = None
+        self.next_cycle = 0  # the plan's next cycle to co-simulate
+        self.tmp: Path | None = None
+
+    def _start(self, profiles: dict[str, np.ndarray], probe: int) -> None:
+        """A new run from rest on ``profiles``: the system with the plan, initialised."""
+        from components.motion import schedule
+
+        from fmus.build import DEFAULT_OUT
+
+        from .engine.master import Master
+
+        self.close()
+        study, h = self.study, self.study.study.step
+        motion = study.motion_parameters(self.first_cycle, self.plan_cycles)
+        self.plan = schedule(**motion)
+        self.tmp = Path(tempfile.mkdtemp(prefix="cycle-", dir=self.scratch))
+        wear, last = self._wear(profiles, 1, probe)
+        record = [f"crane.{k}_{w}" for w in WHEELS for k in KINEMATICS] + \
+                 [f"contact_{w}.{k}" for w in WHEELS for k in CONTACT_RECORD]
+        system = crane_system(motion, study.crane_parameters(),
+                              {w: study.contact_parameters(profiles[w]) for w in WHEELS},
+                              {w: wear[f"wear_{w}"] for w in WHEELS}, stop=self._at(self.plan_cycles), step=h,
+                              scheme=study.study.scheme, extra_wear=last, record=record, every=self.stride,
+                              fmu_dir=str(DEFAULT_OUT))
+        self.master = Master(system)
+        self.master.initialize()
+        self.next_cycle = 1  # cycle 0 is the warm-up
+
+    def _at(self, cycle: int) -> float:
+        """The start of the plan's ``cycle`` (its end for the last) on the step grid."""
+        h = self.study.study.step
+        t = self.plan.duration if cycle >= self.plan_cycles else float(self.plan.cycle_starts[cycle])
+        return math.ceil(t / h - 1e-9) * h
+
+    def _wear(self, profiles: dict[str, np.ndarray], first: int, probe: int) -> tuple[dict, dict]:
+        """The parameters of the two wear instances per wheel for cycles first .. first +
+        probe - 1: one counts the last max(mean, 2) of them, the other only the last."""
+        counted = max(self.mean, 2)
+        start = self.plan.cycle_starts
+        wear = {f"wear_{w}": _wear_params(self.study, profiles[w], self.tmp / f"wear_{w}.npy",
+                                          float(start[first + probe - counted])) for w in WHEELS}
+        last = {f"wear_{w}_last": _wear_params(self.study, profiles[w], self.tmp / f"wear_{w}_last.npy",
+                                               float(start[first + probe - 1])) for w in WHEELS}
+        return wear, last
+
+    def __call__(self, profiles: dict[str, np.ndarray]) -> CycleWear:
+        """One evaluation on ``profiles``; an FMU failing raises its SimulationError (and the
+        next evaluation starts from rest)."""
+        t0 = time.perf_counter()
+        probe = self.warm_probe if self.master is not None and self.warm_probe else 0
+        if not probe or self.next_cycle + probe > self.plan_cycles:
+            probe = self.probe
+            self._start(profiles, probe)
+            warm = 1
+        else:
+            wear, last = self._wear(profiles, self.next_cycle, probe)
+            self.master.reinitialize({**{f"contact_{w}": self.study.contact_parameters(profiles[w]) for w in WHEELS},
+                                      **wear, **last})
+            warm = 0
+        t_start = self.master.time
+        try:
+            cw = self._cycles(profiles, self.next_cycle, probe)
+        except BaseException:
+            self.close()
+            raise
+        self.next_cycle += probe
+        cw.simulated, cw.sim_time = probe + warm, self.master.time - t_start
+        cw.wall = time.perf_counter() - t0
+        return cw
+
+    def _cycles(self, profiles: dict[str, np.ndarray], first: int, probe: int) -> CycleWear:
+        from components.wear.grid import read_grid
+
+        master, mean = self.master, self.mean
+        counted = max(mean, 2)
+        recorded = [self._at(c) for c in range(first + probe - mean, first + probe)]
         master.run(stop=recorded[0])
         cycles = []  # per recorded cycle: its s_roll at the start and its samples (a run records its start only at t = 0)
-        for end in [*recorded[1:], stop]:
+        for end in [*recorded[1:], self._at(first + probe)]:
             start_roll = {w: float(master.get(f"crane.s_roll_{w}")) for w in WHEELS}
             rows = master.run(stop=end).frame()
-            cycles.append((start_roll, {w: {k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS} for w in WHEELS}))
+            cycles.append((start_roll, {w: {**{k: rows[f"crane.{k}_{w}"].to_numpy(float) for k in KINEMATICS},
+                                            **{k: rows[f"contact_{w}.{k}"].to_numpy(float) for k in CONTACT_RECORD}}
+                                        for w in WHEELS}))
         stats = {w: _outputs(master, f"wear_{w}" if mean > 1 else f"wear_{w}_last") for w in WHEELS}
-        master.terminate()
-        counted_grids = {w: read_grid(tmp / f"wear_{w}.npy") for w in WHEELS}
-        last_grids = {w: read_grid(tmp / f"wear_{w}_last.npy") for w in WHEELS}
-    finally:
-        master.free()
-        shutil.rmtree(tmp, ignore_errors=True)
-    diff = _difference({w: g.mean(axis=0) for w, g in counted_grids.items()},
-                       {w: g.mean(axis=0) for w, g in last_grids.items()}, counted)
-    if mean > 1:
-        grids = {w: g / mean for w, g in counted_grids.items()}
-        for st in stats.values():
-            for k in PER_CYCLE_STATS:
-                st[k] /= mean
-    else:
-        grids = last_grids
-    s_start = cycles[0][0]
-    roll = {w: (float(cycles[-1][1][w]["s_roll"][-1]) - s_start[w]) / mean for w in WHEELS}  # as the replay counts it
-    kin = Kinematics(stride * h, 1, {w: {**_mixture([(r[w], sig[w]) for r, sig in cycles], s_start[w]),
-                                         "s_start": np.array([s_start[w]])} for w in WHEELS})
-    return CycleWear(grids, stats, roll, "cosim", diff, kin, time.perf_counter() - t0, probe + 1, stop)
+        master.terminate([f"wear_{w}{s}" for w in WHEELS for s in ("", "_last")])  # writes the grids
+        counted_grids = {w: read_grid(self.tmp / f"wear_{w}.npy") for w in WHEELS}
+        last_grids = {w: read_grid(self.tmp / f"wear_{w}_last.npy") for w in WHEELS}
+        diff = _difference({w: g.mean(axis=0) for w, g in counted_grids.items()},
+                           {w: g.mean(axis=0) for w, g in last_grids.items()}, counted)
+        if mean > 1:
+            grids = {w: g / mean for w, g in counted_grids.items()}
+            for st in stats.values():
+                for k in PER_CYCLE_STATS:
+                    st[k] /= mean
+        else:
+            grids = last_grids
+        s_start = cycles[0][0]
+        roll = {w: (float(cycles[-1][1][w]["s_roll"][-1]) - s_start[w]) / mean for w in WHEELS}  # as the replay counts it
+        kin = Kinematics(self.stride * self.study.study.step, 1,
+                         {w: {**_mixture([(r[w], sig[w]) for r, sig in cycles], s_start[w]),
+                              "s_start": np.array([s_start[w]])} for w in WHEELS},
+                         {w: np.array(profiles[w], dtype=float) for w in WHEELS})
+        return CycleWear(grids, stats, roll, "cosim", diff, kin)
+
+    def close(self) -> None:
+        if self.master is not None:
+            self.master.free()
+            self.master = None
+        if self.tmp is not None:
+            shutil.rmtree(self.tmp, ignore_errors=True)
+            self.tmp = None
 
 
 def _mixture(cycles: list[tuple[float, dict[str, np.ndarray]]], s_start: float) -> dict[str, np.ndarray]:
@@ -175,7 +274,7 @@ def _mixture(cycles: list[tuple[float, dict[str, np.ndarray]]], s_start: float) 
     m = len(cycles)
     n = min(len(sig["N"]) for _, sig in cycles)
     pick = np.arange(n) % m
-    out = {k: np.array([cycles[c][1][k][i] for i, c in enumerate(pick)]) for k in KINEMATICS}
+    out = {k: np.array([cycles[c][1][k][i] for i, c in enumerate(pick)]) for k in RECORDED}
     out["s_roll"] = s_start + np.array([cycles[c][1]["s_roll"][i] - cycles[c][0] for i, c in enumerate(pick)])
     return out
 
@@ -238,12 +337,30 @@ class Replayer:
         self.master = None
         self.wheels: dict[str, _Wheel] = {}
 
+    def _inputs(self, kin: Kinematics, wheel: str, profile: np.ndarray) -> np.ndarray:
+        """The contact's inputs at each sample (columns CRANE_TO_CONTACT), the wheel speed
+        rescaled so that the primary patch keeps the recorded creepage: omega' = omega r_rec /
+        r_now, r_now = r_rec + p_rec(yc) - p_now(yc) at the recorded patch position (module
+        docstring)."""
+        sig = kin.signals[wheel]
+        columns = np.column_stack([sig[k] for k in CRANE_TO_CONTACT])
+        if kin.profile is None:
+            return columns
+        from components.wear.grid import profile_positions
+
+        y = profile_positions(self.study.wheel.tread_width)
+        yc = np.clip(sig["yc"], y[0], y[-1])
+        r_rec = sig["r_roll"]
+        r_now = r_rec + np.interp(yc, y, kin.profile[wheel]) - np.interp(yc, y, profile)
+        columns[:, CRANE_TO_CONTACT.index("omega")] *= r_rec / r_now
+        return columns
+
     def _parameters(self, profiles: dict[str, np.ndarray], kin: Kinematics) -> dict[str, dict]:
         params = {}
         for w in WHEELS:
             sig = kin.signals[w]
             contact = self.study.contact_parameters(profiles[w])
-            contact.update({k: float(sig[k][0]) for k in CRANE_TO_CONTACT})
+            contact.update(dict(zip(CRANE_TO_CONTACT, map(float, self._inputs(kin, w, profiles[w])[0]))))
             wear = _wear_params(self.study, profiles[w], self.tmp / f"wear_{w}.npy", 0.0)
             wear.update(s_roll=float(sig["s_start"][0]), V=float(sig["V"][0]))
             params[f"contact_{w}"], params[f"wear_{w}"] = contact, wear
@@ -271,7 +388,7 @@ class Replayer:
             self.master.initialize(parameters=params)
         master = self.master
         n = len(kin.signals[WHEELS[0]]["N"])
-        columns = {w: np.column_stack([kin.signals[w][k] for k in CRANE_TO_CONTACT]) for w in WHEELS}
+        columns = {w: self._inputs(kin, w, profiles[w]) for w in WHEELS}
         moving = np.zeros(n, dtype=bool)
         for w in WHEELS:
             moving |= np.abs(kin.signals[w]["V"]) > V_STANDSTILL
@@ -305,4 +422,4 @@ def replay(study: Study, profiles: dict[str, np.ndarray], kin: Kinematics, scrat
         replayer.close()
 
 
-__all__ = ["CycleWear", "Kinematics", "Replayer", "cosimulate", "replay", "KINEMATICS"]
+__all__ = ["CycleWear", "CraneRun", "Kinematics", "Replayer", "cosimulate", "replay", "KINEMATICS"]

@@ -1,8 +1,10 @@
 """One variant's wear life by the integrator of orchestrator.evolution, its rate r(p) evaluated
-by orchestrator.cycles with the multi-rate scheme of DESIGN 10.3: the crane co-simulated (a
-warm-up and ``[evolution] probe`` cycles, the cycle jump) on the current profile every
-``resimulate`` real cycles, and the contact and wear replayed on every other evaluation's
-profile from the kinematics of the last co-simulated cycle.  At each re-simulation the replay
+by orchestrator.cycles with the multi-rate scheme of DESIGN 10.3: the crane co-simulated (the
+cycle jump: first a warm-up and ``[evolution] probe`` cycles from rest, then ``warm_probe``
+cycles going on from the crane's state where the evaluation before ended, one crane run for the
+whole life) on the current profile every ``resimulate`` real cycles or ``resimulate_depth`` of
+profile change, and the contact and wear replayed on every other evaluation's profile from the
+kinematics of the last co-simulated cycle.  At each re-simulation the replay
 on the old kinematics is compared with the new co-simulation (``multirate_mismatch``: the
 largest difference of the two rates over the largest rate), the measured error of the
 multi-rate split.
@@ -25,7 +27,7 @@ from components.variables import TREAD_POINTS
 from components.wear.grid import profile_positions
 
 from .crane_system import WHEELS
-from .cycles import CycleWear, Replayer, cosimulate
+from .cycles import CraneRun, CycleWear, Replayer
 from .engine.errors import SimulationError
 from .evolution import Accepted, Rate, evolve, roll_sum
 from .study import Study
@@ -79,6 +81,8 @@ class _Rates:
         self.mismatch = math.nan
         self.scratch = Path(spec.scratch) if spec.scratch else None
         self.replay = Replayer(study, self.scratch)
+        self.crane = CraneRun(study, stride=self.ev.stride, probe=self.ev.probe, warm_probe=self.ev.warm_probe,
+                              mean=self.ev.mean_cycles, scratch=self.scratch)
 
     def per_cycle(self, cw: CycleWear) -> dict[str, np.ndarray]:
         from components.wear.amplify import apply_kernel
@@ -114,7 +118,7 @@ class _Rates:
         due = self._due(p, n, stage)
         counts = self.result.evaluations
         if due:
-            cw = cosimulate(self.study, p, stride=ev.stride, probe=ev.probe, scratch=self.scratch, mean=ev.mean_cycles)
+            cw = self.crane(p)
             self.result.cosimulated_cycles += cw.simulated
             self.result.sim_time += cw.sim_time
             dp = self.per_cycle(cw)
@@ -213,6 +217,7 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
         result.error = f"variant {spec.variant} stopped at {result.cycles:,.0f} real cycles: {e}"
     finally:
         rates.replay.close()
+        rates.crane.close()
     result.wall_time = time.perf_counter() - t0
     return result
 

@@ -12,7 +12,7 @@ Sections (every field optional but those marked; units SI):
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
 ``[evolution]`` scheme ("paper", "fixed", "adaptive", "rkc"), cycles, step, tolerance (m), max_step,
-              resimulate, resimulate_depth, resimulate_tolerance, stride, probe, mean_cycles, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
+              resimulate, resimulate_depth, resimulate_tolerance, stride, probe, mean_cycles, warm_probe, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
               paper_beside (DESIGN 10)
 ``[wear]``    method ("paper" or "strip"), amplification ("none", "linear", "normal",
               "gaussian"), N_amp, sigma (m, or "measured"), seed, smoothing, volume_conserving, hardness, k1..k4,
@@ -123,6 +123,10 @@ class EvolutionSection(_Section):
     probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last mean_cycles count")
     mean_cycles: int = Field(1, ge=1, le=20, description="the last co-simulated cycles whose mean is an evaluation and "
                                                         "its replayed record (<= probe)")
+    warm_probe: int = Field(2, ge=0, le=20, description="fixed / adaptive: cycles co-simulated at each evaluation after "
+                                                       "the first, the crane going on from its state at the end of the "
+                                                       "one before (DESIGN 10.2); 0: every evaluation from rest with a "
+                                                       "warm-up and probe cycles")
     repeat_tolerance: float = Field(2.0e-3, gt=0.0, description="largest change of a cycle's wear from the one before, "
                                                                 "relative to its largest depth, for the cycle jump")
     cycle_jump: bool = Field(False, description='"paper" scheme: after its first iteration co-simulate the probe cycles '
@@ -441,6 +445,13 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     if e is not None and e.mean_cycles > e.probe:
         problems.append(f"[evolution] mean_cycles: {e.mean_cycles} cycles averaged, but only probe = {e.probe} are "
                         "co-simulated after the warm-up; mean_cycles <= probe")
+    w = checkable("evolution", "warm_probe", "mean_cycles")
+    if w is not None and w.warm_probe == 1:
+        problems.append("[evolution] warm_probe: 1 cycle, but the cycle jump compares the last cycle with the one "
+                        "before; 0 (off) or at least 2")
+    elif w is not None and w.warm_probe and w.mean_cycles > w.warm_probe:
+        problems.append(f"[evolution] mean_cycles: {w.mean_cycles} cycles averaged, but only warm_probe = "
+                        f"{w.warm_probe} are co-simulated at a warm evaluation; mean_cycles <= warm_probe")
     if e is not None and motion.get("placement") == PLACEMENTS["random"]:
         if e.scheme != "paper":
             problems.append(f"[evolution] scheme: {e.scheme!r} co-simulates one cycle per evaluation and counts the rest "

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from components.variables import TREAD_POINTS
-from orchestrator.cycles import Replayer, cosimulate, replay
+from orchestrator.cycles import CraneRun, Replayer, cosimulate, replay
 from orchestrator.life import LifeSpec, run_life
 from orchestrator.runner import JumpSpec, WheelState, chunk_specs, run_chunk, run_jump
 from orchestrator.study import parse_study
@@ -47,6 +47,42 @@ def test_the_replay_of_a_recorded_cycle_wears_what_the_cycle_wore(cycle):
         d_cosim, d_replay = cw.depth(w), rp.depth(w)
         assert np.max(np.abs(d_replay - d_cosim)) <= 5e-3 * np.max(d_cosim)
         assert rp.roll[w] == pytest.approx(cw.roll[w])
+
+
+def test_the_replay_keeps_the_recorded_creepage_on_a_smaller_wheel(cycle):
+    """Every profile point 20 um lower: the crane turns the wheels faster (its drive holds the
+    travel, the idle wheel's torque balance its creepage), so the wear is the new wheel's.  The
+    new wheel's record replayed on it, with omega rescaled by r_rec / r_now, wears what the
+    co-simulation on it wears (volume within 2e-3); with the recorded omega held, the creepage
+    moved by dr / R = 8e-5 and the idle rear wheel wore 5.1 times as much (DESIGN 10.3)."""
+    study, new, cw = cycle
+    lower = {w: np.full(TREAD_POINTS, 2e-5) for w in WHEELS}
+    co = cosimulate(study, lower, stride=20, probe=3)
+    rp = replay(study, lower, cw.kinematics)
+    for w in WHEELS:
+        assert rp.stats[w]["volume"] == pytest.approx(co.stats[w]["volume"], rel=2e-3)
+        assert np.max(np.abs(rp.depth(w) - co.depth(w))) <= 5e-3 * np.max(co.depth(w))
+
+
+def test_a_kept_crane_run_goes_on_from_its_periodic_state(cycle):
+    """The crane kept running: after the first evaluation (the warm-up and 3 cycles from rest)
+    the next one on the same profile co-simulates only 2 cycles, from the crane's state where
+    the one before ended, and wears what an evaluation from rest wears (volume within 1e-3,
+    depth within 3e-3 of the largest: the cycles of the FEM placement repeat); its two cycles
+    repeat better than the ones after a start from rest (the mast's transient has decayed)."""
+    study, new, cold = cycle
+    run = CraneRun(study, stride=20, probe=3, warm_probe=2)
+    try:
+        first = run(new)
+        warm = run(new)
+    finally:
+        run.close()
+    assert first.simulated == 4 and warm.simulated == 2
+    for w in WHEELS:
+        np.testing.assert_array_equal(first.grid[w], cold.grid[w])
+        assert warm.stats[w]["volume"] == pytest.approx(cold.stats[w]["volume"], rel=1e-3)
+        assert np.max(np.abs(warm.depth(w) - cold.depth(w))) <= 3e-3 * np.max(cold.depth(w))
+    assert warm.difference < cold.difference
 
 
 def test_a_kept_replayer_gives_what_a_fresh_one_gives(cycle):

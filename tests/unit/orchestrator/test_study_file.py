@@ -294,6 +294,10 @@ def test_evolution_bad_settings_are_each_named_with_their_place(tmp_path):
     problems = _problems(tmp_path, '[evolution]\nprobe = 3\nmean_cycles = 4\n')
     assert _has(problems, "[evolution] mean_cycles", "probe = 3")
     assert _has(_problems(tmp_path, '[evolution]\nmean_cycles = 0\n'), "[evolution] mean_cycles")
+    assert _has(_problems(tmp_path, '[evolution]\nwarm_probe = 1\n'), "[evolution] warm_probe", "at least 2")
+    assert _has(_problems(tmp_path, '[evolution]\nwarm_probe = -1\n'), "[evolution] warm_probe")
+    problems = _problems(tmp_path, '[evolution]\nprobe = 4\nwarm_probe = 2\nmean_cycles = 3\n')
+    assert _has(problems, "[evolution] mean_cycles", "warm_probe = 2")
     problems = _problems(tmp_path, '[evolution]\nresimulate_depth = -1e-6\nresimulate_tolerance = 2.0\n')
     assert _has(problems, "[evolution] resimulate_depth") and _has(problems, "[evolution] resimulate_tolerance")
 
