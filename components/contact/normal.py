@@ -68,8 +68,9 @@ when two dips of one interpenetration region become equally deep (as the offset 
 the patch's area and peak jump with it (up to 7 and 8 % on a worn tread between offsets
 0.01 mm apart); (3) the merging of two regions, below.
 
-More than MAX_PATCHES regions: the MAX_PATCHES with the largest loads are kept and the load is
-solved again on them alone (the others' basins, up to the humps around them, are left out).  Known limit of KP's method:
+More than MAX_PATCHES regions, or a region carrying less than MIN_PATCH_SHARE of the load (one the
+approach barely reaches): the MAX_PATCHES largest of the others are kept and the load is solved
+again on them alone (the others' basins, up to the humps around them, are left out).  Known limit of KP's method:
 when two regions merge as delta passes the hump between them, the merged patch's virtual
 region is referred to the deeper minimum and its load drops; if the root falls on such a step,
 the pressures are scaled to carry N exactly and ``load_scale`` (the sum before scaling / N)
@@ -103,6 +104,14 @@ from components.variables import MAX_PATCHES, STRIPS_PER_PATCH
 GAP_SPACING = 1.0e-4
 #: Kik and Piotrowski's virtual penetration factor (2008), used where Hertz has no solution.
 FALLBACK_PENETRATION_FACTOR = 0.55
+#: Load share below which a region is no patch: a region carrying less than MIN_PATCH_SHARE times
+#: the loaded regions' total is left out like those beyond MAX_PATCHES.  Such a region is one the
+#: approach only just reaches (on a worn tread a hump touching with 6e-27 N of a 66 kN wheel).
+#: 1e-6 of the load is 0.07 N of 66 kN, Hertz's patch 0.1 mm across at 13 MPa on the crown, a
+#: millionth of the wear, well inside a 1 mm wear cell: no patch that matters for wear is so
+#: small, and the root (relative tolerance 4 eps) fixes the loads to ~1e-15, nine orders below.
+#: Its C twin is NC_MIN_PATCH_SHARE (normal_contact.h).
+MIN_PATCH_SHARE = 1.0e-6
 #: Gauss-Legendre nodes and weights on [-1, 1].
 _GL2 = np.polynomial.legendre.leggauss(2)
 _GL4 = np.polynomial.legendre.leggauss(4)
@@ -483,6 +492,12 @@ def _check(g: SampledGap, normal_force: float, E: float, nu: float, n_strips: in
         raise ValueError("normal contact: " + "; ".join(problems))
 
 
+def _large_regions(regions: list[_Region]) -> list[_Region]:
+    """The loaded regions that carry at least MIN_PATCH_SHARE of the loaded regions' total."""
+    total = sum(r.load for r in regions)
+    return [r for r in regions if r.load >= MIN_PATCH_SHARE * total]
+
+
 def _solved_regions(g: SampledGap, normal_force: float, E: float, nu: float) -> tuple[np.ndarray, float, list, float]:
     """(gap with left-out regions at inf, approach delta, regions at delta, load scale N / sum)
     of the Kik-Piotrowski solution under N > 0 (module docstring)."""
@@ -490,8 +505,13 @@ def _solved_regions(g: SampledGap, normal_force: float, E: float, nu: float) -> 
     f = np.array(g.gap, dtype=float)
     delta = _solve_approach(g, f, normal_force, e_star)
     regions = [r for r in _regions(g, f, delta, e_star) if r.load > 0.0]
-    if len(regions) > MAX_PATCHES:
-        for r in sorted(regions, key=lambda r: r.load)[: len(regions) - MAX_PATCHES]:
+    large = _large_regions(regions)
+    if len(large) < len(regions) or len(large) > MAX_PATCHES:
+        # The small regions and the smallest beyond MAX_PATCHES are left out and N is solved again
+        # on the others, rather than only scaled onto them: the patches kept are then the solution
+        # of the gap without those regions, carrying N at the root (load_scale 1).
+        small = [r for r in regions if all(r is not q for q in large)]
+        for r in small + sorted(large, key=lambda r: r.load)[: max(0, len(large) - MAX_PATCHES)]:
             lo, hi = r.lo, r.hi
             while lo > 0 and f[lo - 1] >= f[lo]:
                 lo -= 1
@@ -499,9 +519,9 @@ def _solved_regions(g: SampledGap, normal_force: float, E: float, nu: float) -> 
                 hi += 1
             f[lo : hi + 1] = np.inf
         delta = _solve_approach(g, f, normal_force, e_star)
-        regions = [r for r in _regions(g, f, delta, e_star) if r.load > 0.0]
+        regions = _large_regions([r for r in _regions(g, f, delta, e_star) if r.load > 0.0])
     largest = {id(r) for r in sorted(regions, key=lambda r: r.load, reverse=True)[:MAX_PATCHES]}
-    regions = [r for r in regions if id(r) in largest]  # still more: the scale below restores N
+    regions = [r for r in regions if id(r) in largest]  # still some to leave out: the scale restores N
     return f, delta, regions, normal_force / sum(r.load for r in regions)
 
 
@@ -591,6 +611,7 @@ def _patch(g: SampledGap, f: np.ndarray, r: _Region, scale: float, n_strips: int
 __all__ = [
     "GAP_SPACING",
     "FALLBACK_PENETRATION_FACTOR",
+    "MIN_PATCH_SHARE",
     "SampledGap",
     "Patch",
     "NormalContact",

@@ -425,11 +425,22 @@ static void fold_patch(const nc_gap *g, double y0, const nc_work *w, const nc_re
     p->n_strips = n_strips;
 }
 
-static int loaded_regions(const nc_work *w)
+/* normal._large_regions: marks in large[] the loaded regions that carry at least
+ * NC_MIN_PATCH_SHARE of the loaded regions' total; returns their number, and in *loaded the
+ * number of loaded regions. */
+static int large_regions(const nc_work *w, int *large, int *loaded)
 {
+    double total = 0.0;
     int count = 0;
+    *loaded = 0;
     for (int i = 0; i < w->n_regions; i++)
-        count += w->region[i].load > 0.0;
+        if (w->region[i].load > 0.0)
+            total += w->region[i].load;
+    for (int i = 0; i < w->n_regions; i++) {
+        large[i] = w->region[i].load > 0.0 && w->region[i].load >= NC_MIN_PATCH_SHARE * total;
+        count += large[i];
+        *loaded += w->region[i].load > 0.0;
+    }
     return count;
 }
 
@@ -471,15 +482,20 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
     nc_gap g = {spacing, r_roll, gamma, n, E / (2.0 * (1.0 - nu * nu))};
     memcpy(work->f, gap, sizeof(double) * (size_t)n);
     double delta;
+    int large[NC_MAX_REGIONS], n_large = 0, n_loaded = 0;
     int rc = solve_approach(&g, work, N, &delta);
-    if (rc == NC_OK && isfinite(regions(&g, work, delta)) && loaded_regions(work) > NC_MAX_PATCHES) {
-        /* keep the NC_MAX_PATCHES largest loads: leave the others' basins out, solve again */
-        int drop = loaded_regions(work) - NC_MAX_PATCHES, dropped[NC_MAX_REGIONS] = {0};
-        for (int d = 0; d < drop; d++) {
+    if (rc == NC_OK && isfinite(regions(&g, work, delta)))
+        n_large = large_regions(work, large, &n_loaded);
+    if (rc == NC_OK && (n_large < n_loaded || n_large > NC_MAX_PATCHES)) {
+        /* leave out the small regions and the smallest beyond NC_MAX_PATCHES (their basins) and
+         * solve again: the patches kept carry N at the root (normal._solved_regions says why) */
+        int dropped[NC_MAX_REGIONS] = {0};
+        for (int i = 0; i < work->n_regions; i++)
+            dropped[i] = work->region[i].load > 0.0 && !large[i];
+        for (int d = 0; d < n_large - NC_MAX_PATCHES; d++) {
             int smallest = -1;
             for (int i = 0; i < work->n_regions; i++)
-                if (!dropped[i] && work->region[i].load > 0.0 &&
-                    (smallest < 0 || work->region[i].load < work->region[smallest].load))
+                if (!dropped[i] && large[i] && (smallest < 0 || work->region[i].load < work->region[smallest].load))
                     smallest = i;
             dropped[smallest] = 1;
         }
@@ -503,14 +519,16 @@ int nc_solve(double y0, double spacing, const double *gap, const double *r_roll,
                                                          : "normal contact: more than 128 separate regions (N %g)", N);
         return rc;
     }
-    /* the loaded regions, at most NC_MAX_PATCHES of the largest loads (the scale restores N) */
+    /* the large regions, at most NC_MAX_PATCHES of the largest loads (still some to leave out:
+     * the scale restores N) */
     int kept[NC_MAX_PATCHES], n_kept = 0;
     int *taken = work->kept;
     memset(taken, 0, sizeof work->kept);
+    large_regions(work, large, &n_loaded);
     while (n_kept < NC_MAX_PATCHES) {
         int largest = -1;
         for (int i = 0; i < work->n_regions; i++)
-            if (!taken[i] && work->region[i].load > 0.0 && (largest < 0 || work->region[i].load > work->region[largest].load))
+            if (!taken[i] && large[i] && (largest < 0 || work->region[i].load > work->region[largest].load))
                 largest = i;
         if (largest < 0)
             break;

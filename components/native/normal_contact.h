@@ -12,6 +12,9 @@
 #define NORMAL_CONTACT_H
 
 #define NC_MAX_PATCHES 3
+/* A region carrying less than this share of the loaded regions' total is no patch (normal.py's
+ * MIN_PATCH_SHARE, which says why 1e-6; tests/unit/contact/test_normal_contact.py checks they agree). */
+#define NC_MIN_PATCH_SHARE 1.0e-6
 #define NC_STRIPS_PER_PATCH 16
 /* Largest number of gap samples (0.025 mm over a 60 mm tread) and of separate regions. */
 #define NC_MAX_SAMPLES 2401
@@ -51,9 +54,10 @@ typedef struct nc_work {
     nc_region region[NC_MAX_REGIONS];
     double cross[NC_MAX_REGIONS]; /* normal displacement from the other patches at each reference (m) */
     int n_regions;
-    /* set by nc_solve: the regions it kept as patches (loaded, the NC_MAX_PATCHES largest) and the
-     * scale N / (their load sum) of their pressures; the solution on the samples themselves
-     * (normal_table.c) is xl[k], peak scale shape[k] over each kept region's samples */
+    /* set by nc_solve: the regions it kept as patches (loaded with at least NC_MIN_PATCH_SHARE of
+     * the total, the NC_MAX_PATCHES largest) and the scale N / (their load sum) of their
+     * pressures; the solution on the samples themselves (normal_table.c) is xl[k],
+     * peak scale shape[k] over each kept region's samples */
     int kept[NC_MAX_REGIONS];
     double scale;
 } nc_work;

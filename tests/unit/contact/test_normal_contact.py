@@ -11,6 +11,7 @@ cases lie on the R300 crown, where cos(gamma) > 0.998).
 import ctypes
 import functools
 import math
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -44,6 +45,12 @@ WORN[15:46] = 1e-3 * np.array([0.0, 0.0, 0.01, 0.02, 0.03, 0.09, 0.19, 0.3, 0.39
                                0.01, 0.0])
 #: A smooth (cosine) groove 0.3 mm deep and 16 mm wide.
 COSINE = np.where(np.abs(Y_T - 0.030) < 0.008, 0.15e-3 * (1.0 + np.cos(2.0 * np.pi * (Y_T - 0.030) / 0.016)), 0.0)
+
+
+#: The scalar and the strip fields of a patch.
+_FIELDS = ("y_ref", "y_centroid", "y_lo", "y_hi", "load", "area", "p_max", "a_eq", "b_eq", "gamma", "r_roll", "penetration",
+           "penetration_factor")
+_STRIPS = ("strip_y", "strip_w", "strip_xl", "strip_p", "strip_q")
 
 
 def gap_of(dr, dy=0.0):
@@ -300,6 +307,80 @@ def test_more_regions_than_patches_keep_the_largest_loads():
     assert sum(p.load for p in result.patches) == pytest.approx(N68, rel=1e-12)
 
 
+#: Two cosine dimples of the gap (humps of the wheel) 0.3 and 0.29 mm deep, 8 mm wide, at tread
+#: positions 15 and 31 mm of a flat gap, on 601 samples 0.1 mm apart: two patches at 68 kN.
+_Y = 1e-4 * np.arange(601)
+
+
+def _dimple(centre: float, depth: float, width: float = 0.008) -> np.ndarray:
+    return np.where(np.abs(_Y - centre) < 0.5 * width, 0.5 * depth * (1.0 + np.cos(2.0 * np.pi * (_Y - centre) / width)), 0.0)
+
+
+_TWO_HUMPS = 3e-4 - _dimple(0.015, 3e-4) - _dimple(0.031, 2.9e-4)
+
+
+def _humps(level=None) -> normal.SampledGap:
+    """The two humps, and with ``level`` a third one at 48 mm whose gap minimum lies ``level`` (m)
+    above the smallest gap."""
+    gap = _TWO_HUMPS if level is None else _TWO_HUMPS - _dimple(0.048, 3e-4 - level)
+    return normal.SampledGap(y0=0.0, spacing=1e-4, gap=gap, r_roll=np.full(601, R0), gamma=np.zeros(601))
+
+
+@functools.lru_cache(maxsize=None)
+def third_hump_level(share: float) -> float:
+    """The level of a third hump that the approach at 68 kN just reaches, with about ``share`` of
+    the load: a fixed point on its level, solved without the share threshold, the others'
+    displacement there read off its true penetration and P ~ penetration^(3/2)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(normal, "MIN_PATCH_SHARE", 0.0)
+        level = 0.5 * normal.solve_normal_contact(_humps(), N68, E, NU).approach
+        for _ in range(6):
+            result = normal.solve_normal_contact(_humps(level), N68, E, NU)
+            third = result.patches[-1]
+            displaced = result.approach - level - third.penetration
+            level = result.approach - displaced - third.penetration * (share * N68 / third.load) ** (2.0 / 3.0)
+    return level
+
+
+def _unthresholded_shares(g):
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(normal, "MIN_PATCH_SHARE", 0.0)
+        return [p.load / N68 for p in normal.solve_normal_contact(g, N68, E, NU).patches]
+
+
+#: Third humps far below, just below and just above MIN_PATCH_SHARE (1e-6): the share aimed at,
+#: the range the unthresholded solution gives it, and whether it is a patch.
+THIRD_HUMPS = {"far below": (1e-14, (0.0, 1e-12), False), "just below": (5e-7, (2e-7, 9e-7), False),
+               "just above": (2e-6, (1.1e-6, 5e-6), True)}
+
+
+@pytest.mark.parametrize("name", sorted(THIRD_HUMPS))
+def test_a_hump_the_approach_just_reaches_is_a_patch_only_above_the_share_threshold(name):
+    """Without the threshold the third hump is a patch of about the share aimed at; with it, a
+    patch below MIN_PATCH_SHARE is left out and the two others are the solution of the gap without
+    the third hump (its basin left out, N solved again), and one above it is kept."""
+    share, (low, high), kept = THIRD_HUMPS[name]
+    g = _humps(third_hump_level(share))
+    shares = _unthresholded_shares(g)
+    assert len(shares) == 3 and low < shares[2] < high
+    assert (shares[2] >= normal.MIN_PATCH_SHARE) == kept
+    result = normal.solve_normal_contact(g, N68, E, NU)
+    assert sum(p.load for p in result.patches) == pytest.approx(N68, rel=1e-12)
+    assert result.load_scale == pytest.approx(1.0, rel=1e-12)
+    if kept:
+        assert len(result.patches) == 3
+        assert result.patches[2].load / N68 == pytest.approx(shares[2], rel=1e-6)
+        return
+    without = normal.solve_normal_contact(_humps(), N68, E, NU)
+    assert len(result.patches) == len(without.patches) == 2
+    assert result.approach == pytest.approx(without.approach, rel=1e-9)
+    for p, q in zip(result.patches, without.patches):
+        for field in _FIELDS:
+            assert getattr(p, field) == pytest.approx(getattr(q, field), rel=1e-9, abs=1e-15), field
+        for field in _STRIPS:
+            assert getattr(p, field) == pytest.approx(getattr(q, field), rel=1e-9, abs=1e-12), field
+
+
 def test_no_load_gives_no_patch():
     assert normal.solve_normal_contact(gap_of(np.zeros(61)), 0.0, E, NU).patches == ()
 
@@ -373,15 +454,28 @@ def test_c_kernels_agree_with_python(native):
         assert flag.value == int(from_hertz)
 
 
-_FIELDS = ("y_ref", "y_centroid", "y_lo", "y_hi", "load", "area", "p_max", "a_eq", "b_eq", "gamma", "r_roll", "penetration",
-           "penetration_factor")
-
-
 @pytest.mark.parametrize("name", sorted(CASES))
 @pytest.mark.parametrize("n_strips", [3, 16])
 def test_c_solution_agrees_with_python(native, name, n_strips):
     dr, dy, force = CASES[name]
-    g = gap_of(dr, dy)
+    _assert_c_solves_as_python(native, gap_of(dr, dy), force, n_strips)
+
+
+@pytest.mark.parametrize("name", sorted(THIRD_HUMPS))
+def test_c_leaves_out_the_patches_python_leaves_out(native, name):
+    """The third humps below and above the share threshold: the same patches."""
+    _assert_c_solves_as_python(native, _humps(third_hump_level(THIRD_HUMPS[name][0])), N68, 16)
+
+
+def test_c_header_has_the_python_patch_rules():
+    """NC_MAX_PATCHES and NC_MIN_PATCH_SHARE (normal_contact.h) are the Python's constants."""
+    header = (NATIVE / "normal_contact.h").read_text()
+    defined = dict(re.findall(r"^#define (NC_\w+) (\S+)$", header, re.MULTILINE))
+    assert int(defined["NC_MAX_PATCHES"]) == normal.MAX_PATCHES
+    assert float(defined["NC_MIN_PATCH_SHARE"]) == normal.MIN_PATCH_SHARE
+
+
+def _assert_c_solves_as_python(native, g, force, n_strips):
     py = normal.solve_normal_contact(g, force, E, NU, n_strips=n_strips)
     rc, c, err = native.solve(g, force, n_strips)
     assert rc == 0, err
@@ -393,7 +487,7 @@ def test_c_solution_agrees_with_python(native, name, n_strips):
         for field in _FIELDS:
             assert getattr(q, field) == pytest.approx(getattr(p, field), rel=1e-9, abs=1e-15), field
         assert q.hertz_factor == int(p.hertz_factor) and q.n_strips == n_strips
-        for field in ("strip_y", "strip_w", "strip_xl", "strip_p", "strip_q"):
+        for field in _STRIPS:
             assert np.array(getattr(q, field))[:n_strips] == pytest.approx(getattr(p, field), rel=1e-9, abs=1e-12), field
             assert not np.any(np.array(getattr(q, field))[n_strips:])
     for k in range(len(py.patches), normal.MAX_PATCHES):
