@@ -11,7 +11,8 @@ interpolate continuously when a patch appears, grows, splits or vanishes between
 
 A step interpolates the fields bilinearly in dy and ln N (Hertz-like scaling xl, p ~ N^(1/3)
 beyond the outermost load nodes), takes each run of cells with xl > 0 as one patch (at most
-MAX_PATCHES, the largest loads; their loads scaled to sum to N exactly), and cuts the patch into
+MAX_PATCHES, the largest loads, none below MIN_PATCH_SHARE of the runs' total; their loads scaled
+to sum to N exactly), and cuts the patch into
 n_strips strips of Chebyshev widths on the tread (components.contact.patches) whose half-length and load are the averages of the
 samples' (load kept strip by strip).  The patch's reference point is its cell of largest pressure; the
 contact angle and rolling radius are the geometry's there.
@@ -109,7 +110,11 @@ class NormalTable:
             gamma = math.atan(float(rail.rail_slope(ref * h - self.rail_offset + dy)))
             load = float(np.sum(0.5 * math.pi * p[lo:hi] * xl[lo:hi])) * h / math.cos(gamma)
             runs.append((load, lo, hi, ref, gamma))
-        runs = _by_load(runs)[:MAX_PATCHES]
+        # Runs below MIN_PATCH_SHARE of the runs' total are no patch (components.contact.normal);
+        # the fields are interpolated, there is no root to solve again: the scale restores N.
+        runs = _by_load(runs)
+        total = sum(r[0] for r in runs)
+        runs = [r for r in runs if r[0] >= kp.MIN_PATCH_SHARE * total][:MAX_PATCHES]
         total = sum(r[0] for r in runs)
         return [self._patch(N * load / total, lo, hi, ref, gamma, xl, p) for load, lo, hi, ref, gamma in runs]
 

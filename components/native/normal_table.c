@@ -222,7 +222,11 @@ int nt_patches(nt_table *t, double N, double dy, nt_patch *out, int max_patches,
         for (j = i - 1; j >= 0 && load[order[j]] < load[key] * (1.0 - LOAD_TIE); j--) order[j + 1] = order[j];
         order[j + 1] = key;
     }
-    n_out = n_runs < max_patches ? n_runs : max_patches;
+    /* none below NC_MIN_PATCH_SHARE of the runs' total, the scale restores N (NormalTable.patches) */
+    for (i = 0; i < n_runs; i++) total += load[order[i]];
+    for (i = 0, n_out = 0; i < n_runs && n_out < max_patches; i++)
+        if (load[order[i]] >= NC_MIN_PATCH_SHARE * total) order[n_out++] = order[i];
+    total = 0.0;
     for (i = 0; i < n_out; i++) total += load[order[i]];
     for (i = 0; i < n_out; i++) {
         const int run = order[i], n = t->n_strips;

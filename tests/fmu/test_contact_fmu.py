@@ -12,6 +12,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 
 from components.contact.model import ContactModel, output_names
+from components.contact.normal import MIN_PATCH_SHARE
 from components.variables import MAX_PATCHES, MAX_STRIPS, STRIPS_PER_PATCH, TREAD_POINTS
 from fmus.build import build_fmu
 from support import logged_slave
@@ -193,6 +194,28 @@ def test_fmu_gross_slip_is_set_at_linear_theorys_full_slip_limit(contact_fmu, pr
                 out = slave.read()
                 assert out["gross_slip"] is expected, (factor, share)
                 assert_outputs_match(out, model.evaluate(**inp), inp)
+    finally:
+        slave.close()
+
+
+def test_fmu_gives_no_patch_below_the_share_threshold_on_the_worn_tread(contact_fmu):
+    """Issue 18: at 66 kN on the worn tread, at these offsets Kik-Piotrowski's root just reached
+    a further region, a patch of 1e-24 to 2e-23 N that the wear statistics counted; now no patch
+    carries less than MIN_PATCH_SHARE of the load, in the FMU as in the Python model."""
+    reals = {f"wheel_dr[{k}]": WORN[k] for k in range(TREAD_POINTS)}
+    model = ContactModel({"wheel_dr": WORN})
+    slave = Slave(contact_fmu, reals)
+    patches = {0.0005: 2, 0.0009: 2, 0.0017: 1}  # the regions that carry load (17 and 8.5 % of it the second)
+    steps = [dict(N=66000.0, V=2.0, omega=2.0 / R0, dy=dy, yaw=0.0, eta=0.0) for dy in patches]
+    try:
+        slave.initialize(steps[0])
+        for inp in steps:
+            slave.step(inp)
+            out = slave.read()
+            assert_outputs_match(out, model.evaluate(**inp), inp)
+            assert out["n_patches"] == patches[inp["dy"]], inp
+            loads = [out[f"patch_N[{i}]"] for i in range(out["n_patches"])]
+            assert min(loads) >= MIN_PATCH_SHARE * inp["N"] and sum(loads) == pytest.approx(inp["N"], rel=1e-12), inp
     finally:
         slave.close()
 

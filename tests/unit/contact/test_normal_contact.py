@@ -381,6 +381,36 @@ def test_a_hump_the_approach_just_reaches_is_a_patch_only_above_the_share_thresh
             assert getattr(p, field) == pytest.approx(getattr(q, field), rel=1e-9, abs=1e-12), field
 
 
+def test_the_normal_table_takes_no_run_below_the_share_threshold_as_a_patch():
+    """The table's fields interpolate a patch away continuously, so a step may see a run of any
+    small load: below MIN_PATCH_SHARE of the runs' total it is no patch and the others carry N."""
+    from components.contact.model import ContactParameters
+    from components.contact.normal_table import NormalTable
+
+    xl, p = normal.sample_fields(_humps(third_hump_level(2e-6)), N68, E, NU)
+    third = slice(440, None)  # the third hump's samples, beyond the second's (27 .. 35 mm)
+
+    class Fixed(NormalTable):
+        """Every node gives these fields, the third run's pressure times ``factor``."""
+
+        factor = 1.0
+
+        def node(self, k, m):
+            scaled = p.copy()
+            scaled[third] *= self.factor
+            return xl, scaled
+
+    table = Fixed(WheelProfile(np.zeros(61), R0, WIDTH), ContactParameters(N_ref=N68))
+    kept = table.patches(N68, 0.0)
+    assert len(kept) == 3 and sum(q.normal_force for q in kept) == pytest.approx(N68, rel=1e-12)
+    assert 1e-6 < kept[2].normal_force / N68 < 5e-6
+    table.factor = 0.1
+    two = table.patches(N68, 0.0)
+    assert len(two) == 2 and sum(q.normal_force for q in two) == pytest.approx(N68, rel=1e-12)
+    ratio = kept[1].normal_force / kept[0].normal_force
+    assert two[1].normal_force / two[0].normal_force == pytest.approx(ratio, rel=1e-12)
+
+
 def test_no_load_gives_no_patch():
     assert normal.solve_normal_contact(gap_of(np.zeros(61)), 0.0, E, NU).patches == ()
 
