@@ -1,4 +1,4 @@
-"""Non-Hertzian normal contact on the real gap: Kik and Piotrowski's method (DESIGN 4.3).
+"""Non-Hertzian normal contact on the real gap: Kik and Piotrowski's method (DESIGN 6.4).
 
 Kik and Piotrowski (1996), "A fast, approximate method to calculate normal load at contact
 between wheel and rail and creep forces during rolling", 2nd Mini Conference on Contact
