@@ -123,10 +123,11 @@ class EvolutionSection(_Section):
     probe: int = Field(4, ge=2, le=20, description="cycles co-simulated after the warm-up; the last mean_cycles count")
     mean_cycles: int = Field(1, ge=1, le=20, description="the last co-simulated cycles whose mean is an evaluation and "
                                                         "its replayed record (<= probe)")
-    warm_probe: int = Field(2, ge=0, le=20, description="fixed / adaptive: cycles co-simulated at each evaluation after "
+    warm_probe: int = Field(0, ge=0, le=20, description="fixed / adaptive: cycles co-simulated at each evaluation after "
                                                        "the first, the crane going on from its state at the end of the "
-                                                       "one before (DESIGN 10.2); 0: every evaluation from rest with a "
-                                                       "warm-up and probe cycles")
+                                                       "one before, its lateral position kept (DESIGN 10.2); 0: every "
+                                                       "evaluation from rest, centred, with a warm-up and probe cycles "
+                                                       "(the brute force's model)")
     repeat_tolerance: float = Field(2.0e-3, gt=0.0, description="largest change of a cycle's wear from the one before, "
                                                                 "relative to its largest depth, for the cycle jump")
     cycle_jump: bool = Field(False, description='"paper" scheme: after its first iteration co-simulate the probe cycles '
