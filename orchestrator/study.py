@@ -125,7 +125,7 @@ class EvolutionSection(_Section):
                                                         "its replayed record (<= probe)")
     warm_probe: int = Field(0, ge=0, le=20, description="fixed / adaptive: cycles co-simulated at each evaluation after "
                                                        "the first, the crane going on from its state at the end of the "
-                                                       "one before, its lateral position kept (DESIGN 10.2); 0: every "
+                                                       "one before, its lateral state kept (DESIGN 10.2); 0: every "
                                                        "evaluation from rest, centred, with a warm-up and probe cycles "
                                                        "(the brute force's model)")
     repeat_tolerance: float = Field(2.0e-3, gt=0.0, description="largest change of a cycle's wear from the one before, "
