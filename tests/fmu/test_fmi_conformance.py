@@ -128,35 +128,74 @@ def test_an_fmi3_termination_request_ends_the_run(vendor, scheme, native_loop):
         assert result.data[-1, 2] == pytest.approx(sum(held) * H, rel=1e-12)
 
 
-def _lag_beside_integrator(vendor, scheme, terminator_first, integer_column):
-    """f (FMI 3 lag) asks to terminate at the end of its step to 0.3; e integrates u = 1 beside
-    it, unconnected, declared before or after it."""
-    f = ("f", {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0, "terminate_at": 0.295}})
+#: FMUs that ask to end the run at t = 0.3 = 30 H, with their recorded output's analytic value
+#: there: VendorEdge2 (FMI 2 Discard + fmi2Terminated at terminate_at; x = integral of u = 1) and
+#: VendorLag3 (FMI 3 terminateSimulation after the step reaching terminate_at; y = 1 - exp(-t / T)).
+TERMINATORS = {"fmi2": ("vendor_edge2", 0.3, "f.x", 0.3),
+               "fmi3": ("vendor_lag3", 0.295, "f.y", 1 - math.exp(-0.3 / 0.1))}
+
+#: The loops, by (Master's native flag, an Integer column): the C loop, the Python fast loop (FMI 2
+#: only), the general loop.
+LOOPS = {"native": (True, False), "fast": (False, False), "general": (True, True)}
+
+
+def _terminator_beside_integrator(vendor, terminator, scheme, terminator_first, integer_column):
+    """f asks to terminate at the end of its step to 0.3; e integrates u = 1 beside it,
+    unconnected, declared before or after it."""
+    fmu, terminate_at, output, _ = TERMINATORS[terminator]
+    f = ("f", {"fmu": vendor[fmu], "parameters": {"u": 1.0, "terminate_at": terminate_at}})
     e = ("e", {"fmu": vendor["vendor_edge2"], "parameters": {"u": 1.0}})
     return {"instances": dict([f, e] if terminator_first else [e, f]), "step": H, "stop": 1.0, "scheme": scheme,
-            "record": {"signals": ["e.x", "f.y"] + (["e.steps"] if integer_column else [])}}
+            "record": {"signals": ["e.x", output] + (["e.steps"] if integer_column else [])}}
 
 
-@pytest.mark.parametrize("integer_column", [False, True])  # native loop, general loop
+@pytest.mark.parametrize("terminator, loop", [("fmi2", "native"), ("fmi2", "fast"), ("fmi2", "general"),
+                                              ("fmi3", "native"), ("fmi3", "general")])
 @pytest.mark.parametrize("scheme", ["gauss-seidel", "jacobi"])
 @pytest.mark.parametrize("terminator_first", [True, False])
-def test_the_row_after_a_termination_request_does_not_depend_on_the_order(vendor, scheme, terminator_first,
-                                                                          integer_column):
+def test_the_row_after_a_termination_request_does_not_depend_on_the_order(vendor, terminator, loop, scheme,
+                                                                          terminator_first):
     """Issue 18 item 2: e stepped after f kept its value of 0.29 in the row labelled 0.3.  In
-    both orders and both loops the last row is t = 0.3 with e.x = 30 H (x = integral of 1)."""
-    m = Master(_lag_beside_integrator(vendor, scheme, terminator_first, integer_column))
+    both orders, every loop and either FMI version's request the last row is t = 0.3 with
+    e.x = 30 H (x = integral of 1) and f's output at 0.3, and the 30 steps all count."""
+    native, integer_column = LOOPS[loop]
+    _, _, output, value = TERMINATORS[terminator]
+    m = Master(_terminator_beside_integrator(vendor, terminator, scheme, terminator_first, integer_column),
+               native=native)
     try:
         m.initialize()
         assert m._fast_path_ok() is not integer_column
-        frame = m.run().frame()
+        result = m.run()
     finally:
         m.free()
+    frame = result.frame()
     last = frame.iloc[-1]
+    assert result.steps == 30 and result.time == 30 * H
     assert len(frame) == 31 and last["time"] == 30 * H
     assert last["e.x"] == pytest.approx(0.3, rel=1e-12)
-    assert last["f.y"] == pytest.approx(1 - math.exp(-0.3 / 0.1), rel=1e-12)
+    assert last[output] == pytest.approx(value, rel=1e-12)
     if integer_column:
         assert last["e.steps"] == 30
+
+
+@pytest.mark.parametrize("scheme, held", [("gauss-seidel", 10), ("jacobi", 9)])
+@pytest.mark.parametrize("counter_first", [True, False])
+def test_a_follower_reads_the_count_its_counter_terminated_with(vendor, scheme, held, counter_first):
+    """Issue 18 item 2 connected, in the general loop (an FMI 3 Int64 into an FMI 2 Integer): f
+    counts its steps and asks to terminate after the 10th (t = 0.1), g samples f.count at each
+    doStep (held_count).  Declared in either order, g completes that step (10 steps, not the 9
+    of a follower left behind): held_count is f's count after the step (10) with Gauss-Seidel,
+    at its start (9) with Jacobi."""
+    f = ("f", {"fmu": vendor["vendor_lag3"], "parameters": {"u": 1.0, "terminate_at": 0.095}})
+    g = ("g", {"fmu": vendor["vendor_integrator"]})
+    raw = {"instances": dict([f, g] if counter_first else [g, f]), "step": H, "stop": 1.0, "scheme": scheme,
+           "connections": [{"src": "f.count", "dst": "g.count_in"}],
+           "record": {"signals": ["f.count", "g.held_count", "g.steps"]}}
+    result = simulate(raw)
+    last = result.frame().iloc[-1]
+    assert not result.complete and result.steps == 10 and "requested termination at t = 0.1 s" in result.ended
+    assert len(result.data) == 11 and last["time"] == 10 * H
+    assert (last["f.count"], last["g.held_count"], last["g.steps"]) == (10, held, 10)
 
 
 @pytest.mark.parametrize("native", [True, False])
