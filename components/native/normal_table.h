@@ -3,7 +3,10 @@
  * patches (normal_contact.c) are solved at setup at the contact table's offsets and at
  * NT_LOADS multiples of the reference load, stored as the fields xl (half-length) and p (peak
  * pressure) over NT_CELLS tread cells, and interpolated every step (bilinear in dy and ln N);
- * each run of cells with xl > 0 is one patch, cut into n_strips strips of equal width. */
+ * each run of cells with xl > 0 is one patch, cut into n_strips strips of Chebyshev widths on
+ * the tread: over the run's extent [y0, y1] (its cells, each a cell wide about its sample) edge k
+ * is at y0 + (y1 - y0) (1 - cos(pi k / n_strips)) / 2, so the strips narrow towards the run's
+ * ends (nt_chebyshev_edge; patches.chebyshev_edges). */
 #ifndef NORMAL_TABLE_H
 #define NORMAL_TABLE_H
 
