@@ -164,9 +164,16 @@ def write_state(study, grids: dict[tuple[str, str], np.ndarray], iteration: int,
 
 
 def read_state(path: str | Path) -> tuple[str, int, dict[tuple[str, str], np.ndarray]]:
-    """(run id, iteration, grids by (variant, wheel)) of a resume state file."""
+    """(run id, iteration, grids by (variant, wheel)) of a resume state file; a ValueError for an
+    entry that ``write_state`` does not write (a damaged name: the CRC-32s do not cover them)."""
     with np.load(path) as f:
-        grids = {tuple(k.split("__")[1:3]): f[k] for k in f.files if k.startswith("grid__")}
+        grids = {}
+        for name in f.files:
+            kind, *key = name.split("__")
+            if kind == "grid" and len(key) == 2:
+                grids[tuple(key)] = f[name]
+            elif name not in ("run_id", "iteration"):
+                raise ValueError(f"an entry {name!r} that no resume state holds")
         return str(f["run_id"]), int(f["iteration"]), grids
 
 

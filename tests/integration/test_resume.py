@@ -128,10 +128,13 @@ def test_cranewear_run_resume_of_a_folder_without_a_run_is_a_bad_input(tmp_path)
     assert both.returncode == 2 and "not allowed with argument" in both.stderr
 
 
-@pytest.mark.parametrize("damage", ["truncated", "bit-flipped"])
+@pytest.mark.parametrize("damage", ["truncated", "bit-flipped", "a grid's name bit-flipped"])
 def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path, uninterrupted, capsys):
-    """Issue 18, item 13: exit 2, the file named as damaged and what to do; nothing written."""
+    """Issue 18, item 13: exit 2, the file named as damaged and what to do; nothing written.  A
+    grid's name in the ZIP's directory is outside every CRC-32: damaged, it left a grid out of
+    the resume without a word."""
     import shutil
+    import zipfile
 
     from orchestrator.cli import main
 
@@ -141,6 +144,9 @@ def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path,
     data = bytearray(state.read_bytes())
     if damage == "truncated":
         del data[len(data) // 2:]
+    elif damage == "a grid's name bit-flipped":
+        with zipfile.ZipFile(state) as f:
+            data[data.index(b"grid__", f.start_dir)] ^= 0x01  # "frid__...": no longer a grid's name
     else:
         data[len(data) // 2] ^= 0x10  # inside a grid: its CRC-32 no longer matches
     state.write_bytes(data)
