@@ -601,13 +601,15 @@ def resume_point(study: Study) -> ResumePoint:
         raise ConfigError([f"--resume: {out} holds no finished iteration of a study to resume (missing "
                            f"{', '.join(missing)}); run without --resume"], study.source)
 
+    def damaged(path: Path, why: str) -> ConfigError:
+        return ConfigError([f"--resume: {path} is damaged and cannot be read ({why}); run with --overwrite instead "
+                            "of --resume to start the study again"], study.source)
+
     def read(path: Path, how):
         try:
             return how(path)
         except Exception as e:  # a damaged ZIP or Parquet file fails in many ways (BadZipFile, ArrowInvalid, EOFError, ...)
-            why = str(e).splitlines()[0] if str(e) else type(e).__name__
-            raise ConfigError([f"--resume: {path} is damaged and cannot be read ({why}); run with --overwrite instead "
-                               "of --resume to start the study again"], study.source) from None
+            raise damaged(path, str(e).splitlines()[0] if str(e) else type(e).__name__) from None
 
     def configured(path: Path) -> tuple[dict, dict]:
         meta = results_io.read_meta(path)
@@ -632,6 +634,10 @@ def resume_point(study: Study) -> ResumePoint:
                         f"{study.study.iterations}: nothing to resume")
     if problems:
         raise ConfigError(problems, study.source)
+    ran = prof[(prof["iteration"] == done) & prof["variant"].isin(variants_of(study))] if done else prof.iloc[:0]
+    lost = sorted(set(zip(ran["variant"], ran["wheel"])) - set(grids))  # a variant has its grids from iteration 1 on
+    if lost:  # an entry hidden by a damaged ZIP directory
+        raise damaged(needed[2], f"no tread grid of {', '.join(f'{v} {w}' for v, w in lost)}")
     table = table[table["iteration"] <= done]  # a run killed between the tables and the state: the state's iteration
     prof = prof[prof["iteration"] <= done]
     variants = variants_of(study)

@@ -128,11 +128,12 @@ def test_cranewear_run_resume_of_a_folder_without_a_run_is_a_bad_input(tmp_path)
     assert both.returncode == 2 and "not allowed with argument" in both.stderr
 
 
-@pytest.mark.parametrize("damage", ["truncated", "bit-flipped", "a grid's name bit-flipped"])
+@pytest.mark.parametrize("damage", ["truncated", "bit-flipped", "a grid's name bit-flipped", "a grid's entry hidden"])
 def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path, uninterrupted, capsys):
     """Issue 18, item 13: exit 2, the file named as damaged and what to do; nothing written.  A
-    grid's name in the ZIP's directory is outside every CRC-32: damaged, it left a grid out of
-    the resume without a word."""
+    grid's name and the length of an entry's comment in the ZIP's directory are outside every
+    CRC-32: damaged, they left a grid out of the resume without a word."""
+    import re
     import shutil
     import zipfile
 
@@ -147,6 +148,10 @@ def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path,
     elif damage == "a grid's name bit-flipped":
         with zipfile.ZipFile(state) as f:
             data[data.index(b"grid__", f.start_dir)] ^= 0x01  # "frid__...": no longer a grid's name
+    elif damage == "a grid's entry hidden":
+        with zipfile.ZipFile(state) as f:
+            records = [f.start_dir + m.start() for m in re.finditer(b"PK\x01\x02", data[f.start_dir:])]
+        data[records[-2] + 33] ^= 0x01  # the comment of the last record but one: 256 bytes long, the last record in it
     else:
         data[len(data) // 2] ^= 0x10  # inside a grid: its CRC-32 no longer matches
     state.write_bytes(data)
