@@ -602,8 +602,9 @@ def resume_point(study: Study) -> ResumePoint:
                            f"{', '.join(missing)}); run without --resume"], study.source)
 
     def damaged(path: Path, why: str) -> ConfigError:
-        return ConfigError([f"--resume: {path} is damaged and cannot be read ({why}); run with --overwrite instead "
-                            "of --resume to start the study again"], study.source)
+        return ConfigError([f"--resume: {path} is damaged and cannot be read ({why}); run without --resume into a "
+                            "fresh folder (--out), or with --overwrite instead of --resume to start the study again "
+                            "in this one"], study.source)
 
     def read(path: Path, how):
         try:

@@ -163,5 +163,6 @@ def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path,
     assert main(["run", str(path), "--resume", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert f"--resume: {state} is damaged and cannot be read (" in err, err
-    assert "run with --overwrite instead of --resume" in err and "Traceback" not in err
+    assert "run without --resume into a fresh folder (--out), or with --overwrite instead of --resume" in err
+    assert "Traceback" not in err
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
