@@ -59,6 +59,19 @@ def _table(path: Path) -> tuple[pd.DataFrame, dict[str, str]]:
                            "to write it anew"]) from None
 
 
+def _study_config(path: Path, meta: dict[str, str]) -> dict:
+    """The resolved study configuration in a table's metadata; a ConfigError naming the file when
+    there is none to read (a table that no study wrote, or its metadata damaged)."""
+    try:
+        return json.loads(meta["cranewear.config"])
+    except KeyError:
+        why = "no cranewear.config in its metadata"
+    except ValueError as e:
+        why = f"cranewear.config: {e}"
+    raise ConfigError([f"{path}: holds no readable study configuration ({why}); run the study again (--overwrite) "
+                       "to write it anew"])
+
+
 def _sigma_text(sigma) -> str:
     """The [wear] sigma of a configuration: a number in m, or "measured"."""
     return "measured (each iteration's yc_std per wheel)" if sigma == "measured" else f"{sigma * 1e3:g} mm"
@@ -86,7 +99,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     plt = _plt()
     it, meta = _table(folder / "iterations.parquet")
     prof, _ = _table(folder / "profiles.parquet")
-    config = json.loads(meta["cranewear.config"])
+    config = _study_config(folder / "iterations.parquet", meta)
     study = config["study"]
     n_amp = config["wear"]["N_amp"] if config["wear"]["amplification"] != "none" else 1
     per_it = study["cycles_per_iteration"] * n_amp

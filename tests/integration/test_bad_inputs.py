@@ -222,6 +222,21 @@ def _truncated_results(tmp: Path) -> list[str]:
     return ["report", str(out)]
 
 
+def _results_configured(tmp: Path, config: str | None) -> list[str]:
+    """A study's results folder whose iterations.parquet holds ``config`` as its study
+    configuration (None: none, a table that no study wrote)."""
+    import pyarrow.parquet as pq
+    from support import synthetic_results
+
+    out = synthetic_results(tmp / "out", {"update": [0.0, 1e-4, 2e-4]}, [0, 100, 200])
+    table = pq.read_table(out / "iterations.parquet")
+    meta = {k: v for k, v in table.schema.metadata.items() if k != b"cranewear.config"}
+    if config is not None:
+        meta[b"cranewear.config"] = config.encode()
+    pq.write_table(table.replace_schema_metadata(meta), out / "iterations.parquet")
+    return ["report", str(out)]
+
+
 def _corrupt_partition(tmp: Path) -> list[str]:
     out = tmp / "out"
     for table in ("profiles", "iterations"):
@@ -291,6 +306,10 @@ CASES = [
          "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.15 `report` on a truncated iterations.parquet", _truncated_results,
          "out/iterations.parquet: not a readable Parquet file"),
+    Case("18.15 `report` on an iterations.parquet that no study wrote", lambda t: _results_configured(t, None),
+         "out/iterations.parquet: holds no readable study configuration (no cranewear.config in its metadata)"),
+    Case("18.15 `report` on an iterations.parquet of a damaged configuration", lambda t: _results_configured(t, '{"study": '),
+         "out/iterations.parquet: holds no readable study configuration (cranewear.config: Expecting value"),
     *(Case(f"18.10 `export-ssp` {what}", lambda t, make=make: ["export-ssp", str(QUICK), make(t, "x.ssp")], expect)
       for what, (make, expect) in BAD_OUTPUT_FILES.items()),
 ]
