@@ -204,10 +204,14 @@ def _parameter_sets(binding: ET.Element, folder: Path, where: str, problems: lis
         problems.append(f"{where}: parameter source {source!r} is not in the archive")
         return []
     try:
-        return [ET.parse(file).getroot()]
+        root = ET.parse(file).getroot()
     except ET.ParseError as e:
         problems.append(f"{where}: parameter source {source!r} is not well-formed XML ({e})")
         return []
+    if root.tag != _q("ssv", "ParameterSet"):  # its parameters would be ignored without a word
+        problems.append(f"{where}: parameter source {source!r} is no SSV ParameterSet (its root is {root.tag.split('}')[-1]})")
+        return []
+    return [root]
 
 
 def _number(el: ET.Element, attr: str, kind: type, where: str, problems: list[str]):

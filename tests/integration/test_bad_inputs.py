@@ -301,6 +301,10 @@ CASES = [
     Case("18.11 a broken parameters.ssv in an .ssp",
          lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d[:len(d) // 2])],
          "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is not well-formed XML"),
+    Case("18.11 a parameters.ssv in an .ssp that is no parameter set",
+         lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d.replace(b"ssv:ParameterSet", b"ssv:Parameterset"))],
+         "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is no SSV ParameterSet "
+         "(its root is Parameterset)"),
     Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
          "study.toml: 1 problem:\n  - the file sets nothing"),
