@@ -128,10 +128,14 @@ def test_cranewear_run_resume_of_a_folder_without_a_run_is_a_bad_input(tmp_path)
     assert both.returncode == 2 and "not allowed with argument" in both.stderr
 
 
-@pytest.mark.parametrize("damage", ["truncated", "bit-flipped"])
+@pytest.mark.parametrize("damage", ["truncated", "bit-flipped", "a grid's name bit-flipped", "a grid's entry hidden"])
 def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path, uninterrupted, capsys):
-    """Issue 18, item 13: exit 2, the file named as damaged and what to do; nothing written."""
+    """Issue 18, item 13: exit 2, the file named as damaged and what to do; nothing written.  A
+    grid's name and the length of an entry's comment in the ZIP's directory are outside every
+    CRC-32: damaged, they left a grid out of the resume without a word."""
+    import re
     import shutil
+    import zipfile
 
     from orchestrator.cli import main
 
@@ -141,6 +145,13 @@ def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path,
     data = bytearray(state.read_bytes())
     if damage == "truncated":
         del data[len(data) // 2:]
+    elif damage == "a grid's name bit-flipped":
+        with zipfile.ZipFile(state) as f:
+            data[data.index(b"grid__", f.start_dir)] ^= 0x01  # "frid__...": no longer a grid's name
+    elif damage == "a grid's entry hidden":
+        with zipfile.ZipFile(state) as f:
+            records = [f.start_dir + m.start() for m in re.finditer(b"PK\x01\x02", data[f.start_dir:])]
+        data[records[-2] + 33] ^= 0x01  # the comment of the last record but one: 256 bytes long, the last record in it
     else:
         data[len(data) // 2] ^= 0x10  # inside a grid: its CRC-32 no longer matches
     state.write_bytes(data)
@@ -152,5 +163,6 @@ def test_a_damaged_resume_state_is_a_bad_input_naming_the_file(damage, tmp_path,
     assert main(["run", str(path), "--resume", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert f"--resume: {state} is damaged and cannot be read (" in err, err
-    assert "run with --overwrite instead of --resume" in err and "Traceback" not in err
+    assert "run without --resume into a fresh folder (--out), or with --overwrite instead of --resume" in err
+    assert "Traceback" not in err
     assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
