@@ -11,8 +11,9 @@ communication step, the scheme, the recorded signals) travels in an annotation o
 
 Reading takes flat systems of FMU components (no nested systems, no connections to the
 system's own connectors, no transformations), parameter sets bound to the system or to a
-component (inline or as .ssv files in the archive), and the annotation if present.  Every
-problem is reported at once, before anything runs.
+component (inline or as .ssv files in the archive), and the annotation if present.  A source
+that resolves outside the extracted archive is refused.  Every problem is reported at once,
+before anything runs.
 """
 
 from __future__ import annotations
@@ -168,6 +169,12 @@ def _unpacked(path: Path) -> Path:
     return _UNPACKED[digest]
 
 
+def _outside(folder: Path, source: str) -> bool:
+    """Whether ``source`` resolves outside the extracted archive ``folder`` (``..``, an absolute
+    path, a link out of it)."""
+    return not (folder / source).resolve().is_relative_to(folder.resolve())
+
+
 def remove_unpacked() -> None:
     """Remove the archives this process extracted."""
     while _UNPACKED:
@@ -200,6 +207,9 @@ def _parameter_sets(binding: ET.Element, folder: Path, where: str, problems: lis
     if source is None:
         return binding.findall("ssd:ParameterValues/ssv:ParameterSet", NS)
     file = folder / source
+    if _outside(folder, source):
+        problems.append(f"{where}: parameter source {source!r} lies outside the archive")
+        return []
     if not file.is_file():
         problems.append(f"{where}: parameter source {source!r} is not in the archive")
         return []
@@ -252,7 +262,9 @@ def read_ssp(path: str | Path) -> dict:
             problems.append(f"{where} component {name!r}: type {comp.get('type')!r} is not an FMU")
             continue
         fmu = folder / source
-        if not fmu.is_file():
+        if _outside(folder, source):
+            problems.append(f"{where} component {name!r}: source {source!r} lies outside the archive")
+        elif not fmu.is_file():
             problems.append(f"{where} component {name!r}: source {source!r} is not in the archive")
         raw["instances"][name] = {"fmu": str(fmu), "parameters": {}}
     for owner, prefix_owner in [(system, "")] + [(c, c.get("name")) for c in system.findall("ssd:Elements/ssd:Component", NS)]:

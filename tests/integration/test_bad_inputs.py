@@ -173,6 +173,7 @@ BAD_OUTPUT_FILES = {
     "in /proc": (lambda t, name: f"/proc/{name}", "/proc is not writable (No such file or directory)"),
 }
 QUICK = ROOT / "studies" / "quick.toml"
+LAG_FMU = ROOT / "fmus" / "build" / "lag.fmu"  # fmus.build.build_fmu(LAG), as _lag() builds it
 
 
 def _free_port() -> int:
@@ -305,6 +306,14 @@ CASES = [
          lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d.replace(b"ssv:ParameterSet", b"ssv:Parameterset"))],
          "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is no SSV ParameterSet "
          "(its root is Parameterset)"),
+    Case("18.11 a parameter source outside an .ssp",
+         lambda t: ["simulate", _ssp(t, "SystemStructure.ssd",
+                                     lambda d: d.replace(b'source="resources/parameters.ssv"', b'source="../../etc/passwd"'))],
+         "system.ssp: parameter binding of the system: parameter source '../../etc/passwd' lies outside the archive"),
+    Case("18.11 a component source outside an .ssp (the FMU the archive was made of)",
+         lambda t: ["simulate", _ssp(t, "SystemStructure.ssd",
+                                     lambda d: d.replace(b'source="resources/lag.fmu"', f'source="{LAG_FMU}"'.encode()))],
+         f"system.ssp: component 'lag': source '{LAG_FMU}' lies outside the archive"),
     Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
          "study.toml: 1 problem:\n  - the file sets nothing"),

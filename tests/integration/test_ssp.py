@@ -145,6 +145,42 @@ def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tm
     ])
 
 
+def test_sources_outside_the_archive_are_refused_naming_each(fmu_path, tmp_path):
+    """A component's or a parameter binding's source that resolves outside the extracted archive
+    (an absolute path, ``..`` also after resources/) is refused, though a file is there."""
+    import os
+    import shutil
+    import tempfile
+
+    outside = shutil.copy(fmu_path(LAG), tmp_path / "x.fmu")
+    up = "resources/../../" + os.path.relpath(outside, tempfile.gettempdir())  # the archive is extracted in TMPDIR
+    ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="out">
+  <ssd:System name="out">
+    <ssd:ParameterBindings><ssd:ParameterBinding source="../parameters.ssv"/></ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="a" source="{outside}"/>
+      <ssd:Component name="b" source="{up}"/>
+      <ssd:Component name="c" source="resources/lag.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding source="/etc/passwd"/></ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+</ssd:SystemStructureDescription>"""
+    path = tmp_path / "out.ssp"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd)
+        z.write(fmu_path(LAG), "resources/lag.fmu")
+    with pytest.raises(ConfigError) as info:
+        read_ssp(path)
+    assert sorted(info.value.problems) == sorted([
+        f"out.ssp: component 'a': source {str(outside)!r} lies outside the archive",
+        f"out.ssp: component 'b': source {up!r} lies outside the archive",
+        "out.ssp: parameter binding of the system: parameter source '../parameters.ssv' lies outside the archive",
+        "out.ssp: parameter binding of c: parameter source '/etc/passwd' lies outside the archive",
+    ])
+
+
 def test_export_refuses_what_ssp_1_0_cannot_carry(vendor, tmp_path):
     raw = {"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"gains": [1.0, 1.0, 1.0]}},
                          "g": {"fmu": vendor["vendor_lag3"]}},
