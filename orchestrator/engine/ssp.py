@@ -12,7 +12,8 @@ communication step, the scheme, the recorded signals) travels in an annotation o
 Reading takes flat systems of FMU components (no nested systems, no connections to the
 system's own connectors, no transformations), parameter sets bound to the system or to a
 component (inline or as .ssv files in the archive), and the annotation if present.  A source
-that resolves outside the extracted archive is refused.  Every problem is reported at once,
+that resolves outside the extracted archive is refused, and so is an archive with a member
+that would be extracted elsewhere than its name says.  Every problem is reported at once,
 before anything runs.
 """
 
@@ -23,9 +24,10 @@ import hashlib
 import math
 import os
 import shutil
+import stat
 import tempfile
 import zipfile
-from pathlib import Path
+from pathlib import Path, PureWindowsPath
 from xml.etree import ElementTree as ET
 
 from .errors import ConfigError
@@ -161,12 +163,29 @@ def _unpacked(path: Path) -> Path:
         folder = scratch("ssp")
         try:
             with zipfile.ZipFile(path) as z:
+                problems = _unsafe_members(z, f"{path.name}:")
+                if problems:
+                    raise ConfigError(problems, source=str(path))
                 z.extractall(folder)
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise
         _UNPACKED[digest] = folder
     return _UNPACKED[digest]
+
+
+def _unsafe_members(z: zipfile.ZipFile, where: str) -> list[str]:
+    """The members that zipfile would not extract as named: a name with ``..`` or an absolute one
+    (a zip slip; zipfile drops those parts without a word), a symbolic link (written as a file
+    holding its target)."""
+    problems = []
+    for member in z.infolist():
+        name = PureWindowsPath(member.filename)  # either separator, a drive: as any unzip tool reads it
+        if name.anchor or ".." in name.parts:
+            problems.append(f"{where} member {member.filename!r} names a place outside the archive")
+        elif stat.S_ISLNK(member.external_attr >> 16):
+            problems.append(f"{where} member {member.filename!r} is a symbolic link")
+    return problems
 
 
 def _outside(folder: Path, source: str) -> bool:

@@ -181,6 +181,36 @@ def test_sources_outside_the_archive_are_refused_naming_each(fmu_path, tmp_path)
     ])
 
 
+def test_an_archive_with_members_outside_it_or_links_is_refused_before_extracting(fmu_path, tmp_path, monkeypatch):
+    """Zip slip: members named with ``..`` or absolutely, and symbolic links, are refused, every
+    one named, and nothing is extracted."""
+    import stat
+    import tempfile
+
+    good = export_ssp(_lag_chain(fmu_path(LAG)), tmp_path / "good.ssp")
+    path = tmp_path / "slip.ssp"
+    link = zipfile.ZipInfo("resources/link.fmu")
+    link.external_attr = (stat.S_IFLNK | 0o777) << 16
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(path, "w") as zout:
+        for item in zin.infolist():
+            zout.writestr(item, zin.read(item))
+        zout.writestr("resources/../../up.txt", "x")
+        zout.writestr("/abs.txt", "x")
+        zout.writestr("C:/drive.txt", "x")
+        zout.writestr(link, "/etc/passwd")
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmpdir"))  # where it would be extracted
+    (tmp_path / "tmpdir").mkdir()
+    with pytest.raises(ConfigError) as info:
+        read_ssp(path)
+    assert info.value.problems == [
+        "slip.ssp: member 'resources/../../up.txt' names a place outside the archive",
+        "slip.ssp: member '/abs.txt' names a place outside the archive",
+        "slip.ssp: member 'C:/drive.txt' names a place outside the archive",
+        "slip.ssp: member 'resources/link.fmu' is a symbolic link",
+    ]
+    assert list((tmp_path / "tmpdir").iterdir()) == []
+
+
 def test_export_refuses_what_ssp_1_0_cannot_carry(vendor, tmp_path):
     raw = {"instances": {"f": {"fmu": vendor["vendor_lag3"], "parameters": {"gains": [1.0, 1.0, 1.0]}},
                          "g": {"fmu": vendor["vendor_lag3"]}},
