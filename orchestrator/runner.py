@@ -552,6 +552,7 @@ class ResumePoint:
     profiles: list[dict]
     states: dict[str, dict[str, WheelState]]
     cycles: dict[str, int]
+    stopped: dict[str, str]  # variant -> why a failing FMU stopped it (cranewear.stopped): it stays stopped
 
 
 def _comparable(config: dict) -> dict:
@@ -587,7 +588,8 @@ def resume_point(study: Study) -> ResumePoint:
     """The state of the study folder ``study.output`` after its last finished iteration, checked
     against the study: the same run in every table and the state file, the same configuration
     (but RESUMABLE_CHANGES) and FMUs, iterations left to run.  Anything else is a ConfigError
-    naming each problem (nothing is written)."""
+    naming each problem (nothing is written).  A variant a failing FMU stopped keeps its state
+    after its own last finished iteration."""
     import json
 
     import pandas as pd
@@ -642,16 +644,18 @@ def resume_point(study: Study) -> ResumePoint:
     table = table[table["iteration"] <= done]  # a run killed between the tables and the state: the state's iteration
     prof = prof[prof["iteration"] <= done]
     variants = variants_of(study)
+    stopped = {v: why for v, why in json.loads(meta.get("cranewear.stopped", "{}")).items() if v in variants}
     states: dict[str, dict[str, WheelState]] = {}
     cycles = {v: 0 for v in variants}
     for v in variants:
         states[v] = {}
+        at = max(prof.loc[prof["variant"] == v, "iteration"], default=0) if v in stopped else done
         for w in WHEELS:
-            last = prof[(prof["variant"] == v) & (prof["wheel"] == w) & (prof["iteration"] == done)].sort_values("y")
+            last = prof[(prof["variant"] == v) & (prof["wheel"] == w) & (prof["iteration"] == at)].sort_values("y")
             states[v][w] = WheelState(last["wheel_dr"].to_numpy(), last["wear"].to_numpy(), grids.get((v, w)))
-        rows = table[(table["variant"] == v) & (table["iteration"] == done)]
+        rows = table[(table["variant"] == v) & (table["iteration"] == at)]
         cycles[v] = int(rows["real_cycles"].iloc[0]) if len(rows) else 0
-    return ResumePoint(run_id, done, table.to_dict("records"), prof.to_dict("records"), states, cycles)
+    return ResumePoint(run_id, done, table.to_dict("records"), prof.to_dict("records"), states, cycles, stopped)
 
 
 def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True,
@@ -687,6 +691,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     out = study.output
     run_id = uuid.uuid4().hex
     done = 0
+    stopped: dict[str, str] = {}  # variant -> why it stopped (a failing FMU); the other variants go on
     if resume and not write:
         raise ValueError("resume needs write: the state is the output folder")
     executor = _Executor(s.workers, scheduler, study.source)
@@ -700,6 +705,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                 point = resume_point(study)
                 run_id, done, iterations, profiles, states, cycles = (point.run_id, point.done, point.iterations,
                                                                        point.profiles, point.states, point.cycles)
+                stopped = dict(point.stopped)
             else:
                 prepare_folder(out, overwrite)
                 # a run killed before its first iteration ends leaves these, marked as not finished
@@ -722,7 +728,6 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     # the first life (the longest: update) starts now, beside the paper scheme's iterations; the others after them
     life_specs = [replace(spec, scratch=str(grid_root)) for spec in life_variants(study)]
     lives = [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[:1]]
-    stopped: dict[str, str] = {}  # variant -> why it stopped (a failing FMU); the other variants go on
     try:
         # on dask, SIGINT and SIGTERM act only where the executor waits (_Executor._results)
         with signals_deferred() if executor.client is not None else contextlib.nullcontext(lambda: None) as act:

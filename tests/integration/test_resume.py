@@ -8,10 +8,14 @@ iterations of one double cycle each, in this process."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
+
 import pandas as pd
 import pytest
 
 import orchestrator.runner as runner
+from fmus.examples import LAG
 from orchestrator.engine.errors import ConfigError
 from orchestrator.results import STATE_FILE, read_meta, read_state
 from orchestrator.runner import StudyInterrupted, resume_point, run_study
@@ -78,6 +82,53 @@ def test_an_interrupted_study_resumed_gives_the_tables_of_an_uninterrupted_run(m
     again = run_study(study, progress=False, resume=True)
     assert again.complete
     _same_tables(out, uninterrupted)
+
+
+def _fail_update_at(monkeypatch, lag: str, iteration: int):
+    """The update variant's chunks of ``iteration`` (1-based) hold a lag FMU that fails at t = 1 s."""
+    real = runner.chunk_specs
+
+    def specs(study, variant, it, *args, **kwargs):
+        out = real(study, variant, it, *args, **kwargs)
+        if variant != "update" or it + 1 != iteration:
+            return out
+        return [dataclasses.replace(s, system={**s.system, "instances": {
+            **s.system["instances"], "probe": {"fmu": lag, "parameters": {"tau": 0.1, "fail_at": 1.0}}}}) for s in out]
+
+    monkeypatch.setattr(runner, "chunk_specs", specs)
+
+
+def test_a_variant_stopped_by_a_failing_fmu_stays_stopped_when_resumed(monkeypatch, tmp_path, fmu_path, uninterrupted):
+    """The update variant's FMU fails in iteration 2, the run is interrupted in iteration 3.
+    Resumed (where the FMU would no longer fail), update stays stopped with its reason and its
+    rows of iteration 1; no_update runs on to the rows of a run that nothing stopped."""
+    out = tmp_path / "out"
+    study = _study(out)
+    _fail_update_at(monkeypatch, fmu_path(LAG), 2)
+    _interrupt_at(monkeypatch, 3)
+    with pytest.raises(StudyInterrupted):
+        run_study(study, progress=False)
+    stopped = json.loads(read_meta(out / "iterations.parquet")["cranewear.stopped"])
+    assert list(stopped) == ["update"] and "iteration 2, variant update, chunk 0: instance 'probe'" in stopped["update"]
+    assert read_state(out / STATE_FILE)[1] == 2
+    tables = {name: pd.read_parquet(out / name) for name in ("iterations.parquet", "profiles.parquet")}
+    monkeypatch.undo()
+    point = resume_point(study)
+    assert point.stopped == stopped and point.cycles == {"update": 20, "no_update": 40}  # update's after iteration 1
+
+    resumed = run_study(study, progress=False, resume=True)
+    assert resumed.complete and resumed.stopped == stopped
+    assert json.loads(read_meta(out / "iterations.parquet")["cranewear.stopped"]) == stopped
+    for name, before in tables.items():
+        after = pd.read_parquet(out / name)
+        kept = before[before["variant"] == "update"].reset_index(drop=True)
+        pd.testing.assert_frame_equal(after[after["variant"] == "update"].reset_index(drop=True), kept, check_exact=True,
+                                      obj=name)
+        assert sorted(kept["iteration"].unique()) == ([0, 1] if name == "profiles.parquet" else [1])
+        whole = pd.read_parquet(uninterrupted / name)
+        pd.testing.assert_frame_equal(after[after["variant"] == "no_update"].reset_index(drop=True),
+                                      whole[whole["variant"] == "no_update"].reset_index(drop=True), check_exact=True,
+                                      obj=name)
 
 
 def _same_tables(a, b):
