@@ -840,8 +840,9 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
             if stopped and len(stopped) == len(variants) + len(life_specs):  # nothing finished: the study failed
                 error = next(iter(stopped.values()))
     except KeyboardInterrupt:
-        interrupted = True  # at the iteration after the last one recorded
-        error = f"interrupted at iteration {len(iterations) // len(WHEELS) // max(1, len(variants)) + 1}"
+        interrupted = True  # at the iteration after the last one recorded (by any variant: a stopped one has fewer)
+        recorded = max((r["iteration"] for r in iterations if r["variant"] in variants), default=0)
+        error = f"interrupted at iteration {recorded + 1}"
     try:
         with sigint_ignored():
             if bar is not None:

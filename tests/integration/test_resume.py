@@ -106,7 +106,7 @@ def test_a_variant_stopped_by_a_failing_fmu_stays_stopped_when_resumed(monkeypat
     study = _study(out)
     _fail_update_at(monkeypatch, fmu_path(LAG), 2)
     _interrupt_at(monkeypatch, 3)
-    with pytest.raises(StudyInterrupted):
+    with pytest.raises(StudyInterrupted, match=r"interrupted at iteration 3 \(2 iterations finished before"):
         run_study(study, progress=False)
     stopped = json.loads(read_meta(out / "iterations.parquet")["cranewear.stopped"])
     assert list(stopped) == ["update"] and "iteration 2, variant update, chunk 0: instance 'probe'" in stopped["update"]
