@@ -113,11 +113,25 @@ def test_fmpy_ssp_runs_the_export_like_our_jacobi_scheme(fmu_path, tmp_path):
     assert np.abs(theirs["l2.y"] - gauss_seidel["l2.y"][1:]).max() > 1e-3  # the scheme is not Gauss-Seidel
 
 
-def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tmp_path):
+def _refused(tmp_path, lag: str, system: str, name: str = "bad") -> list[str]:
+    """The problems ``read_ssp`` refuses an archive with, sorted: its SystemStructure.ssd holds
+    ``system`` (the ssd:System element), resources/lag.fmu is ``lag``."""
     ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
-    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="bad">
-  <ssd:System name="bad">
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="{name}">
+{system}
+</ssd:SystemStructureDescription>"""
+    path = tmp_path / f"{name}.ssp"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd)
+        z.write(lag, "resources/lag.fmu")
+    with pytest.raises(ConfigError) as info:
+        read_ssp(path)
+    return sorted(info.value.problems)
+
+
+def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tmp_path):
+    system = """  <ssd:System name="bad">
     <ssd:Elements>
       <ssd:Component name="a" source="resources/lag.fmu"/>
       <ssd:Component name="b" source="resources/missing.fmu"/>
@@ -129,15 +143,8 @@ def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tm
         <ssc:LinearTransformation factor="2"/>
       </ssd:Connection>
     </ssd:Connections>
-  </ssd:System>
-</ssd:SystemStructureDescription>"""
-    path = tmp_path / "bad.ssp"
-    with zipfile.ZipFile(path, "w") as z:
-        z.writestr("SystemStructure.ssd", ssd)
-        z.write(fmu_path(LAG), "resources/lag.fmu")
-    with pytest.raises(ConfigError) as info:
-        read_ssp(path)
-    assert sorted(info.value.problems) == sorted([
+  </ssd:System>"""
+    assert _refused(tmp_path, fmu_path(LAG), system) == sorted([
         "bad.ssp: nested systems are not supported (a flat system of components only)",
         "bad.ssp: component 'b': source 'resources/missing.fmu' is not in the archive",
         "bad.ssp: connection 0: connections to the system's own connectors are not supported",
@@ -154,9 +161,7 @@ def test_sources_outside_the_archive_are_refused_naming_each(fmu_path, tmp_path)
 
     outside = shutil.copy(fmu_path(LAG), tmp_path / "x.fmu")
     up = "resources/../../" + os.path.relpath(outside, tempfile.gettempdir())  # the archive is extracted in TMPDIR
-    ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="out">
-  <ssd:System name="out">
+    system = f"""  <ssd:System name="out">
     <ssd:ParameterBindings><ssd:ParameterBinding source="../parameters.ssv"/></ssd:ParameterBindings>
     <ssd:Elements>
       <ssd:Component name="a" source="{outside}"/>
@@ -165,15 +170,8 @@ def test_sources_outside_the_archive_are_refused_naming_each(fmu_path, tmp_path)
         <ssd:ParameterBindings><ssd:ParameterBinding source="/etc/passwd"/></ssd:ParameterBindings>
       </ssd:Component>
     </ssd:Elements>
-  </ssd:System>
-</ssd:SystemStructureDescription>"""
-    path = tmp_path / "out.ssp"
-    with zipfile.ZipFile(path, "w") as z:
-        z.writestr("SystemStructure.ssd", ssd)
-        z.write(fmu_path(LAG), "resources/lag.fmu")
-    with pytest.raises(ConfigError) as info:
-        read_ssp(path)
-    assert sorted(info.value.problems) == sorted([
+  </ssd:System>"""
+    assert _refused(tmp_path, fmu_path(LAG), system, "out") == sorted([
         f"out.ssp: component 'a': source {str(outside)!r} lies outside the archive",
         f"out.ssp: component 'b': source {up!r} lies outside the archive",
         "out.ssp: parameter binding of the system: parameter source '../parameters.ssv' lies outside the archive",
