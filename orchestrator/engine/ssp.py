@@ -11,8 +11,10 @@ communication step, the scheme, the recorded signals) travels in an annotation o
 
 Reading takes flat systems of FMU components (no nested systems, no connections to the
 system's own connectors, no transformations), parameter sets bound to the system or to a
-component (inline or as .ssv files in the archive), and the annotation if present.  Every
-problem is reported at once, before anything runs.
+component (inline or as .ssv files in the archive), and the annotation if present.  A source
+that resolves outside the extracted archive is refused, and so is an archive with a member
+that would be extracted elsewhere than its name says.  Every problem is reported at once,
+before anything runs.
 """
 
 from __future__ import annotations
@@ -22,9 +24,10 @@ import hashlib
 import math
 import os
 import shutil
+import stat
 import tempfile
 import zipfile
-from pathlib import Path
+from pathlib import Path, PureWindowsPath
 from xml.etree import ElementTree as ET
 
 from .errors import ConfigError
@@ -160,12 +163,35 @@ def _unpacked(path: Path) -> Path:
         folder = scratch("ssp")
         try:
             with zipfile.ZipFile(path) as z:
+                problems = _unsafe_members(z, f"{path.name}:")
+                if problems:
+                    raise ConfigError(problems, source=str(path))
                 z.extractall(folder)
         except BaseException:
             shutil.rmtree(folder, ignore_errors=True)
             raise
         _UNPACKED[digest] = folder
     return _UNPACKED[digest]
+
+
+def _unsafe_members(z: zipfile.ZipFile, where: str) -> list[str]:
+    """The members that zipfile would not extract as named: a name with ``..`` or an absolute one
+    (a zip slip; zipfile drops those parts without a word), a symbolic link (written as a file
+    holding its target)."""
+    problems = []
+    for member in z.infolist():
+        name = PureWindowsPath(member.filename)  # either separator, a drive: as any unzip tool reads it
+        if name.anchor or ".." in name.parts:
+            problems.append(f"{where} member {member.filename!r} names a place outside the archive")
+        elif stat.S_ISLNK(member.external_attr >> 16):
+            problems.append(f"{where} member {member.filename!r} is a symbolic link")
+    return problems
+
+
+def _outside(folder: Path, source: str) -> bool:
+    """Whether ``source`` resolves outside the extracted archive ``folder`` (``..``, an absolute
+    path, a link out of it)."""
+    return not (folder / source).resolve().is_relative_to(folder.resolve())
 
 
 def remove_unpacked() -> None:
@@ -200,6 +226,9 @@ def _parameter_sets(binding: ET.Element, folder: Path, where: str, problems: lis
     if source is None:
         return binding.findall("ssd:ParameterValues/ssv:ParameterSet", NS)
     file = folder / source
+    if _outside(folder, source):
+        problems.append(f"{where}: parameter source {source!r} lies outside the archive")
+        return []
     if not file.is_file():
         problems.append(f"{where}: parameter source {source!r} is not in the archive")
         return []
@@ -252,7 +281,9 @@ def read_ssp(path: str | Path) -> dict:
             problems.append(f"{where} component {name!r}: type {comp.get('type')!r} is not an FMU")
             continue
         fmu = folder / source
-        if not fmu.is_file():
+        if _outside(folder, source):
+            problems.append(f"{where} component {name!r}: source {source!r} lies outside the archive")
+        elif not fmu.is_file():
             problems.append(f"{where} component {name!r}: source {source!r} is not in the archive")
         raw["instances"][name] = {"fmu": str(fmu), "parameters": {}}
     for owner, prefix_owner in [(system, "")] + [(c, c.get("name")) for c in system.findall("ssd:Elements/ssd:Component", NS)]:

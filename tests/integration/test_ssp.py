@@ -113,11 +113,25 @@ def test_fmpy_ssp_runs_the_export_like_our_jacobi_scheme(fmu_path, tmp_path):
     assert np.abs(theirs["l2.y"] - gauss_seidel["l2.y"][1:]).max() > 1e-3  # the scheme is not Gauss-Seidel
 
 
-def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tmp_path):
+def _refused(tmp_path, lag: str, system: str, name: str = "bad") -> list[str]:
+    """The problems ``read_ssp`` refuses an archive with, sorted: its SystemStructure.ssd holds
+    ``system`` (the ssd:System element), resources/lag.fmu is ``lag``."""
     ssd = f"""<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
-    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="bad">
-  <ssd:System name="bad">
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="{name}">
+{system}
+</ssd:SystemStructureDescription>"""
+    path = tmp_path / f"{name}.ssp"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd)
+        z.write(lag, "resources/lag.fmu")
+    with pytest.raises(ConfigError) as info:
+        read_ssp(path)
+    return sorted(info.value.problems)
+
+
+def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tmp_path):
+    system = """  <ssd:System name="bad">
     <ssd:Elements>
       <ssd:Component name="a" source="resources/lag.fmu"/>
       <ssd:Component name="b" source="resources/missing.fmu"/>
@@ -129,20 +143,70 @@ def test_an_ssp_the_master_cannot_run_is_refused_with_every_problem(fmu_path, tm
         <ssc:LinearTransformation factor="2"/>
       </ssd:Connection>
     </ssd:Connections>
-  </ssd:System>
-</ssd:SystemStructureDescription>"""
-    path = tmp_path / "bad.ssp"
-    with zipfile.ZipFile(path, "w") as z:
-        z.writestr("SystemStructure.ssd", ssd)
-        z.write(fmu_path(LAG), "resources/lag.fmu")
-    with pytest.raises(ConfigError) as info:
-        read_ssp(path)
-    assert sorted(info.value.problems) == sorted([
+  </ssd:System>"""
+    assert _refused(tmp_path, fmu_path(LAG), system) == sorted([
         "bad.ssp: nested systems are not supported (a flat system of components only)",
         "bad.ssp: component 'b': source 'resources/missing.fmu' is not in the archive",
         "bad.ssp: connection 0: connections to the system's own connectors are not supported",
         "bad.ssp: connection 1: transformations are not supported",
     ])
+
+
+def test_sources_outside_the_archive_are_refused_naming_each(fmu_path, tmp_path):
+    """A component's or a parameter binding's source that resolves outside the extracted archive
+    (an absolute path, ``..`` also after resources/) is refused, though a file is there."""
+    import os
+    import shutil
+    import tempfile
+
+    outside = shutil.copy(fmu_path(LAG), tmp_path / "x.fmu")
+    up = "resources/../../" + os.path.relpath(outside, tempfile.gettempdir())  # the archive is extracted in TMPDIR
+    system = f"""  <ssd:System name="out">
+    <ssd:ParameterBindings><ssd:ParameterBinding source="../parameters.ssv"/></ssd:ParameterBindings>
+    <ssd:Elements>
+      <ssd:Component name="a" source="{outside}"/>
+      <ssd:Component name="b" source="{up}"/>
+      <ssd:Component name="c" source="resources/lag.fmu">
+        <ssd:ParameterBindings><ssd:ParameterBinding source="/etc/passwd"/></ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>"""
+    assert _refused(tmp_path, fmu_path(LAG), system, "out") == sorted([
+        f"out.ssp: component 'a': source {str(outside)!r} lies outside the archive",
+        f"out.ssp: component 'b': source {up!r} lies outside the archive",
+        "out.ssp: parameter binding of the system: parameter source '../parameters.ssv' lies outside the archive",
+        "out.ssp: parameter binding of c: parameter source '/etc/passwd' lies outside the archive",
+    ])
+
+
+def test_an_archive_with_members_outside_it_or_links_is_refused_before_extracting(fmu_path, tmp_path, monkeypatch):
+    """Zip slip: members named with ``..`` or absolutely, and symbolic links, are refused, every
+    one named, and nothing is extracted."""
+    import stat
+    import tempfile
+
+    good = export_ssp(_lag_chain(fmu_path(LAG)), tmp_path / "good.ssp")
+    path = tmp_path / "slip.ssp"
+    link = zipfile.ZipInfo("resources/link.fmu")
+    link.external_attr = (stat.S_IFLNK | 0o777) << 16
+    with zipfile.ZipFile(good) as zin, zipfile.ZipFile(path, "w") as zout:
+        for item in zin.infolist():
+            zout.writestr(item, zin.read(item))
+        zout.writestr("resources/../../up.txt", "x")
+        zout.writestr("/abs.txt", "x")
+        zout.writestr("C:/drive.txt", "x")
+        zout.writestr(link, "/etc/passwd")
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmpdir"))  # where it would be extracted
+    (tmp_path / "tmpdir").mkdir()
+    with pytest.raises(ConfigError) as info:
+        read_ssp(path)
+    assert info.value.problems == [
+        "slip.ssp: member 'resources/../../up.txt' names a place outside the archive",
+        "slip.ssp: member '/abs.txt' names a place outside the archive",
+        "slip.ssp: member 'C:/drive.txt' names a place outside the archive",
+        "slip.ssp: member 'resources/link.fmu' is a symbolic link",
+    ]
+    assert list((tmp_path / "tmpdir").iterdir()) == []
 
 
 def test_export_refuses_what_ssp_1_0_cannot_carry(vendor, tmp_path):
