@@ -72,7 +72,7 @@ from scipy.optimize import brentq
 
 from components.casadi_model import CasadiModel, first_violation
 from components.contact import nominal_creep_coefficients
-from components.crane_params import PAPER_CRANE, WHEEL_MATERIAL, resolve_parameters
+from components.crane_params import PAPER_CRANE, PARAMETERS, WHEEL_MATERIAL, resolve_parameters
 from components.motion import MotionParameters
 from components.variables import Variable, table
 
@@ -173,53 +173,6 @@ def _start_weight(p: dict[str, float]) -> float:
 #: Payload at the start (kg): one unit load of the motion FMU, the paper's average load capacity (paper, section 4).
 PAYLOAD_START = MotionParameters.m_load
 
-_UNITS = {
-    "m_traverse": "kg", "m_mast": "kg", "m_top": "kg", "m_carriage": "kg", "L_mast": "m",
-    "EI_mast": "N.m2", "zeta_mast": "", "h_base": "m", "h_traverse": "m", "x_mast": "m",
-    "x_traverse": "m", "wheelbase": "m", "z_carriage_max": "m", "R0": "m", "c_roll": "", "mu": "",
-    "k_guide": "N/m", "guide_clearance": "m", "v_eps": "m/s", "irr_rms": "m",
-    "irr_wavelength_min": "m", "irr_wavelength_max": "m", "irr_seed": "",
-    "J_wheel": "kg.m2", "J_motor": "kg.m2", "gear_ratio": "", "gear_efficiency": "", "T_motor_max": "N.m",
-    "speed_gain": "N.m.s/rad", "speed_reset_time": "s", "position_gain": "1/s", "traction_control": "",
-    "mu_bearing": "", "d_bearing": "m",
-}
-_DESCRIPTIONS = {
-    "m_traverse": "mass of the bottom traverse with drives and wheels",
-    "m_mast": "mass of the mast (uniform beam)",
-    "m_top": "mass of the top traverse (tip mass of the mast)",
-    "m_carriage": "mass of the lift carriage without payload",
-    "L_mast": "mast length from the clamp to the top traverse",
-    "EI_mast": "bending stiffness of the mast in the plane of travel",
-    "zeta_mast": "modal damping ratio of the mast",
-    "h_base": "height of the mast clamp above the rail top",
-    "h_traverse": "height of the bottom traverse's centre of gravity above the rail top",
-    "x_mast": "position of the mast axis from the middle of the wheelbase, + towards the front wheel",
-    "x_traverse": "position of the bottom traverse's centre of gravity from the middle of the wheelbase",
-    "wheelbase": "distance between front and rear wheel (guide rollers at the same stations)",
-    "z_carriage_max": "highest carriage position above the clamp (end stop; z_ref is clamped to 0..this)",
-    "R0": "nominal wheel radius (the drive's speed scaling and the creep coefficients' start values)",
-    "c_roll": "rolling resistance coefficient (resisting torque c_roll N r per wheel)",
-    "mu": "wheel-rail friction coefficient the traction control assumes",
-    "k_guide": "stiffness of one guide roller on the rail head",
-    "guide_clearance": "lateral clearance of the guide rollers on each side",
-    "v_eps": "regularisation speed of the creepages and the resisting torques at standstill",
-    "irr_rms": "rms of the lateral rail irregularity (alignment)",
-    "irr_wavelength_min": "shortest wavelength of the lateral rail irregularity",
-    "irr_wavelength_max": "longest wavelength of the lateral rail irregularity",
-    "irr_seed": "seed of the irregularity's phases",
-    "J_wheel": "moment of inertia of one wheel about its axle",
-    "J_motor": "moment of inertia of the motor rotor, brake and coupling (motor side)",
-    "gear_ratio": "gear ratio i = motor speed / front wheel speed",
-    "gear_efficiency": "gearbox efficiency eta (loss (1 - eta) i |T_motor| against the rotation)",
-    "T_motor_max": "torque limit of the motor and converter",
-    "speed_gain": "gain K_p of the motor speed controller (motor torque per motor speed error)",
-    "speed_reset_time": "reset (integral) time T_I of the motor speed controller",
-    "position_gain": "gain k_x of the position loop: speed reference v_ref + k_x (x_ref - x)",
-    "traction_control": "traction control: motor torque limited to this share of mu N_front R0 / (i eta); 0 = off",
-    "mu_bearing": "friction coefficient of the wheel bearings (torque mu_bearing N d_bearing / 2)",
-    "d_bearing": "bore diameter of the wheel bearings",
-}
-
 _F11_START, _F22_START = nominal_creep_start()
 _F_MAX_START = PAPER_CRANE["mu"].value * 0.5 * _start_weight(resolve_parameters("paper_crane"))
 
@@ -273,7 +226,7 @@ def _wheel_outputs(w: str) -> tuple[Variable, ...]:
 
 
 VARIABLES = table(
-    *(Variable(name, "parameter", unit=_UNITS[name], start=entry.value, description=_DESCRIPTIONS[name])
+    *(Variable(name, "parameter", unit=PARAMETERS[name].unit, start=entry.value, description=PARAMETERS[name].description)
       for name, entry in PAPER_CRANE.items()),
     *_INPUTS,
     *_wheel_outputs("front"),
@@ -306,34 +259,38 @@ _IQ, _IQD = slice(0, N_MODES), slice(N_MODES, 2 * N_MODES)
 _IMPLICIT = ("v", *(f"qd{i}" for i in range(N_MODES)), "omega_front", "omega_rear", "vy", "psi_rate", "e_speed")
 
 
+def _bounded(P: dict, name: str) -> tuple[ca.SX, str]:
+    """The rule of a parameter's bounds in components.crane_params.PARAMETERS, and its message."""
+    bounds = PARAMETERS[name].bounds
+    flags = []
+    if bounds.low is not None:
+        flags.append(P[name] > bounds.low if bounds.low_open else P[name] >= bounds.low)
+    if bounds.high is not None:
+        flags.append(P[name] < bounds.high if bounds.high_open else P[name] <= bounds.high)
+    return (flags[0] if len(flags) == 1 else ca.logic_and(*flags)), PARAMETERS[name].rule(name)
+
+
+#: The parameters with bounds, in the order of the check codes (_rules).
+BOUNDED = (("m_traverse", "m_mast", "m_top", "m_carriage", "L_mast", "EI_mast", "wheelbase", "z_carriage_max", "R0",
+            "mu", "k_guide", "guide_clearance", "v_eps", "irr_wavelength_min", "J_wheel", "gear_ratio", "T_motor_max",
+            "speed_gain", "speed_reset_time"),
+           ("zeta_mast", "h_base", "h_traverse", "c_roll", "irr_rms"),
+           ("J_motor", "gear_efficiency", "position_gain", "traction_control", "mu_bearing", "d_bearing"))
+
+
 def _rules(P: dict) -> list[tuple[ca.SX, str]]:
-    """Parameter rules and their messages (the order is the check code)."""
-    rules = [(P[n] > 0, f"{n} must be > 0 ({d})") for n, d in (
-        ("m_traverse", "a mass"), ("m_mast", "a mass"), ("m_top", "a mass"), ("m_carriage", "a mass"),
-        ("L_mast", "a length"), ("EI_mast", "a bending stiffness"), ("wheelbase", "a length"),
-        ("z_carriage_max", "a length"), ("R0", "a length"), ("mu", "a friction limit"),
-        ("k_guide", "a stiffness"), ("guide_clearance", "a clearance limit"),
-        ("v_eps", "a regularisation speed"), ("irr_wavelength_min", "a length"),
-        ("J_wheel", "a moment of inertia"), ("gear_ratio", "a gear ratio"), ("T_motor_max", "a torque limit"),
-        ("speed_gain", "a controller gain"), ("speed_reset_time", "a reset time"))]
+    """Parameter rules and their messages (the order is the check code): each parameter's bounds
+    and the rules between parameters (components.crane_params.ParameterInfo.relation)."""
+    first, middle, last = BOUNDED
+    rules = [_bounded(P, n) for n in first]
+    rules.append((P["z_carriage_max"] <= P["L_mast"], "z_carriage_max must be <= L_mast (the carriage cannot go above the mast)"))
+    rules += [_bounded(P, n) for n in middle]
     rules += [
-        (P["z_carriage_max"] <= P["L_mast"], "z_carriage_max must be <= L_mast (the carriage cannot go above the mast)"),
-        (ca.logic_and(P["zeta_mast"] >= 0, P["zeta_mast"] < 1), "zeta_mast must lie in [0, 1) (a damping ratio)"),
-        (P["h_base"] >= 0, "h_base must be >= 0 (a height above the rail)"),
-        (P["h_traverse"] >= 0, "h_traverse must be >= 0 (a height above the rail)"),
-        (P["c_roll"] >= 0, "c_roll must be >= 0 (a resistance coefficient)"),
-        (P["irr_rms"] >= 0, "irr_rms must be >= 0 (an rms)"),
         (P["irr_wavelength_max"] >= P["irr_wavelength_min"], "irr_wavelength_max must be >= irr_wavelength_min"),
         (ca.fabs(P["x_mast"]) < 0.5 * P["wheelbase"], "x_mast must lie inside the wheelbase (|x_mast| < wheelbase/2)"),
         (ca.fabs(P["x_traverse"]) < 0.5 * P["wheelbase"], "x_traverse must lie inside the wheelbase (|x_traverse| < wheelbase/2)"),
-        (P["J_motor"] >= 0, "J_motor must be >= 0 (a moment of inertia)"),
-        (ca.logic_and(P["gear_efficiency"] > 0, P["gear_efficiency"] <= 1), "gear_efficiency must lie in (0, 1]"),
-        (P["position_gain"] >= 0, "position_gain must be >= 0 (a loop gain)"),
-        (ca.logic_and(P["traction_control"] >= 0, P["traction_control"] <= 2),
-         "traction_control must lie in [0, 2] (a share of mu N R0; 0 = off)"),
-        (P["mu_bearing"] >= 0, "mu_bearing must be >= 0 (a friction coefficient)"),
-        (P["d_bearing"] >= 0, "d_bearing must be >= 0 (a diameter)"),
     ]
+    rules += [_bounded(P, n) for n in last]
     return rules
 
 

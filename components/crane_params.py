@@ -8,6 +8,7 @@ for an assumption of this project (the paper refers the remaining crane data to 
 
 from __future__ import annotations
 
+import math
 from typing import Mapping, NamedTuple
 
 
@@ -16,6 +17,112 @@ class ParameterValue(NamedTuple):
 
     value: float
     source: str
+
+
+class Bounds(NamedTuple):
+    """The interval a parameter's value must lie in; None: unbounded on that side."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+
+    def __contains__(self, value: float) -> bool:
+        above = self.low is None or (value > self.low if self.low_open else value >= self.low)
+        below = self.high is None or (value < self.high if self.high_open else value <= self.high)
+        return above and below and math.isfinite(value)
+
+    def text(self) -> str:
+        """The rule as the crane model's messages say it: "must be > 0", "must lie in [0, 1)"."""
+        if self.low is not None and self.high is not None:
+            return (f"must lie in {'(' if self.low_open else '['}{self.low:g}, "
+                    f"{self.high:g}{')' if self.high_open else ']'}")
+        if self.low is not None:
+            return f"must be {'>' if self.low_open else '>='} {self.low:g}"
+        if self.high is not None:
+            return f"must be {'<' if self.high_open else '<='} {self.high:g}"
+        return "any finite value"
+
+
+POSITIVE = Bounds(0.0, low_open=True)
+NON_NEGATIVE = Bounds(0.0)
+ANY = Bounds()
+
+
+class ParameterInfo(NamedTuple):
+    """What a crane parameter is, whichever set gives its value: its unit (as the FMU's variable
+    table writes it, "" dimensionless), its meaning, the bounds the crane model checks it
+    against (DESIGN 8.2), what the bounds' message calls it, and a rule relating it to another
+    parameter that the model checks too."""
+
+    unit: str
+    description: str
+    bounds: Bounds = ANY
+    kind: str = ""
+    relation: str = ""
+
+    def rule(self, name: str) -> str:
+        """The bounds' message of the crane model, e.g. "m_mast must be > 0 (a mass)"."""
+        return f"{name} {self.bounds.text()}{f' ({self.kind})' if self.kind else ''}"
+
+
+#: Every parameter of the crane model (components.crane): unit, meaning and valid values.  The
+#: crane FMU's variable table and its parameter check are made from this table.
+PARAMETERS: dict[str, ParameterInfo] = {
+    "m_traverse": ParameterInfo("kg", "mass of the bottom traverse with drives and wheels", POSITIVE, "a mass"),
+    "m_mast": ParameterInfo("kg", "mass of the mast (uniform beam)", POSITIVE, "a mass"),
+    "m_top": ParameterInfo("kg", "mass of the top traverse (tip mass of the mast)", POSITIVE, "a mass"),
+    "m_carriage": ParameterInfo("kg", "mass of the lift carriage without payload", POSITIVE, "a mass"),
+    "L_mast": ParameterInfo("m", "mast length from the clamp to the top traverse", POSITIVE, "a length"),
+    "EI_mast": ParameterInfo("N.m2", "bending stiffness of the mast in the plane of travel", POSITIVE,
+                             "a bending stiffness"),
+    "zeta_mast": ParameterInfo("", "modal damping ratio of the mast", Bounds(0.0, 1.0, high_open=True),
+                               "a damping ratio"),
+    "h_base": ParameterInfo("m", "height of the mast clamp above the rail top", NON_NEGATIVE, "a height above the rail"),
+    "h_traverse": ParameterInfo("m", "height of the bottom traverse's centre of gravity above the rail top",
+                                NON_NEGATIVE, "a height above the rail"),
+    "x_mast": ParameterInfo("m", "position of the mast axis from the middle of the wheelbase, + towards the front wheel",
+                            relation="|x_mast| < wheelbase/2"),
+    "x_traverse": ParameterInfo("m", "position of the bottom traverse's centre of gravity from the middle of the wheelbase",
+                                relation="|x_traverse| < wheelbase/2"),
+    "wheelbase": ParameterInfo("m", "distance between front and rear wheel (guide rollers at the same stations)",
+                               POSITIVE, "a length"),
+    "z_carriage_max": ParameterInfo("m", "highest carriage position above the clamp (end stop; z_ref is clamped to 0..this)",
+                                    POSITIVE, "a length", "z_carriage_max <= L_mast"),
+    "R0": ParameterInfo("m", "nominal wheel radius (the drive's speed scaling and the creep coefficients' start values)",
+                        POSITIVE, "a length"),
+    "c_roll": ParameterInfo("", "rolling resistance coefficient (resisting torque c_roll N r per wheel)", NON_NEGATIVE,
+                            "a resistance coefficient"),
+    "mu": ParameterInfo("", "wheel-rail friction coefficient the traction control assumes", POSITIVE, "a friction limit"),
+    "k_guide": ParameterInfo("N/m", "stiffness of one guide roller on the rail head", POSITIVE, "a stiffness"),
+    "guide_clearance": ParameterInfo("m", "lateral clearance of the guide rollers on each side", POSITIVE,
+                                     "a clearance limit"),
+    "v_eps": ParameterInfo("m/s", "regularisation speed of the creepages and the resisting torques at standstill",
+                           POSITIVE, "a regularisation speed"),
+    "irr_rms": ParameterInfo("m", "rms of the lateral rail irregularity (alignment)", NON_NEGATIVE, "an rms"),
+    "irr_wavelength_min": ParameterInfo("m", "shortest wavelength of the lateral rail irregularity", POSITIVE, "a length"),
+    "irr_wavelength_max": ParameterInfo("m", "longest wavelength of the lateral rail irregularity",
+                                        relation="irr_wavelength_max >= irr_wavelength_min"),
+    "irr_seed": ParameterInfo("", "seed of the irregularity's phases"),
+    "J_wheel": ParameterInfo("kg.m2", "moment of inertia of one wheel about its axle", POSITIVE, "a moment of inertia"),
+    "J_motor": ParameterInfo("kg.m2", "moment of inertia of the motor rotor, brake and coupling (motor side)",
+                             NON_NEGATIVE, "a moment of inertia"),
+    "gear_ratio": ParameterInfo("", "gear ratio i = motor speed / front wheel speed", POSITIVE, "a gear ratio"),
+    "gear_efficiency": ParameterInfo("", "gearbox efficiency eta (loss (1 - eta) i |T_motor| against the rotation)",
+                                     Bounds(0.0, 1.0, low_open=True)),
+    "T_motor_max": ParameterInfo("N.m", "torque limit of the motor and converter", POSITIVE, "a torque limit"),
+    "speed_gain": ParameterInfo("N.m.s/rad", "gain K_p of the motor speed controller (motor torque per motor speed error)",
+                                POSITIVE, "a controller gain"),
+    "speed_reset_time": ParameterInfo("s", "reset (integral) time T_I of the motor speed controller", POSITIVE,
+                                      "a reset time"),
+    "position_gain": ParameterInfo("1/s", "gain k_x of the position loop: speed reference v_ref + k_x (x_ref - x)",
+                                   NON_NEGATIVE, "a loop gain"),
+    "traction_control": ParameterInfo("", "traction control: motor torque limited to this share of mu N_front R0 / "
+                                          "(i eta); 0 = off", Bounds(0.0, 2.0), "a share of mu N R0; 0 = off"),
+    "mu_bearing": ParameterInfo("", "friction coefficient of the wheel bearings (torque mu_bearing N d_bearing / 2)",
+                                NON_NEGATIVE, "a friction coefficient"),
+    "d_bearing": ParameterInfo("m", "bore diameter of the wheel bearings", NON_NEGATIVE, "a diameter"),
+}
 
 
 PAPER_CRANE: dict[str, ParameterValue] = {
@@ -94,5 +201,5 @@ def resolve_parameters(name: str = "paper_crane", overrides: Mapping[str, float]
     return values
 
 
-__all__ = ["ParameterValue", "PAPER_CRANE", "WHEEL_MATERIAL", "WHEEL_GEOMETRY", "PARAMETER_SETS", "resolve_parameters",
+__all__ = ["ParameterValue", "Bounds", "ParameterInfo", "PARAMETERS", "PAPER_CRANE", "WHEEL_MATERIAL", "WHEEL_GEOMETRY", "PARAMETER_SETS", "resolve_parameters",
            "R0", "FRICTION", "TREAD_WIDTH", "RAIL_OFFSET", "YOUNGS_MODULUS", "POISSON_RATIO"]
