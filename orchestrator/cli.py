@@ -194,6 +194,21 @@ def _show(args) -> int:
     return 0
 
 
+def _crane_show(args) -> int:
+    from .study import file_unit, load_study
+
+    study = load_study(args.study)
+    values, sources = study.crane_parameters(), study.crane_sources()
+    file = f", parameters file {study.crane_file}" if study.crane_file is not None else ""
+    print(f"crane of {study.source}: parameter set {study.crane_set!r}{file}")
+    print(f"{'parameter':<20} {'value':>14} {'unit':<10} from")
+    for name, value in values.items():
+        print(f"{name:<20} {value:>14.10g} {file_unit(name):<10} {sources[name]}")
+    print(f"(from: default = the parameter set {study.crane_set!r}, file = [crane] parameters, set = [crane] of the "
+          "study, wheel = [wheel] R0 and friction)")
+    return 0
+
+
 def _simulate(args) -> int:
     import math
     from pathlib import Path
@@ -309,6 +324,13 @@ def main(argv: list[str] | None = None) -> int:
     sh = sub.add_parser("show", help="print the resolved configuration of a study file")
     sh.add_argument("study")
     sh.set_defaults(func=_show)
+
+    cr = sub.add_parser("crane", help="the crane's parameters")
+    crane_commands = cr.add_subparsers(dest="crane_command", required=True)
+    cs = crane_commands.add_parser("show", help="print a study's resolved crane parameters: value, unit and where "
+                                   "each comes from (default, file, set)")
+    cs.add_argument("study")
+    cs.set_defaults(func=_crane_show)
 
     si = sub.add_parser("simulate", help="run the master on any system of FMUs (.toml, .json or SSP 1.0 .ssp)")
     si.add_argument("system", help="system file: instances, connections, step, stop, scheme, record")

@@ -6,7 +6,11 @@ Sections (every field optional but those marked; units SI):
               profile_update (true, false or "both"), compare_methods, wear_limit (m),
               max_update (m: Braghin's limit of one profile update, 0 = off), stage_bounds,
               warmup (one uncounted cycle before each chunk)
-``[crane]``   parameter_set (a named set of ``components.crane_params``) and overrides
+``[crane]``   parameter_set (a named set of ``components.crane_params``), parameters (a crane
+              parameters file, TOML, relative to the study file's folder: any subset of the
+              set's parameters, each ``name = { value = 4000.0, unit = "kg" }``, the unit that of
+              ``components.crane_params.PARAMETERS``, "1" for none) and overrides; an override
+              wins over the file, the file over the set
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
@@ -198,6 +202,10 @@ class Study:
     motion: dict[str, Any]
     raw: dict = field(repr=False, default_factory=dict)
     evolution: EvolutionSection = field(default_factory=EvolutionSection)
+    #: where each crane value of ``crane`` came from: "file" ([crane] parameters) or "set" ([crane])
+    crane_origins: dict[str, str] = field(default_factory=dict)
+    #: [crane] parameters as the study file gives it (relative to its folder), or None
+    crane_file: str | None = None
 
     @property
     def output(self) -> Path:
@@ -249,11 +257,19 @@ class Study:
         p.update({f"wheel_dr[{k}]": float(v) for k, v in enumerate(wheel_dr)})
         return p
 
+    def crane_sources(self) -> dict[str, str]:
+        """Where each crane parameter's value comes from (``cranewear crane show``): "default" (the
+        parameter set), "file" ([crane] parameters), "set" ([crane] of the study) or "wheel" ([wheel],
+        shared by crane, contact and wear)."""
+        origins = dict.fromkeys(self.crane_parameters(), "default") | self.crane_origins
+        return origins | dict.fromkeys(_WHEEL_SHARED, "wheel")
+
     def resolved(self) -> dict[str, Any]:
         """The whole configuration with every default filled in (for metadata and ``show``)."""
+        crane = {"parameter_set": self.crane_set} | ({"parameters": self.crane_file} if self.crane_file is not None else {})
         return {
             "study": self.study.model_dump(), "wheel": self.wheel.model_dump(), "contact": self.contact.model_dump(),
-            "wear": self.wear.model_dump(), "crane": {"parameter_set": self.crane_set, **self.crane_parameters()},
+            "wear": self.wear.model_dump(), "crane": {**crane, **self.crane_parameters()},
             "motion": self.motion, "evolution": self.evolution.model_dump(),
         }
 
@@ -324,22 +340,93 @@ def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
     return values
 
 
-def _crane(raw: dict, problems: list[str]) -> tuple[str, dict[str, float]]:
+#: The crane parameters set under [wheel], shared by crane, contact and wear: crane name -> [wheel] field.
+_WHEEL_SHARED = {"R0": "R0", "mu": "friction"}
+#: A dimensionless unit as a crane parameters file writes it (crane_params.PARAMETERS writes "").
+DIMENSIONLESS = "1"
+
+
+def file_unit(name: str) -> str:
+    """The unit a crane parameters file gives with the parameter ``name``."""
+    return crane_params.PARAMETERS[name].unit or DIMENSIONLESS
+
+
+def _crane_file(path: Path, known: set[str], problems: list[str]) -> dict[str, float]:
+    """The values of a crane parameters file, each ``name = { value = <number>, unit = "<unit>" }``
+    with the unit of components.crane_params.PARAMETERS; every bad entry is a problem at
+    ``<file>: <name>``.  The file may set any subset of the parameters: the rest come from the
+    study's parameter set."""
+    import difflib
+
+    try:
+        doc = _read_toml_document(path, "crane parameters file")
+    except ConfigError as e:
+        problems.extend(f"[crane] parameters: {p}" if str(path) in p else f"[crane] parameters: {path}: {p}"
+                        for p in e.problems)
+        return {}
+    if not doc:
+        problems.append(f"[crane] parameters: {path} sets no parameter")
+    values: dict[str, float] = {}
+    for key, entry in doc.items():
+        place = f"{path}: {key}"
+        if key in _WHEEL_SHARED:
+            problems.append(f"{place}: set it once in the study under [wheel] ({_WHEEL_SHARED[key]}), shared by crane, "
+                            "contact and wear")
+            continue
+        if key not in known:
+            near = difflib.get_close_matches(key, sorted(known), n=1)
+            problems.append(f"{place}: unknown crane parameter{f' (did you mean {near[0]!r}?)' if near else ''}")
+            continue
+        form = f'{{ value = <number>, unit = "{file_unit(key)}" }}'
+        if not isinstance(entry, dict):
+            problems.append(f"{place}: must be {form}, got {entry!r}")
+            continue
+        for extra in sorted(set(entry) - {"value", "unit"}):
+            problems.append(f"{place}: unknown field {extra!r} (a parameter is {form})")
+        value, unit = entry.get("value"), entry.get("unit")
+        if "unit" not in entry:
+            problems.append(f'{place}: no unit; write {form}')
+        elif unit != file_unit(key):
+            problems.append(f"{place}: unit {unit!r}, but {key} is in {file_unit(key)!r}"
+                            f"{' (dimensionless)' if file_unit(key) == DIMENSIONLESS else ''}")
+        if "value" not in entry:
+            problems.append(f"{place}: no value; write {form}")
+        elif isinstance(value, bool) or not isinstance(value, (int, float)):
+            problems.append(f"{place}: the value must be a number, got {value!r}")
+        elif not math.isfinite(float(value)):
+            problems.append(f"{place}: the value must be finite, got {value!r}")
+        elif unit == file_unit(key):
+            values[key] = float(value)
+    return values
+
+
+def _crane(raw: dict, problems: list[str], folder: Path) -> tuple[str, dict[str, float], dict[str, str], str | None]:
+    """The parameter set's name, the values that override it (from the parameters file and the
+    section, the section's winning), where each came from ("file" or "set") and the file's path."""
     from components.casadi_model import ParameterError
     from components.crane import crane_parameters
     from components.crane_params import PARAMETER_SETS
 
     values = dict(raw)
     name = values.pop("parameter_set", "paper_crane")
+    given = values.pop("parameters", None)
     if name not in PARAMETER_SETS:
         problems.append(f"[crane] parameter_set: unknown parameter set {name!r} (known: {', '.join(sorted(PARAMETER_SETS))})")
-        return str(name), {}
+        return str(name), {}, {}, None
     known = set(PARAMETER_SETS[name])
-    for key in ("R0", "mu"):
-        if key in values:
-            problems.append(f"[crane] {key}: set it once under [wheel] ({'R0' if key == 'R0' else 'friction'}), shared by crane, contact and wear")
-            values.pop(key)
     overrides: dict[str, float] = {}
+    origins: dict[str, str] = {}
+    path = None
+    if given is not None and (not isinstance(given, str) or not given.strip()):
+        problems.append(f"[crane] parameters: must be the path of a crane parameters file (TOML), got {given!r}")
+    elif given is not None:
+        path = folder / given  # relative to the study file's folder
+        overrides.update(_crane_file(path, known, problems))
+        origins.update(dict.fromkeys(overrides, "file"))
+    for key in _WHEEL_SHARED:
+        if key in values:
+            problems.append(f"[crane] {key}: set it once under [wheel] ({_WHEEL_SHARED[key]}), shared by crane, contact and wear")
+            values.pop(key)
     for key, v in values.items():
         if key not in known:
             problems.append(f"[crane] {key}: unknown crane parameter of {name!r}")
@@ -349,14 +436,20 @@ def _crane(raw: dict, problems: list[str]) -> tuple[str, dict[str, float]]:
             problems.append(f"[crane] {key}: must be finite, got {v!r}")
         else:
             overrides[key] = float(v)
+            origins[key] = "set"
     try:
         crane_parameters(name, overrides)
     except ParameterError as e:
         for p in e.problems:
             rule = p.split(": ", 1)[-1]
             field_name, _, reason = rule.partition(" ")
-            problems.append(f"[crane] {field_name}: {reason}" if field_name in known else f"[crane] {rule}")
-    return str(name), overrides
+            if origins.get(field_name) == "file":
+                problems.append(f"{path}: {field_name}: {reason} (got {overrides[field_name]:g})")
+            elif field_name in known:
+                problems.append(f"[crane] {field_name}: {reason}")
+            else:
+                problems.append(f"[crane] {rule}")
+    return str(name), overrides, origins, None if given is None else str(given)
 
 
 def _grid_problems(wheel: WheelSection | None, wear: WearSection | None, problems: list[str]) -> None:
@@ -386,7 +479,8 @@ def _grid_problems(wheel: WheelSection | None, wear: WearSection | None, problem
 
 
 def parse_study(raw: dict, source: str = "<study>") -> Study:
-    """Check a parsed study document; raise one ConfigError with every problem."""
+    """Check a parsed study document; raise one ConfigError with every problem.  A relative
+    ``[crane] parameters`` path is read from the folder of ``source``."""
     problems: list[str] = []
     if not isinstance(raw, dict):
         raise ConfigError(["the study must be a TOML table"], source)
@@ -407,7 +501,7 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
         if not isinstance(tables[name], dict):
             problems.append(f"[{name}]: must be a table, got {tables[name]!r}")
             tables[name] = {}
-    crane_set, crane = _crane(tables["crane"], problems)
+    crane_set, crane, crane_origins, crane_file = _crane(tables["crane"], problems, Path(source).parent)
     motion = _motion(tables["motion"], problems)
 
     def checkable(section: str, *names: str):
@@ -464,27 +558,36 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     if problems:
         raise ConfigError(problems, source)
     return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw,
-                 parsed["evolution"])
+                 parsed["evolution"], crane_origins, crane_file)
 
 
 def read_toml(path: str | Path) -> dict:
     """A study file's TOML document; a missing, unreadable, non-UTF-8, malformed or empty file
     is a ConfigError naming the file."""
-    path = Path(path)
+    doc = _read_toml_document(Path(path), "study file")
+    if all(value == {} for value in doc.values()):  # a run would be the default study, unasked
+        raise ConfigError(["the file sets nothing (it is empty or holds only empty sections); set at least [study] output"],
+                          str(path))
+    return doc
+
+
+def _read_toml_document(path: Path, what: str) -> dict:
+    """The TOML document of a file; a missing, unreadable, non-UTF-8 or malformed one is a
+    ConfigError naming the file (``what`` says what kind of file it should be)."""
 
     def bad(reason: str):
         return ConfigError([reason], str(path))
 
     if str(path) == "":
-        raise bad("the study path is empty")
+        raise bad(f"the {what.removesuffix(' file')} path is empty")
     try:
         data = path.read_bytes()
     except FileNotFoundError:
-        raise bad(f"no study file at {path}") from None
+        raise bad(f"no {what} at {path}") from None
     except IsADirectoryError:
-        raise bad(f"{path} is a folder, not a study file") from None
+        raise bad(f"{path} is a folder, not a {what}") from None
     except OSError as e:
-        raise bad(f"cannot read the study file: {e.strerror or e}") from None
+        raise bad(f"cannot read the {what}: {e.strerror or e}") from None
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise bad("the file is UTF-16 text; save it as UTF-8 (TOML files are UTF-8)")
     if data.startswith(b"\xef\xbb\xbf"):
@@ -497,12 +600,9 @@ def read_toml(path: str | Path) -> dict:
     if "\x00" in text:
         raise bad("not a text file (it holds NUL bytes)")
     try:
-        doc = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise bad(f"not valid TOML: {e}") from None
-    if all(value == {} for value in doc.values()):  # a run would be the default study, unasked
-        raise bad("the file sets nothing (it is empty or holds only empty sections); set at least [study] output")
-    return doc
 
 
 def load_study(path: str | Path, output: str | Path | None = None) -> Study:

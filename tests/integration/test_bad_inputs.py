@@ -88,6 +88,13 @@ def _study(tmp: Path, replace: tuple[str, str] | None = None, extra: str = "", n
     return _file(tmp, text + extra, name)
 
 
+def _with_crane_file(tmp: Path, text: str | None) -> str:
+    """A study whose [crane] parameters are mycrane.toml beside it, holding ``text`` (None: no file)."""
+    if text is not None:
+        _file(tmp, text, "mycrane.toml")
+    return _study(tmp, extra='[crane]\nparameters = "mycrane.toml"\n')
+
+
 def _holder(tmp: Path, what: str) -> list[str]:
     """A second process holding the lock of tmp/out until the test ends (killed by PID)."""
     code = textwrap.dedent(f"""
@@ -305,6 +312,14 @@ CASES = [
          lambda t: ["simulate", _ssp(t, "resources/parameters.ssv", lambda d: d.replace(b"ssv:ParameterSet", b"ssv:Parameterset"))],
          "system.ssp: parameter binding of the system: parameter source 'resources/parameters.ssv' is no SSV ParameterSet "
          "(its root is Parameterset)"),
+    Case("17.3 a crane parameters file with an unknown parameter",
+         lambda t: ["run", _with_crane_file(t, 'm_tp = { value = 1.0, unit = "kg" }\n')],
+         "mycrane.toml: m_tp: unknown crane parameter (did you mean 'm_top'?)"),
+    Case("17.3 a crane parameters file that is not there", lambda t: ["run", _with_crane_file(t, None)],
+         "[crane] parameters: no crane parameters file at"),
+    Case("17.3 `crane show` with a crane parameter in the wrong unit",
+         lambda t: ["crane", "show", _with_crane_file(t, 'm_mast = { value = 6.0, unit = "t" }\n')],
+         "mycrane.toml: m_mast: unit 't', but m_mast is in 'kg'"),
     Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
          "study.toml: 1 problem:\n  - the file sets nothing"),
