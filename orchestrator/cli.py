@@ -194,6 +194,15 @@ def _show(args) -> int:
     return 0
 
 
+def _init(args) -> int:
+    from .starter import write_starter
+
+    study, crane = write_starter(args.folder)
+    print(f"wrote {study} (every setting at its default) and {crane} (the crane's parameters, each with its unit)")
+    print(f"next: edit {crane} for your crane, check it with `cranewear crane show {study}`, run `cranewear run {study}`")
+    return 0
+
+
 def _crane_show(args) -> int:
     from .study import file_unit, load_study
 
@@ -324,6 +333,11 @@ def main(argv: list[str] | None = None) -> int:
     sh = sub.add_parser("show", help="print the resolved configuration of a study file")
     sh.add_argument("study")
     sh.set_defaults(func=_show)
+
+    ini = sub.add_parser("init", help="write a commented study file for one's own crane and its crane parameters "
+                         "file into FOLDER (never over existing files)")
+    ini.add_argument("folder")
+    ini.set_defaults(func=_init)
 
     cr = sub.add_parser("crane", help="the crane's parameters")
     crane_commands = cr.add_subparsers(dest="crane_command", required=True)

@@ -69,16 +69,20 @@ class _Section(BaseModel):
 
 
 class StudySection(_Section):
-    name: str = "study"
+    name: str = Field("study", description="the study's name in reports and results")
     output: str = Field("results/study", min_length=1, description="output folder (--out overrides it)")
-    iterations: int = Field(1, ge=1, le=10_000)
-    cycles_per_iteration: int = Field(100, ge=1, le=MAX_SIMULATED_CYCLES)
+    iterations: int = Field(1, ge=1, le=10_000, description='iterations of the paper scheme ([evolution] scheme = "paper")')
+    cycles_per_iteration: int = Field(100, ge=1, le=MAX_SIMULATED_CYCLES,
+                                      description="work cycles co-simulated per iteration, each standing for [wear] N_amp "
+                                                  "real cycles")
     chunks: int = Field(1, ge=1, le=256, description="chunks of an iteration that run in parallel")
     workers: int = Field(2, ge=0, le=256, description="dask worker processes (0: run in this process)")
     step: float = Field(0.005, gt=0.0, description="communication step H, s (at most the crane's sub-step, 5 ms)")
-    scheme: Literal["gauss-seidel", "jacobi"] = "gauss-seidel"
-    profile_update: bool | Literal["both"] = True
-    compare_methods: bool = False
+    scheme: Literal["gauss-seidel", "jacobi"] = Field("gauss-seidel", description="the master's coupling scheme")
+    profile_update: bool | Literal["both"] = Field(True, description='update the wheel profile after each iteration; '
+                                                                    '"both": a variant with and one without')
+    compare_methods: bool = Field(False, description="the first iteration by both wear methods, paper and strip "
+                                                     "(the paper's Table 1)")
     wear_limit: float = Field(1.0e-3, gt=0.0, description="wear depth limit for maintenance planning, m")
     warmup: bool = Field(False, description="one extra cycle before each chunk whose wear is not counted (start-up transients)")
     max_update: float = Field(0.0, ge=0.0, description="largest profile update of one iteration, m (0: off); "
@@ -163,15 +167,20 @@ class ContactSection(_Section):
 
 
 class WearSection(_Section):
-    method: Literal["paper", "strip"] = "paper"
-    amplification: Literal["none", "linear", "normal", "gaussian"] = "normal"
+    method: Literal["paper", "strip"] = Field("paper", description="wear distribution: the paper's eq. (1)-(6) "
+                                                                   "parabolic stamp, or local Archard over the strips "
+                                                                   "(DESIGN 7.3, 7.4)")
+    amplification: Literal["none", "linear", "normal", "gaussian"] = Field(
+        "normal", description="amplification of an iteration's wear: none, N times, eq. (7)'s normally distributed "
+                              "lateral shifts, or their expectation (DESIGN 7.6)")
     N_amp: int = Field(_WEAR["N_amp"], ge=1, le=INT32_MAX)
     sigma: Annotated[float, Field(ge=0.0)] | Literal["measured"] = Field(
         _WEAR["sigma"], description='m, or "measured": each iteration amplifies with its own wear-weighted spread of the '
                                     'contact position (yc_std of each wheel)')
     seed: int = Field(1, ge=-INT32_MAX - 1, le=INT32_MAX - 1000, description="the seed of iteration k is seed + k (32-bit)")
     smoothing: float = Field(_WEAR["smoothing"], ge=0.0, description="volume-kept smoothing window, m (0: off)")
-    volume_conserving: bool = False
+    volume_conserving: bool = Field(False, description="paper method: rescale each stamp to carry exactly the "
+                                                       "Archard volume")
     hardness: float = Field(_WEAR["hardness"], gt=0.0, description="Pa")
     k1: float = Field(_WEAR["k1"], ge=0.0)
     k2: float = Field(_WEAR["k2"], ge=0.0)
