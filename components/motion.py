@@ -26,6 +26,9 @@ cycles visit the FEM pair twice, storing outwards and retrieving on the way back
 (Q0..Q3 = P1, P2, P2, P1), the retrieval bin next to the storage bin counting as the same
 point (that move has zero length).  Placement 1 draws every Q uniformly from the
 ``n_bins_x x n_bins_z`` bin centres of the rack face with :func:`cycle_random_stream`.
+Placement 2 takes them from a duty log (``log_moves``, :func:`encode_log`): row
+``cycle % rows`` gives the cycle's Q0..Q(mode-1) and its unit load, so the cycles follow the log
+in order and repeat it.
 
 Coordinates: x along the rack from 0 to ``rack_length``, z up from 0 to ``rack_height``; the
 I/O point may lie outside the rack.  Times of a schedule count from the start of the run.
@@ -57,6 +60,10 @@ def _integer(default: int, description: str):
     return field(default=default, metadata={"type": "Integer", "unit": "", "description": description})
 
 
+def _string(default: str, description: str):
+    return field(default=default, metadata={"type": "String", "unit": "", "description": description})
+
+
 class MotionParameterError(ValueError):
     """Invalid motion parameters; ``problems`` lists every field with its reason."""
 
@@ -73,7 +80,8 @@ class MotionParameters:
     """
 
     mode: int = _integer(2, "work cycle: 1 single, 2 double, 4 quadruple (FEM 9.851)")
-    placement: int = _integer(0, "rack positions: 0 FEM 9.851 points P1, P2; 1 uniform random bins")
+    placement: int = _integer(0, "rack positions: 0 FEM 9.851 points P1, P2; 1 uniform random bins; 2 the "
+                                 "cycles of a duty log, in order and repeated")
     seed: int = _integer(0, "seed of the random bins (placement 1)")
     first_cycle: int = _integer(0, "absolute index of the first work cycle of this run")
     n_cycles: int = _integer(1, "number of work cycles of this run")
@@ -91,12 +99,17 @@ class MotionParameters:
     j_hoist: float = _real(2.0, "m/s3", "hoist jerk limit")
     t_handling: float = _real(8.0, "s", "load handling time per pick or drop of one load")
     m_load: float = _real(2000.0, "kg", "mass of one unit load")
+    log_moves: str = _string("", "placement 2: the duty log, one cycle after the other separated by ';', each the "
+                                 "cycle's mode rack positions x, z (m) and its unit load (kg), separated by ','")
 
     def __post_init__(self) -> None:
         problems: list[str] = []
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.metadata["type"] == "Integer":
+            if f.metadata["type"] == "String":
+                if not isinstance(value, str):
+                    problems.append(f"{f.name}: must be a string, got {value!r}")
+            elif f.metadata["type"] == "Integer":
                 if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                     problems.append(f"{f.name}: must be an integer, got {value!r}")
                 elif not -_INT32_MAX - 1 <= value <= _INT32_MAX:
@@ -114,12 +127,18 @@ class MotionParameters:
         if problems:
             raise MotionParameterError(problems)
 
+    @property
+    def log_rows(self) -> tuple[tuple[float, ...], ...]:
+        """The duty log's cycles (placement 2): per row the mode positions x, z (m), then the unit
+        load (kg); empty for the other placements."""
+        return self.__dict__.get("_log_rows", ())
+
     def _range_problems(self) -> list[str]:
         problems = []
         if self.mode not in (1, 2, 4):
             problems.append(f"mode: must be 1 (single), 2 (double) or 4 (quadruple), got {self.mode}")
-        if self.placement not in (0, 1):
-            problems.append(f"placement: must be 0 (FEM points) or 1 (random bins), got {self.placement}")
+        if self.placement not in (0, 1, 2):
+            problems.append(f"placement: must be 0 (FEM points), 1 (random bins) or 2 (duty log), got {self.placement}")
         if self.first_cycle < 0:
             problems.append(f"first_cycle: must not be negative, got {self.first_cycle}")
         if self.n_cycles < 1:
@@ -135,7 +154,56 @@ class MotionParameters:
         for name in ("t_handling", "m_load"):
             if getattr(self, name) < 0.0:
                 problems.append(f"{name}: must not be negative, got {getattr(self, name)}")
+        if self.placement == 2 and self.mode in (1, 2, 4) and not problems:
+            try:
+                rows = decode_log(self.log_moves, self.mode)
+            except ValueError as e:
+                problems.append(f"log_moves: {e}")
+            else:
+                problems += [f"log_moves: {p}" for p in self._log_range_problems(rows)]
+                object.__setattr__(self, "_log_rows", rows)
         return problems
+
+    def _log_range_problems(self, rows) -> list[str]:
+        """The duty log's positions on the rack face (0 <= x <= L, 0 <= z <= H) and its loads >= 0."""
+        problems = []
+        for n, row in enumerate(rows):
+            for k in range(self.mode):
+                x, z = row[2 * k], row[2 * k + 1]
+                if not (0.0 <= x <= self.rack_length and 0.0 <= z <= self.rack_height):
+                    problems.append(f"cycle {n} of the log: position {k} (x, z) = ({x:g}, {z:g}) m lies outside the "
+                                    f"rack (0..{self.rack_length:g} m, 0..{self.rack_height:g} m)")
+            if row[-1] < 0.0:
+                problems.append(f"cycle {n} of the log: the unit load {row[-1]:g} kg is negative")
+        return problems[:10] + ([f"and {len(problems) - 10} more"] if len(problems) > 10 else [])
+
+
+def encode_log(rows) -> str:
+    """The duty log as the motion FMU's ``log_moves`` String: rows joined by ';', their numbers by
+    ',', each the shortest text that reads back as the same double (so the C kernel's strtod
+    gets the Python's positions bit for bit)."""
+    return ";".join(",".join(repr(float(v)) for v in row) for row in rows)
+
+
+def decode_log(text: str, mode: int) -> tuple[tuple[float, ...], ...]:
+    """The rows of ``log_moves``: each 2 mode + 1 finite numbers; ValueError says which is bad."""
+    if not text:
+        raise ValueError("placement 2 (duty log) needs at least one cycle, got an empty log")
+    rows = []
+    width = 2 * mode + 1
+    for n, row in enumerate(text.split(";")):
+        items = row.split(",")
+        if len(items) != width:
+            raise ValueError(f"cycle {n} of the log has {len(items)} numbers, a mode {mode} cycle {width} "
+                             f"({mode} positions x, z and the unit load)")
+        try:
+            values = tuple(float(v) for v in items)
+        except ValueError:
+            raise ValueError(f"cycle {n} of the log: {row!r} is not {width} numbers") from None
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"cycle {n} of the log: {row!r} is not finite")
+        rows.append(values)
+    return tuple(rows)
 
 
 #: The motion FMU's variables: the parameters of :class:`MotionParameters` in field order, then
@@ -323,8 +391,12 @@ def rack_positions(p: MotionParameters, cycle: int) -> list[tuple[float, float]]
 
     Placement 1: bin (i, k) with i = word % n_bins_x, k = word % n_bins_z from consecutive
     words of :func:`cycle_random_stream` (x then z for each position; the modulo bias is below
-    n / 2**64), at the bin centre ((i + 1/2) L / n_bins_x, (k + 1/2) H / n_bins_z).
+    n / 2**64), at the bin centre ((i + 1/2) L / n_bins_x, (k + 1/2) H / n_bins_z).  Placement
+    2: the positions of the log's row ``cycle % rows``.
     """
+    if p.placement == 2:
+        row = p.log_rows[cycle % len(p.log_rows)]
+        return [(row[2 * k], row[2 * k + 1]) for k in range(p.mode)]
     if p.placement == 0:
         p1, p2 = fem_points(p)
         return {1: [p1 if cycle % 2 == 0 else p2], 2: [p1, p2], 4: [p1, p2, p2, p1]}[p.mode]
@@ -335,6 +407,11 @@ def rack_positions(p: MotionParameters, cycle: int) -> list[tuple[float, float]]
         k = next(words) % p.n_bins_z
         positions.append(((i + 0.5) * p.rack_length / p.n_bins_x, (k + 0.5) * p.rack_height / p.n_bins_z))
     return positions
+
+
+def unit_load(p: MotionParameters, cycle: int) -> float:
+    """Mass of one unit load in cycle ``cycle``, kg: ``m_load``, or the log row's (placement 2)."""
+    return p.log_rows[cycle % len(p.log_rows)][-1] if p.placement == 2 else p.m_load
 
 
 def itinerary(p: MotionParameters, cycle: int) -> list[tuple[float, float, tuple[int, ...]]]:
@@ -387,6 +464,7 @@ def cycle_phases(p: MotionParameters, cycle: int) -> list[tuple[str, float, floa
     """Phases (kind, duration s, payload kg, travel, hoist) of one cycle, in order."""
     phases = []
     loads = 0
+    m_load = unit_load(p, cycle)
     stops = itinerary(p, cycle)
     for n, (x, z, handlings) in enumerate(stops):
         if n > 0:
@@ -394,11 +472,11 @@ def cycle_phases(p: MotionParameters, cycle: int) -> list[tuple[str, float, floa
             travel = _axis_move(x0, x, p.v_travel, p.a_travel, p.j_travel)
             hoist = _axis_move(z0, z, p.v_hoist, p.a_hoist, p.j_hoist)
             duration = max(travel.profile.duration, hoist.profile.duration)
-            phases.append(("move", duration, loads * p.m_load, travel, hoist))
+            phases.append(("move", duration, loads * m_load, travel, hoist))
         standing_x = _axis_move(x, x, p.v_travel, p.a_travel, p.j_travel)
         standing_z = _axis_move(z, z, p.v_hoist, p.a_hoist, p.j_hoist)
         for change in handlings:
-            phases.append(("handling", p.t_handling, loads * p.m_load, standing_x, standing_z))
+            phases.append(("handling", p.t_handling, loads * m_load, standing_x, standing_z))
             loads += change
     return phases
 

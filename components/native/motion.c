@@ -1,7 +1,7 @@
 /* Motion FMU kernel: FEM 9.851 work cycles with jerk-limited travel and hoist references.
  *
  * The C twin of components/motion.py, which is its test oracle and documents the itineraries,
- * the payload sequence and the random rack bins.  cw_setup builds the whole schedule (every
+ * the payload sequence, the random rack bins and the duty log (log_moves).  cw_setup builds the whole schedule (every
  * phase of every cycle with its start time and the knots of its S-curves); a step then only
  * moves a cursor to the phase of the requested time and evaluates two 7-segment profiles in
  * closed form (Biagiotti & Melchiorri 2008, section 3.4), the decelerating half mirrored from
@@ -37,6 +37,8 @@ typedef struct {
     double t0; /* FMU time at the start of the run */
     double io_x, io_z;
     int end_cycle; /* first_cycle + n_cycles */
+    double *log;   /* placement 2: log_rows rows of 2 mode + 1 numbers (positions x, z; unit load) */
+    size_t log_rows;
 } motion_model;
 
 typedef struct {
@@ -148,12 +150,21 @@ static uint64_t next_word(uint64_t *state) {
     return mix64(*state);
 }
 
-static int itinerary(const cw_instance *inst, int cycle, stop stops[6]) {
+/* The stops of one cycle and the mass of its unit load (m_load, or the log row's). */
+static int itinerary(const cw_instance *inst, const motion_model *m, int cycle, stop stops[6], double *unit_load) {
     const double L = inst->r[CW_R_rack_length], H = inst->r[CW_R_rack_height];
     const int mode = inst->i[CW_I_mode];
     double qx[4], qz[4];
     int k, n = 0;
-    if (inst->i[CW_I_placement] == 0) {
+    *unit_load = inst->r[CW_R_m_load];
+    if (inst->i[CW_I_placement] == 2) {
+        const double *row = m->log + ((size_t)cycle % m->log_rows) * (size_t)(2 * mode + 1);
+        for (k = 0; k < mode; k++) {
+            qx[k] = row[2 * k];
+            qz[k] = row[2 * k + 1];
+        }
+        *unit_load = row[2 * mode];
+    } else if (inst->i[CW_I_placement] == 0) {
         const double p1x = L / 5.0, p1z = 2.0 * H / 3.0, p2x = 2.0 * L / 3.0, p2z = H / 5.0;
         if (mode == 1) {
             qx[0] = cycle % 2 == 0 ? p1x : p2x;
@@ -221,8 +232,8 @@ static int check_parameters(cw_instance *inst) {
         cw_log(inst, CW_ERROR, "parameter mode = %d: must be 1 (single), 2 (double) or 4 (quadruple)", mode);
         bad++;
     }
-    if (placement != 0 && placement != 1) {
-        cw_log(inst, CW_ERROR, "parameter placement = %d: must be 0 (FEM points) or 1 (random bins)", placement);
+    if (placement != 0 && placement != 1 && placement != 2) {
+        cw_log(inst, CW_ERROR, "parameter placement = %d: must be 0 (FEM points), 1 (random bins) or 2 (duty log)", placement);
         bad++;
     }
     if (first < 0) {
@@ -268,10 +279,57 @@ static int check_parameters(cw_instance *inst) {
     return bad ? CW_ERROR : CW_OK;
 }
 
+/* The duty log of placement 2 (components.motion.decode_log): rows separated by ';', in each
+ * 2 mode + 1 numbers separated by ',', the positions on the rack face, the unit load >= 0. */
+static int parse_log(cw_instance *inst, motion_model *m) {
+    const char *text = inst->s[CW_S_log_moves], *p;
+    const int mode = inst->i[CW_I_mode], width = 2 * mode + 1;
+    const double L = inst->r[CW_R_rack_length], H = inst->r[CW_R_rack_height];
+    size_t rows = 1, n;
+    int j;
+    if (!text || !*text) {
+        cw_log(inst, CW_ERROR, "parameter log_moves: placement 2 (duty log) needs at least one cycle, got an empty log");
+        return CW_ERROR;
+    }
+    for (p = text; *p; p++) rows += *p == ';';
+    m->log = (double *)malloc(rows * (size_t)width * sizeof *m->log);
+    if (!m->log) {
+        cw_log(inst, CW_ERROR, "out of memory for a duty log of %zu cycles", rows);
+        return CW_ERROR;
+    }
+    m->log_rows = rows;
+    for (p = text, n = 0; n < rows; n++) {
+        double *row = m->log + n * (size_t)width;
+        for (j = 0; j < width; j++) {
+            char *end;
+            row[j] = strtod(p, &end);
+            if (end == p || !isfinite(row[j]) || *end != (j + 1 < width ? ',' : n + 1 < rows ? ';' : '\0')) {
+                cw_log(inst, CW_ERROR, "parameter log_moves: cycle %zu of the log is not %d finite numbers "
+                       "separated by ','", n, width);
+                return CW_ERROR;
+            }
+            p = end + (*end != '\0');
+        }
+        for (j = 0; j < mode; j++) {
+            if (!(row[2 * j] >= 0.0 && row[2 * j] <= L && row[2 * j + 1] >= 0.0 && row[2 * j + 1] <= H)) {
+                cw_log(inst, CW_ERROR, "parameter log_moves: cycle %zu of the log: position %d (%g, %g) m lies outside "
+                       "the rack (0..%g m, 0..%g m)", n, j, row[2 * j], row[2 * j + 1], L, H);
+                return CW_ERROR;
+            }
+        }
+        if (row[2 * mode] < 0.0) {
+            cw_log(inst, CW_ERROR, "parameter log_moves: cycle %zu of the log: the unit load %g kg is negative", n,
+                   row[2 * mode]);
+            return CW_ERROR;
+        }
+    }
+    return CW_OK;
+}
+
 int cw_setup(cw_instance *inst) {
     motion_model *m;
     const int first = inst->i[CW_I_first_cycle], n_cycles = inst->i[CW_I_n_cycles];
-    const double m_load = inst->r[CW_R_m_load], t_handling = inst->r[CW_R_t_handling];
+    const double t_handling = inst->r[CW_R_t_handling];
     double start = 0.0;
     size_t k = 0;
     int c;
@@ -283,6 +341,7 @@ int cw_setup(cw_instance *inst) {
         return CW_ERROR;
     }
     inst->model = m;
+    if (inst->i[CW_I_placement] == 2 && parse_log(inst, m) != CW_OK) return CW_ERROR;
     m->n = (size_t)n_cycles * (size_t)phases_per_cycle(inst->i[CW_I_mode]);
     m->phases = (phase *)malloc(m->n * sizeof *m->phases);
     m->starts = (double *)malloc((m->n + 1) * sizeof *m->starts);
@@ -296,7 +355,8 @@ int cw_setup(cw_instance *inst) {
     m->end_cycle = first + n_cycles;
     for (c = first; c < m->end_cycle; c++) {
         stop stops[6];
-        int s, h, loads = 0, n_stops = itinerary(inst, c, stops);
+        double m_load;
+        int s, h, loads = 0, n_stops = itinerary(inst, m, c, stops, &m_load);
         for (s = 0; s < n_stops; s++) {
             if (s > 0) {
                 phase *ph = &m->phases[k];
@@ -384,6 +444,7 @@ void cw_teardown(cw_instance *inst) {
     if (m) {
         free(m->phases);
         free(m->starts);
+        free(m->log);
         free(m);
     }
     inst->model = NULL;

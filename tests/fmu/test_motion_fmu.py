@@ -7,7 +7,7 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-from components.motion import MotionParameters, schedule
+from components.motion import MotionParameters, encode_log, fem_points, schedule
 from fmus.build import build_fmu
 
 H = 0.005  # s, the default communication step (DESIGN 8.1)
@@ -32,7 +32,10 @@ class Slave:
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)
         for key, value in parameters.items():
-            (self.fmu.setInteger if isinstance(value, int) else self.fmu.setReal)([self.vr[key]], [value])
+            if isinstance(value, str):
+                self.fmu.setString([self.vr[key]], [value])
+            else:
+                (self.fmu.setInteger if isinstance(value, int) else self.fmu.setReal)([self.vr[key]], [value])
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
         self.time = 0.0
@@ -78,6 +81,10 @@ def assert_matches_python(times, out, params):
         {},  # the paper's double cycle at the FEM points
         dict(mode=4, placement=1, seed=-7, first_cycle=11, n_cycles=2, io_x=1.5, io_z=0.7),
         dict(mode=1, placement=1, seed=99, first_cycle=3, n_cycles=3, n_bins_x=7, n_bins_z=4, t_handling=0.0),
+        # a duty log of three cycles, started in its middle and repeated
+        dict(mode=1, placement=2, first_cycle=4, n_cycles=4,
+             log_moves=encode_log([(10.0, 3.0, 500.0), (79.5, 27.25, 0.0), (0.1 + 0.2, 28.0, 2500.0)])),
+        dict(mode=4, placement=2, n_cycles=2, log_moves=encode_log([(1.0, 2.0, 30.0, 4.0, 30.0, 4.0, 80.0, 0.0, 900.0)])),
     ],
 )
 def test_round_trip_against_python(motion_fmu, parameters):
@@ -91,6 +98,21 @@ def test_round_trip_against_python(motion_fmu, parameters):
     assert_matches_python(times, out, params)
     assert out["done"][-1] and out["cycle"][-1] == params.first_cycle + params.n_cycles
     assert np.ptp(out["m_payload"]) > 0.0 and np.max(np.abs(out["v_ref"])) > 1.0
+
+
+def test_a_log_of_the_fem_points_gives_the_fem_outputs_bit_for_bit(motion_fmu):
+    """[motion] placement = "log" with the FEM 9.851 positions (DESIGN 4.2) drives the crane as
+    placement = "fem" does: every output at every step the same double."""
+    (p1, p2), n = fem_points(MotionParameters()), 3
+    runs = []
+    for parameters in ({"n_cycles": n}, {"n_cycles": n, "placement": 2, "log_moves": encode_log([(*p1, *p2, 2000.0)])}):
+        slave = Slave(motion_fmu, **parameters)
+        while slave.time < schedule(MotionParameters(n_cycles=n)).duration + 1.0:
+            slave.step()
+        slave.close()
+        runs.append(slave.outputs()[1])
+    fem, log = runs
+    assert all(np.array_equal(fem[name], log[name]) for name in fem)
 
 
 def test_simulate_fmu_double_cycle(motion_fmu):
@@ -161,6 +183,12 @@ def test_phase_starts_do_not_hinge_on_a_rounding_unit(motion_fmu):
         (dict(mode=3), "mode = 3"),
         (dict(n_cycles=0), "n_cycles"),
         (dict(placement=5), "placement"),
+        (dict(placement=2), "log_moves: placement 2 (duty log) needs at least one cycle"),
+        (dict(placement=2, log_moves="1,2,3,4,5;6,7,8"), "cycle 1 of the log is not 5 finite numbers"),
+        (dict(placement=2, log_moves="1,2,3,4,5;6,7,8,9,10,"), "cycle 1 of the log is not 5 finite numbers"),
+        (dict(placement=2, log_moves="1,2,3,4,inf"), "cycle 0 of the log is not 5 finite numbers"),
+        (dict(placement=2, log_moves="1,2,3,29,5"), "cycle 0 of the log: position 1 (3, 29) m lies outside the rack"),
+        (dict(placement=2, log_moves="1,2,3,4,-5"), "the unit load -5 kg is negative"),
     ],
 )
 def test_invalid_parameter_fails_initialization_with_a_message(motion_fmu, start_values, expected):

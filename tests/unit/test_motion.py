@@ -1,4 +1,4 @@
-"""Motion references: S-curve limits and closed-form durations, FEM 9.851 cycles, chunking."""
+"""Motion references: S-curve limits and closed-form durations, FEM 9.851 cycles, duty logs, chunking."""
 
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ from components.motion import (
     MotionParameters,
     cycle_duration,
     cycle_random_stream,
+    decode_log,
+    encode_log,
     fem_points,
     rack_positions,
     s_curve,
@@ -279,6 +281,50 @@ def test_chunked_cycles_equal_the_single_run(mode):
             assert np.array_equal(out_chunk[name], out_whole[name][inside][clear]), name
 
 
+# ---- duty log (placement 2) ------------------------------------------------------------------
+
+
+def fem_log(p: MotionParameters) -> str:
+    """The FEM 9.851 positions of DESIGN 4.2 as a duty log of ``p``'s mode, loads m_load."""
+    p1, p2 = fem_points(p)
+    rows = {1: [[*p1], [*p2]], 2: [[*p1, *p2]], 4: [[*p1, *p2, *p2, *p1]]}[p.mode]
+    return encode_log([(*row, p.m_load) for row in rows])
+
+
+@pytest.mark.parametrize("mode", [1, 2, 4])
+def test_a_log_of_the_fem_points_is_the_fem_placement_bit_for_bit(mode):
+    fem = MotionParameters(mode=mode, first_cycle=3, n_cycles=4, m_load=1700.0)
+    log = MotionParameters(mode=mode, first_cycle=3, n_cycles=4, m_load=1700.0, placement=2, log_moves=fem_log(fem))
+    a, b = schedule(fem), schedule(log)
+    t = np.arange(0.0, a.duration + 2.0, 0.005)
+    out_a, out_b = a.evaluate(t, step=0.005), b.evaluate(t, step=0.005)
+    assert a.duration == b.duration
+    assert all(np.array_equal(out_a[k], out_b[k]) for k in out_a)
+
+
+def test_the_log_text_reads_back_as_the_same_doubles():
+    rows = [(16.0, 2.0 * 28.0 / 3.0, 0.1 + 0.2, 1e-300, 2000.0), (80.0, 0.0, 53.333333333333336, 5.6, 0.0)]
+    assert decode_log(encode_log(rows), 2) == tuple(rows)
+
+
+def test_a_two_row_log_alternates_its_positions_and_payloads():
+    """Each cycle stops at its log row's x, z (row = cycle % 2) and carries the row's payload."""
+    log = [(10.0, 3.5, 70.0, 20.0, 500.0), (42.25, 27.0, 0.5, 1.0, 3000.0)]
+    p = MotionParameters(placement=2, log_moves=encode_log(log), first_cycle=0, n_cycles=5)
+    sched = schedule(p)
+    for cycle in range(5):
+        row = log[cycle % 2]
+        stops = [ph for ph in sched.phases if ph.cycle == cycle and ph.kind == "handling"]
+        out = sched.evaluate(np.array([ph.start + 0.5 * ph.duration for ph in stops]))
+        # pick at I/O, store at Q0, retrieve at Q1, drop at I/O (DESIGN 4.1)
+        assert list(zip(out["x_ref"], out["z_ref"])) == [(0.0, 0.0), row[0:2], row[2:4], (0.0, 0.0)]
+        assert list(out["cycle"]) == [cycle] * 4
+        moves = [ph for ph in sched.phases if ph.cycle == cycle and ph.kind == "move"]
+        carried = sched.evaluate(np.array([ph.start + 0.5 * ph.duration for ph in moves]))["m_payload"]
+        assert list(carried) == [row[4], 0.0, row[4]]
+    assert rack_positions(p, 7) == [log[1][0:2], log[1][2:4]]  # repeated: cycle 7 is row 1
+
+
 # ---- parameters and the variable table --------------------------------------------------------
 
 
@@ -292,7 +338,14 @@ def test_chunked_cycles_equal_the_single_run(mode):
         (dict(j_travel=math.inf), "j_travel", "finite"),
         (dict(mode=3), "mode", "1 \\(single\\), 2 \\(double\\) or 4"),
         (dict(mode=2.0), "mode", "integer"),
-        (dict(placement=2), "placement", "0 \\(FEM points\\) or 1"),
+        (dict(placement=3), "placement", "0 \\(FEM points\\), 1 \\(random bins\\) or 2"),
+        (dict(placement=2), "log_moves", "at least one cycle"),
+        (dict(placement=2, log_moves="1,2,3,4"), "log_moves", "4 numbers, a mode 2 cycle 5"),
+        (dict(placement=2, log_moves="1,2,3,x,5"), "log_moves", "not 5 numbers"),
+        (dict(placement=2, log_moves="1,2,3,4,nan"), "log_moves", "not finite"),
+        (dict(placement=2, log_moves="1,2,3,4,5;81,2,3,4,5"), "log_moves", "cycle 1 of the log: position 0 .* outside"),
+        (dict(placement=2, log_moves="1,2,3,4,-5"), "log_moves", "unit load -5 kg is negative"),
+        (dict(log_moves=7), "log_moves", "string"),
         (dict(n_cycles=0), "n_cycles", "at least 1"),
         (dict(first_cycle=-1), "first_cycle", "negative"),
         (dict(n_bins_x=0), "n_bins_x", "at least 1"),
