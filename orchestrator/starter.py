@@ -18,7 +18,7 @@ from components import contact, crane_params, wear
 from components.motion import MotionParameters
 
 from .engine.errors import ConfigError
-from .study import _SECTIONS, _WHEEL_SHARED, MODES, PLACEMENTS, file_unit
+from .study import RUNNER_MOTION, _SECTIONS, _WHEEL_SHARED, MODES, PLACEMENTS, file_unit
 
 STUDY_FILE, CRANE_FILE = "study.toml", "crane.toml"
 #: The crane parameter set the written files start from.
@@ -94,10 +94,14 @@ def _motion_section() -> list[str]:
     names = {"mode": {v: k for k, v in MODES.items()}, "placement": {v: k for k, v in PLACEMENTS.items()}}
     lines = []
     for f in fields(MotionParameters):
-        if f.name in ("first_cycle", "n_cycles"):  # set by the study runner
+        if f.name in RUNNER_MOTION:  # set by the study runner
             continue
         value = names.get(f.name, {}).get(f.default, f.default)
         lines += _setting(f.name, value, f.metadata["description"], f.metadata["unit"], list(names.get(f.name, {}).values()))
+        if f.name == "placement":
+            lines += ['# with placement = "log": the duty log, a CSV file relative to this file\'s folder, one row per cycle',
+                      '# (header x0_m,z0_m[,x1_m,z1_m ...][,payload_kg]: README "The duty log")',
+                      '# log = "moves.csv"']
     return lines
 
 

@@ -11,8 +11,10 @@ Sections (every field optional but those marked; units SI):
               set's parameters, each ``name = { value = 4000.0, unit = "kg" }``, the unit that of
               ``components.crane_params.PARAMETERS``, "1" for none) and overrides; an override
               wins over the file, the file over the set
-``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
-              "random"), seed and any motion parameter
+``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem", "random" or
+              "log"), log (with placement = "log": the duty log, a CSV file relative to the study
+              file's folder, one row per cycle: ``x0_m,z0_m[,x1_m,z1_m...][,payload_kg]``,
+              ``_duty_log``), seed and any motion parameter
 ``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
 ``[evolution]`` scheme ("paper", "fixed", "adaptive", "rkc"), cycles, step, tolerance (m), max_step,
@@ -28,6 +30,8 @@ lists every problem with its place (``[section] field: reason``).
 
 from __future__ import annotations
 
+import csv
+import hashlib
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -45,7 +49,9 @@ from components.wear.analysis import PAPER_STAGE_BOUNDS
 from .engine.errors import ConfigError
 
 MODES = {"single": 1, "double": 2, "quadruple": 4}
-PLACEMENTS = {"fem": 0, "random": 1}
+PLACEMENTS = {"fem": 0, "random": 1, "log": 2}
+#: Motion parameters the study runner sets itself: the run's cycles, and the duty log's rows from [motion] log.
+RUNNER_MOTION = ("first_cycle", "n_cycles", "log_moves")
 METHODS = {"paper": 0, "strip": 1}
 AMPLIFICATIONS = {"none": 0, "linear": 1, "normal": 2, "gaussian": 3}
 WHEELS = ("front", "rear")
@@ -215,6 +221,9 @@ class Study:
     crane_origins: dict[str, str] = field(default_factory=dict)
     #: [crane] parameters as the study file gives it (relative to its folder), or None
     crane_file: str | None = None
+    #: [motion] log as the study file gives it, or None; its rows as the motion FMU's log_moves
+    motion_log_file: str | None = None
+    motion_log: str = ""
 
     @property
     def output(self) -> Path:
@@ -244,7 +253,8 @@ class Study:
         return p
 
     def motion_parameters(self, first_cycle: int, n_cycles: int) -> dict[str, Any]:
-        return {**self.motion, "first_cycle": int(first_cycle), "n_cycles": int(n_cycles)}
+        log = {"log_moves": self.motion_log} if self.motion_log_file is not None else {}
+        return {**self.motion, **log, "first_cycle": int(first_cycle), "n_cycles": int(n_cycles)}
 
     def contact_parameters(self, wheel_dr) -> dict[str, Any]:
         c = self.contact
@@ -276,10 +286,14 @@ class Study:
     def resolved(self) -> dict[str, Any]:
         """The whole configuration with every default filled in (for metadata and ``show``)."""
         crane = {"parameter_set": self.crane_set} | ({"parameters": self.crane_file} if self.crane_file is not None else {})
+        motion = dict(self.motion)
+        if self.motion_log_file is not None:  # the file's name and what it held, not its rows
+            motion.update(log=self.motion_log_file, log_cycles=self.motion_log.count(";") + 1,
+                          log_sha256=hashlib.sha256(self.motion_log.encode()).hexdigest())
         return {
             "study": self.study.model_dump(), "wheel": self.wheel.model_dump(), "contact": self.contact.model_dump(),
             "wear": self.wear.model_dump(), "crane": {**crane, **self.crane_parameters()},
-            "motion": self.motion, "evolution": self.evolution.model_dump(),
+            "motion": motion, "evolution": self.evolution.model_dump(),
         }
 
 
@@ -312,10 +326,13 @@ def _validate_section(name: str, model: type[_Section], section: dict, problems:
     return partial, bad if partial is not None else None
 
 
-def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
-    from components.motion import MotionParameterError, MotionParameters
+def _motion(raw: dict, problems: list[str], folder: Path) -> tuple[dict[str, Any], str | None, str]:
+    """The checked motion parameters (those the runner sets left out), [motion] log as given and
+    the log's rows as the motion FMU's log_moves ("" without a log)."""
+    from components.motion import MotionParameterError, MotionParameters, encode_log
 
     values = dict(raw)
+    given = values.pop("log", None)
     for key, table in (("mode", MODES), ("placement", PLACEMENTS)):
         v = values.get(key)
         if isinstance(v, str):
@@ -328,10 +345,30 @@ def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
         if key in values:
             problems.append(f"[motion] {key}: is set by the study runner from [study] iterations and cycles_per_iteration")
             values.pop(key)
+    if "log_moves" in values:
+        problems.append('[motion] log_moves: is set by the study runner from the duty log file [motion] log')
+        values.pop("log_moves")
     known = {f for f in MotionParameters.__dataclass_fields__}
     for key in sorted(set(values) - known):
-        problems.append(f"[motion] {key}: unknown motion parameter (known: {', '.join(sorted(known - {'first_cycle', 'n_cycles'}))})")
+        problems.append(f"[motion] {key}: unknown motion parameter (known: {', '.join(sorted(known - set(RUNNER_MOTION)))})")
         values.pop(key)
+    log = ""
+    if values.get("placement") == PLACEMENTS["log"]:
+        rows = []
+        if given is None or not isinstance(given, str) or not given.strip():
+            problems.append('[motion] log: placement = "log" needs the duty log, the path of a CSV file (log = "moves.csv"), '
+                            f"got {given!r}")
+            given = None
+        else:
+            rows = _duty_log(folder / given, values, problems)  # relative to the study file's folder
+        if rows:
+            log = values["log_moves"] = encode_log(rows)
+        else:  # its problems are said: check the rest as if the log were good
+            values["placement"] = PLACEMENTS["fem"]
+    elif given is not None:
+        problems.append(f'[motion] log: a duty log is read only with placement = "log", got log = {given!r} and '
+                        f'placement = {raw.get("placement", "fem")!r}')
+        given = None
     try:
         checked = MotionParameters(**values)
     except MotionParameterError as e:
@@ -345,8 +382,103 @@ def _motion(raw: dict, problems: list[str]) -> dict[str, Any]:
     except (TypeError, ValueError) as e:
         problems.append(f"[motion] {e}")
     else:  # every motion parameter explicit: the study's record does not lean on the FMU's start values
-        values = {k: getattr(checked, k) for k in MotionParameters.__dataclass_fields__ if k not in ("first_cycle", "n_cycles")}
-    return values
+        values = {k: getattr(checked, k) for k in MotionParameters.__dataclass_fields__ if k not in RUNNER_MOTION}
+    values.pop("log_moves", None)
+    if given is not None:
+        values["placement"] = PLACEMENTS["log"]
+    return values, given, log
+
+
+#: The columns of a duty log: the positions of a cycle's stops in visiting order (components.motion
+#: itinerary: Q0 .. Q(mode-1)), each x along the rack and z up it, then the optional unit load.
+def duty_log_columns(mode: int) -> list[str]:
+    return [name for k in range(mode) for name in (f"x{k}_m", f"z{k}_m")]
+
+
+LOG_PAYLOAD = "payload_kg"
+#: Problems of a duty log listed one by one before the rest are counted.
+MAX_LOG_PROBLEMS = 20
+
+
+def _duty_log(path: Path, motion: dict, problems: list[str]) -> list[tuple[float, ...]]:
+    """The rows of a duty log CSV (DESIGN 4.2): a header naming the columns ``x0_m,z0_m, ...``
+    (one x, z pair per rack position of the cycle's mode) and optionally ``payload_kg`` (the
+    cycle's unit load; else [motion] m_load), then one row per cycle.  Every bad row is a
+    problem at ``<file>: line <n>``: a missing or non-numeric value, a position off the rack
+    face (0 <= x <= rack_length, 0 <= z <= rack_height), a negative payload; an empty log too.
+    Each row is returned as the positions and the unit load; [] on any problem."""
+    from components.motion import MotionParameterError, MotionParameters
+
+    try:  # the rack and the mode the log is checked against, if they are good
+        rack = MotionParameters(**{k: v for k, v in motion.items() if k in ("mode", "rack_length", "rack_height", "m_load")})
+    except (MotionParameterError, TypeError):
+        return []
+    found: list[str] = []
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        text, reason = None, f"no duty log at {path}"
+    except IsADirectoryError:
+        text, reason = None, f"{path} is a folder, not a duty log"
+    except (OSError, UnicodeDecodeError) as e:
+        text, reason = None, f"cannot read the duty log {path}: {getattr(e, 'strerror', None) or e}"
+    if text is None:
+        problems.append(f"[motion] log: {reason}")
+        return []
+    lines = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1) if any(v.strip() for v in row)]
+    columns = duty_log_columns(rack.mode)
+    mode_name = {1: "single", 2: "double", 4: "quadruple"}[rack.mode]
+    if not lines:
+        problems.append(f"{path}: the duty log is empty; its first line is the header {','.join(columns)}[,{LOG_PAYLOAD}]")
+        return []
+    (head_line, head), data = lines[0], lines[1:]
+    header = [v.strip() for v in head]
+    unknown = [v for v in header if v not in (*columns, LOG_PAYLOAD)]
+    missing = [v for v in columns if v not in header]
+    twice = sorted({v for v in header if header.count(v) > 1})
+    if unknown or missing or twice:
+        said = "; ".join(filter(None, (unknown and f"unknown column(s) {', '.join(map(repr, unknown))}",
+                                       missing and f"missing {', '.join(missing)}",
+                                       twice and f"repeated {', '.join(twice)}")))
+        problems.append(f"{path}: line {head_line}: the header of a {mode_name}-cycle log is "
+                        f"{','.join(columns)}[,{LOG_PAYLOAD}]: {said}")
+        return []
+    if not data:
+        found.append(f"{path}: the duty log holds no cycle (only its header at line {head_line})")
+    rows = []
+    for n, row in data:
+        if len(row) != len(header):
+            found.append(f"{path}: line {n}: {len(row)} values, the header names {len(header)}")
+            continue
+        value, bad = {}, False
+        for name, item in zip(header, row):
+            try:
+                value[name] = float(item)
+            except ValueError:
+                value[name] = math.nan
+            if not math.isfinite(value[name]):
+                found.append(f"{path}: line {n}: {name}: {item.strip()!r} is not a finite number")
+                bad = True
+        for k in range(rack.mode):
+            x, z = value[f"x{k}_m"], value[f"z{k}_m"]
+            if math.isfinite(x) and not 0.0 <= x <= rack.rack_length:
+                found.append(f"{path}: line {n}: x{k}_m: {x:g} m lies outside the rack (0 to [motion] rack_length = "
+                             f"{rack.rack_length:g} m)")
+                bad = True
+            if math.isfinite(z) and not 0.0 <= z <= rack.rack_height:
+                found.append(f"{path}: line {n}: z{k}_m: {z:g} m lies outside the rack (0 to [motion] rack_height = "
+                             f"{rack.rack_height:g} m)")
+                bad = True
+        payload = value.get(LOG_PAYLOAD, rack.m_load)
+        if payload < 0.0:
+            found.append(f"{path}: line {n}: {LOG_PAYLOAD}: {payload:g} kg is negative")
+            bad = True
+        if not bad:
+            rows.append((*(value[c] for c in columns), payload))
+    if len(found) > MAX_LOG_PROBLEMS:
+        found = [*found[:MAX_LOG_PROBLEMS], f"{path}: and {len(found) - MAX_LOG_PROBLEMS} more problems"]
+    problems.extend(found)
+    return [] if found else rows
 
 
 #: The crane parameters set under [wheel], shared by crane, contact and wear: crane name -> [wheel] field.
@@ -511,7 +643,7 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
             problems.append(f"[{name}]: must be a table, got {tables[name]!r}")
             tables[name] = {}
     crane_set, crane, crane_origins, crane_file = _crane(tables["crane"], problems, Path(source).parent)
-    motion = _motion(tables["motion"], problems)
+    motion, motion_log_file, motion_log = _motion(tables["motion"], problems, Path(source).parent)
 
     def checkable(section: str, *names: str):
         """The section if the fields a cross-field check reads are all valid, else None."""
@@ -556,6 +688,16 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     elif w is not None and w.warm_probe and w.mean_cycles > w.warm_probe:
         problems.append(f"[evolution] mean_cycles: {w.mean_cycles} cycles averaged, but only warm_probe = "
                         f"{w.warm_probe} are co-simulated at a warm evaluation; mean_cycles <= warm_probe")
+    if e is not None and motion_log and len(set(motion_log.split(";"))) > 1:
+        moves = len(set(motion_log.split(";")))
+        why = (f"the duty log [motion] log = {motion_log_file!r} drives {moves} different cycles, so consecutive cycles "
+               "differ; the jump counts cycles as repeats of one co-simulated cycle and needs a log of one move "
+               "repeated (all rows equal)")
+        if e.scheme != "paper":
+            problems.append(f"[evolution] scheme: {e.scheme!r} co-simulates one cycle per evaluation and counts the rest "
+                            f"as its repeats (the cycle jump), but {why}; use scheme = \"paper\" without cycle_jump")
+        if e.cycle_jump:
+            problems.append(f"[evolution] cycle_jump: {why}; set cycle_jump = false")
     if e is not None and motion.get("placement") == PLACEMENTS["random"]:
         if e.scheme != "paper":
             problems.append(f"[evolution] scheme: {e.scheme!r} co-simulates one cycle per evaluation and counts the rest "
@@ -567,7 +709,7 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     if problems:
         raise ConfigError(problems, source)
     return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw,
-                 parsed["evolution"], crane_origins, crane_file)
+                 parsed["evolution"], crane_origins, crane_file, motion_log_file, motion_log)
 
 
 def read_toml(path: str | Path) -> dict:

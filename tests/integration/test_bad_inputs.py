@@ -95,6 +95,14 @@ def _with_crane_file(tmp: Path, text: str | None) -> str:
     return _study(tmp, extra='[crane]\nparameters = "mycrane.toml"\n')
 
 
+def _with_duty_log(tmp: Path, text: str | None) -> str:
+    """A study of placement = "log" whose [motion] log is logs/moves.csv beside it, holding ``text`` (None: no file)."""
+    if text is not None:
+        (tmp / "logs").mkdir()
+        _file(tmp, text, "logs/moves.csv")
+    return _study(tmp, ('mode = "double"', 'mode = "double"\nplacement = "log"\nlog = "logs/moves.csv"'))
+
+
 def _holder(tmp: Path, what: str) -> list[str]:
     """A second process holding the lock of tmp/out until the test ends (killed by PID)."""
     code = textwrap.dedent(f"""
@@ -329,6 +337,19 @@ CASES = [
     Case("17.3 `crane show` with a crane parameter in the wrong unit",
          lambda t: ["crane", "show", _with_crane_file(t, 'm_mast = { value = 6.0, unit = "t" }\n')],
          "mycrane.toml: m_mast: unit 't', but m_mast is in 'kg'"),
+    Case("17.4 a duty log with a value that is no number",
+         lambda t: ["run", _with_duty_log(t, "x0_m,z0_m,x1_m,z1_m\n16,18,53,5.6\n16,eighteen,53,5.6\n")],
+         "logs/moves.csv: line 3: z0_m: 'eighteen' is not a finite number"),
+    Case("17.4 a duty log with a position outside the rack",
+         lambda t: ["run", _with_duty_log(t, "x0_m,z0_m,x1_m,z1_m\n16,18,81,5.6\n")],
+         "logs/moves.csv: line 2: x1_m: 81 m lies outside the rack (0 to [motion] rack_length = 80 m)"),
+    Case("17.4 a duty log with a negative payload",
+         lambda t: ["run", _with_duty_log(t, "x0_m,z0_m,x1_m,z1_m,payload_kg\n16,18,53,5.6,-2000\n")],
+         "logs/moves.csv: line 2: payload_kg: -2000 kg is negative"),
+    Case("17.4 an empty duty log", lambda t: ["run", _with_duty_log(t, "x0_m,z0_m,x1_m,z1_m\n")],
+         "logs/moves.csv: the duty log holds no cycle (only its header at line 1)"),
+    Case("17.4 a duty log that is not there", lambda t: ["run", _with_duty_log(t, None)],
+         "[motion] log: no duty log at"),
     Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
          "study.toml: 1 problem:\n  - the file sets nothing"),

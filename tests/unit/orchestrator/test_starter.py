@@ -15,7 +15,7 @@ from orchestrator.study import (ContactSection, EvolutionSection, StudySection, 
 
 MODELS = {"study": StudySection, "wheel": WheelSection, "contact": ContactSection, "wear": WearSection,
           "evolution": EvolutionSection}
-RUNNER_FIELDS = ("first_cycle", "n_cycles")
+RUNNER_FIELDS = ("first_cycle", "n_cycles", "log_moves")  # log_moves: from [motion] log
 
 
 def _defaults(model) -> dict:

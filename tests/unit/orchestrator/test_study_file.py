@@ -315,3 +315,103 @@ def test_the_paper_study_integrates_the_life_and_runs_the_paper_scheme_beside():
     assert ev.scheme == "adaptive" and ev.cycles == 150_000 and ev.paper_beside and ev.cycle_jump
     assert ev.sigma == 0.0  # the life is the brute force's model: no extra spread
     assert study.wear.N_amp == 100 and study.study.max_update == 0.0  # the paper's own scheme beside it
+
+
+# ---- [motion] placement = "log" (issue 17 item 4) ------------------------------------------------
+
+FEM_LOG = "x0_m,z0_m,x1_m,z1_m\n16,18.666666666666668,53.333333333333336,5.6\n"  # DESIGN 4.2, L = 80 m, H = 28 m
+
+
+def _log_study(tmp_path: Path, log: str, extra: str = "") -> Path:
+    (tmp_path / "logs").mkdir(exist_ok=True)
+    (tmp_path / "logs" / "moves.csv").write_text(log)
+    path = tmp_path / "study.toml"
+    path.write_text(f'[study]\noutput = "{tmp_path / "out"}"\n[motion]\nplacement = "log"\nlog = "logs/moves.csv"\n{extra}')
+    return path
+
+
+def test_a_log_of_the_fem_points_hands_the_fmus_the_fem_cycles(tmp_path):
+    """The log is read from the study file's folder; its cycles reach the motion FMU as log_moves,
+    and the references they make are the FEM placement's bit for bit (a fem study otherwise unchanged)."""
+    from components.motion import schedule
+
+    fem, log = parse_study({}), load_study(_log_study(tmp_path, FEM_LOG))
+    assert "log_moves" not in fem.motion_parameters(0, 3) and "log" not in fem.resolved()["motion"]
+    m = log.motion_parameters(0, 3)
+    assert m["placement"] == 2 and m["log_moves"] == "16.0,18.666666666666668,53.333333333333336,5.6,2000.0"
+    assert {k: v for k, v in m.items() if k not in ("placement", "log_moves")} == \
+           {k: v for k, v in fem.motion_parameters(0, 3).items() if k != "placement"}
+    a, b = schedule(**fem.motion_parameters(0, 3)), schedule(**m)
+    t = np.arange(0.0, a.duration + 1.0, 0.005)
+    out_a, out_b = a.evaluate(t, step=0.005), b.evaluate(t, step=0.005)
+    assert all(np.array_equal(out_a[k], out_b[k]) for k in out_a)
+    resolved = log.resolved()["motion"]
+    assert (resolved["placement"], resolved["log"], resolved["log_cycles"]) == (2, "logs/moves.csv", 1)
+    assert "log_moves" not in resolved and len(resolved["log_sha256"]) == 64
+
+
+def test_the_cycles_follow_the_log_and_its_payload_reaches_the_crane(tmp_path):
+    """Cycle c of the study drives log row c mod rows (the paper scheme's iteration 1 starts at
+    cycle cycles_per_iteration); the row's payload is what the crane carries after the pick."""
+    from orchestrator.engine.master import Master
+
+    log = "x0_m , z0_m,x1_m,z1_m,payload_kg\n10,3.5,70,20,500\n\n42.25,27,0.5,1,3000\n5,5,5,5,0\n"
+    study = load_study(_log_study(tmp_path, log))
+    profile = np.zeros(TREAD_POINTS)
+    states = {w: WheelState(profile.copy(), np.zeros(TREAD_POINTS)) for w in ("front", "rear")}
+    spec = chunk_specs(study, "update", 1, states, tmp_path, compare=False)[0]  # cycles 100 .. 199
+    m = spec.system["instances"]["motion"]["parameters"]
+    assert m["first_cycle"] == 100 and MotionParameters(**m).log_rows[100 % 3] == (42.25, 27.0, 0.5, 1.0, 3000.0)
+    from components.motion import rack_positions
+
+    assert [rack_positions(MotionParameters(**m), c) for c in (100, 101, 102)] == \
+           [[(42.25, 27.0), (0.5, 1.0)], [(5.0, 5.0), (5.0, 5.0)], [(10.0, 3.5), (70.0, 20.0)]]
+    master = Master({**spec.system, "stop": 9.0})
+    try:
+        master.initialize()
+        master.run(stop=9.0)  # past the pick at I/O (8 s): the first load rides on the carriage
+        assert float(master.get("crane.m_payload")) == 3000.0
+    finally:
+        master.free()
+
+
+def test_the_cycle_jump_needs_a_log_of_one_move(tmp_path):
+    two = "x0_m,z0_m,x1_m,z1_m\n16,18,53,5.6\n20,10,60,2\n"
+    for extra, place in (('[evolution]\nscheme = "adaptive"\n', "[evolution] scheme"),
+                         ("[evolution]\ncycle_jump = true\n", "[evolution] cycle_jump")):
+        with pytest.raises(ConfigError) as info:
+            load_study(_log_study(tmp_path, two, extra))
+        assert _has(info.value.problems, place, "logs/moves.csv", "2 different cycles", "all rows equal")
+        assert not (tmp_path / "out").exists()
+    same = "x0_m,z0_m,x1_m,z1_m\n16,18,53,5.6\n16,18,53,5.6\n16.0,18,53,5.60\n"
+    study = load_study(_log_study(tmp_path, same, '[evolution]\nscheme = "adaptive"\n'))
+    assert study.evolution.scheme == "adaptive" and study.resolved()["motion"]["log_cycles"] == 3
+
+
+def test_a_bad_log_is_refused_with_every_place(tmp_path):
+    log = "x0_m,z0_m,x1_m,z1_m,payload_kg\n16,abc,53,5.6,100\n90,10,5,30,-1\n1,2,3\n16,18,53,5.6,\n"
+    with pytest.raises(ConfigError) as info:
+        load_study(_log_study(tmp_path, log))
+    f = tmp_path / "logs" / "moves.csv"
+    assert info.value.problems == [
+        f"{f}: line 2: z0_m: 'abc' is not a finite number",
+        f"{f}: line 3: x0_m: 90 m lies outside the rack (0 to [motion] rack_length = 80 m)",
+        f"{f}: line 3: z1_m: 30 m lies outside the rack (0 to [motion] rack_height = 28 m)",
+        f"{f}: line 3: payload_kg: -1 kg is negative",
+        f"{f}: line 4: 3 values, the header names 5",
+        f"{f}: line 5: payload_kg: '' is not a finite number"]
+    for text, words in (("", ("the duty log is empty", "x0_m,z0_m,x1_m,z1_m[,payload_kg]")),
+                        ("x0_m,z0_m,x1_m,z1_m\n", ("holds no cycle",)),
+                        ("x_m,z_m\n1,2\n", ("line 1", "unknown column(s) 'x_m', 'z_m'", "missing x0_m"))):
+        with pytest.raises(ConfigError) as info:
+            load_study(_log_study(tmp_path, text))
+        assert _has(info.value.problems, str(f), *words), info.value.problems
+    # the rack the log is checked against is the study's, in the study's mode
+    with pytest.raises(ConfigError) as info:
+        load_study(_log_study(tmp_path, "x0_m,z0_m\n70,5\n", 'mode = "single"\nrack_length = 60.0\n'))
+    assert info.value.problems == [f"{f}: line 2: x0_m: 70 m lies outside the rack (0 to [motion] rack_length = 60 m)"]
+    assert _has(_problems(tmp_path, '[motion]\nplacement = "log"\n'), "[motion] log", "needs the duty log")
+    assert _has(_problems(tmp_path, '[motion]\nplacement = "log"\nlog = "nothere.csv"\n'), "[motion] log",
+                f"no duty log at {tmp_path / 'nothere.csv'}")
+    assert _has(_problems(tmp_path, '[motion]\nlog = "moves.csv"\n'), "[motion] log", 'only with placement = "log"')
+    assert _has(_problems(tmp_path, '[motion]\nlog_moves = "1,2,3,4,5"\n'), "[motion] log_moves", "set by the study runner")
