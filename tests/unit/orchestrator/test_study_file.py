@@ -15,7 +15,7 @@ from components.motion import MotionParameters
 from components.variables import STRIPS_PER_PATCH, TREAD_POINTS
 from orchestrator.engine.errors import ConfigError
 from orchestrator.runner import WheelState, chunk_specs
-from orchestrator.study import load_study, parse_study
+from orchestrator.study import RUNNER_MOTION, load_study, parse_study
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -172,7 +172,8 @@ def test_defaults_are_filled_in():
     for key, value in PAPER_CRANE.items():
         assert r["crane"][key] == value.value
     defaults = MotionParameters()
-    assert r["motion"] == {k: getattr(defaults, k) for k in MotionParameters.__dataclass_fields__ if k not in ("first_cycle", "n_cycles")}
+    # the runner's own fields left out: a study without a duty log records no log_moves
+    assert r["motion"] == {k: getattr(defaults, k) for k in MotionParameters.__dataclass_fields__ if k not in RUNNER_MOTION}
 
 
 @pytest.mark.parametrize("mode, code", [("single", 1), ("double", 2), ("quadruple", 4), (4, 4)])
