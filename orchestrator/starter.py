@@ -117,6 +117,14 @@ def study_text(crane_file: str = CRANE_FILE) -> str:
                               "its values win over the set's, an override here over the file's")
         elif section == "motion":
             lines += _motion_section()
+        elif section == "wheel":
+            lines += _model_section(section)
+            about = ("the wheels' measured profile at the start (CSV, header y_mm,radius_loss_mm or y_mm,radius_mm, y "
+                     "across the tread from its reference edge; relative to this file's folder; or { front = \"f.csv\", "
+                     "rear = \"r.csv\" }): the study starts from it and counts the wear from it; default: none, the new "
+                     "wheel")
+            lines += [*(f"# {line}" for line in textwrap.wrap(about, 98, break_on_hyphens=False)),
+                      '# start_profile = "measured.csv"']
         else:
             lines += _model_section(section)
     return "\n".join(lines) + "\n"

@@ -13,7 +13,10 @@ Sections (every field optional but those marked; units SI):
               wins over the file, the file over the set
 ``[motion]``  mode ("single", "double", "quadruple" or 1, 2, 4), placement ("fem" or
               "random"), seed and any motion parameter
-``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear
+``[wheel]``   R0, tread_width, rail_offset, friction: shared by crane, contact and wear;
+              start_profile (a measured profile file, CSV, relative to the study file's folder,
+              orchestrator.wheel_profile; or a table ``{ front = "f.csv", rear = "r.csv" }``):
+              the wheels' profile at the start, the wear counted from it (DESIGN 6.2)
 ``[contact]`` E, nu, normal, bound, n_strips, N_ref
 ``[evolution]`` scheme ("paper", "fixed", "adaptive", "rkc"), cycles, step, tolerance (m), max_step,
               resimulate, resimulate_depth, resimulate_tolerance, stride, probe, mean_cycles, warm_probe, repeat_tolerance, cycle_jump, sigma, sensitivity_sigma,
@@ -34,12 +37,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 from pydantic_core import PydanticCustomError
 
 from components import contact, crane_params, wear
 from components.contact import NORMAL_MODELS, TRACTION_BOUNDS
-from components.variables import start_values
+from components.variables import TREAD_POINTS, start_values
 from components.wear.analysis import PAPER_STAGE_BOUNDS
 
 from .engine.errors import ConfigError
@@ -215,6 +219,10 @@ class Study:
     crane_origins: dict[str, str] = field(default_factory=dict)
     #: [crane] parameters as the study file gives it (relative to its folder), or None
     crane_file: str | None = None
+    #: [wheel] start_profile as the study file gives it (a path or a table of one per wheel), or None
+    start_profile_file: str | dict[str, str] | None = None
+    #: each wheel's radius loss at the start, m, at the profile points (None: the new wheel)
+    start_wheel_dr: dict[str, tuple[float, ...]] | None = None
 
     @property
     def output(self) -> Path:
@@ -235,6 +243,13 @@ class Study:
         from components.wear.grid import TreadGrid
 
         return TreadGrid(self.wheel.R0, self.wheel.tread_width, self.wear.cell)
+
+    def start_profile(self, wheel: str) -> np.ndarray:
+        """The wheel's radius loss at the start of the study, m, at the profile points: the
+        measured ``[wheel] start_profile``, or zeros (the new wheel)."""
+        if self.start_wheel_dr is None:
+            return np.zeros(TREAD_POINTS)
+        return np.array(self.start_wheel_dr[wheel])
 
     def crane_parameters(self) -> dict[str, float]:
         from components.crane import crane_parameters
@@ -276,8 +291,12 @@ class Study:
     def resolved(self) -> dict[str, Any]:
         """The whole configuration with every default filled in (for metadata and ``show``)."""
         crane = {"parameter_set": self.crane_set} | ({"parameters": self.crane_file} if self.crane_file is not None else {})
+        wheel = self.wheel.model_dump()
+        if self.start_wheel_dr is not None:  # the values too: a resumed run must start from the same profile
+            wheel |= {"start_profile": self.start_profile_file,
+                      "start_wheel_dr": {w: list(v) for w, v in self.start_wheel_dr.items()}}
         return {
-            "study": self.study.model_dump(), "wheel": self.wheel.model_dump(), "contact": self.contact.model_dump(),
+            "study": self.study.model_dump(), "wheel": wheel, "contact": self.contact.model_dump(),
             "wear": self.wear.model_dump(), "crane": {**crane, **self.crane_parameters()},
             "motion": self.motion, "evolution": self.evolution.model_dump(),
         }
@@ -461,6 +480,41 @@ def _crane(raw: dict, problems: list[str], folder: Path) -> tuple[str, dict[str,
     return str(name), overrides, origins, None if given is None else str(given)
 
 
+def _start_profile(given: Any, wheel: WheelSection | None, folder: Path,
+                   problems: list[str]) -> dict[str, tuple[float, ...]] | None:
+    """Each wheel's radius loss at the start from ``[wheel] start_profile`` (one file for both
+    wheels, or a table naming one per wheel), resampled onto the profile points
+    (orchestrator.wheel_profile); a file's problems at ``<file>: line <n>``."""
+    from .wheel_profile import read_start_profile
+
+    if given is None:
+        return None
+    form = 'the path of a measured profile file (CSV), or { front = "<file>", rear = "<file>" }'
+    if isinstance(given, str) and given.strip():
+        files = dict.fromkeys(WHEELS, given)
+    elif isinstance(given, dict) and set(given) == set(WHEELS) and all(isinstance(v, str) and v.strip()
+                                                                       for v in given.values()):
+        files = dict(given)
+    else:
+        problems.append(f"[wheel] start_profile: must be {form}, got {given!r}")
+        return None
+    if wheel is None:  # the profile is resampled for the tread and checked against R0
+        return None
+    out: dict[str, tuple[float, ...]] = {}
+    read: dict[str, tuple[float, ...] | None] = {}
+    for w, name in files.items():
+        if name not in read:  # one file for both wheels: read (and its problems told) once
+            path = folder / name  # relative to the study file's folder
+            try:
+                read[name] = tuple(float(v) for v in read_start_profile(path, wheel.R0, wheel.tread_width))
+            except ConfigError as e:
+                problems.extend(f"[wheel] start_profile: {p}" if str(path) in p else f"{path}: {p}" for p in e.problems)
+                read[name] = None
+        if read[name] is not None:
+            out[w] = read[name]
+    return out if len(out) == len(WHEELS) else None
+
+
 def _grid_problems(wheel: WheelSection | None, wear: WearSection | None, problems: list[str]) -> None:
     """The tread grid of the wear FMU (components.wear.grid, components/native/wear.c) against
     the wheel: a cell within the tread width and the circumference, at most MAX_CELLS cells, a
@@ -498,11 +552,15 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
             problems.append(f"[{key}]: unknown section (known: {', '.join(_ALL)})")
     parsed: dict[str, Any] = {}
     bad: dict[str, set[str] | None] = {}
+    start_given = None
     for name, model in _SECTIONS.items():
         section = raw.get(name, {})
         if not isinstance(section, dict):
             problems.append(f"[{name}]: must be a table, got {section!r}")
             section = {}
+        if name == "wheel":  # a file, read once the wheel it is resampled for is checked
+            section = dict(section)
+            start_given = section.pop("start_profile", None)
         parsed[name], bad[name] = _validate_section(name, model, section, problems)
     tables = {}
     for name in ("crane", "motion"):
@@ -518,6 +576,7 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
         b = bad[section]
         return parsed[section] if b is not None and not b & set(names) else None
 
+    start_wheel_dr = _start_profile(start_given, checkable("wheel", "R0", "tread_width"), Path(source).parent, problems)
     w = checkable("wheel", "rail_offset", "tread_width")
     if w is not None and not w.rail_offset <= w.tread_width:
         problems.append(f"[wheel] rail_offset: {w.rail_offset} m lies beyond the tread width {w.tread_width} m")
@@ -567,7 +626,7 @@ def parse_study(raw: dict, source: str = "<study>") -> Study:
     if problems:
         raise ConfigError(problems, source)
     return Study(source, parsed["study"], parsed["wheel"], parsed["contact"], parsed["wear"], crane_set, crane, motion, raw,
-                 parsed["evolution"], crane_origins, crane_file)
+                 parsed["evolution"], crane_origins, crane_file, start_given, start_wheel_dr)
 
 
 def read_toml(path: str | Path) -> dict:
