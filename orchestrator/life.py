@@ -159,8 +159,9 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
     phase = {w: 0.0 for w in WHEELS}
     result.grids = {w: np.zeros(grid.shape) for w in WHEELS}
     step_no = [0]
+    p0 = {w: study.start_profile(w) for w in WHEELS}  # the wear is counted from it
     result.profiles += [{"variant": spec.variant, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk),
-                         "wheel_dr": 0.0, "wear": 0.0} for w in WHEELS for yk in y]
+                         "wheel_dr": float(dr), "wear": 0.0} for w in WHEELS for yk, dr in zip(y, p0[w])]
 
     def on_step(a: Accepted, p: dict[str, np.ndarray]) -> None:
         step_no[0] += 1
@@ -208,7 +209,6 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
 
         return apply_kernel(g, rates.kernel)
 
-    p0 = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
     try:
         _, result.cycles, _ = evolve(rates, p0, ev.cycles, scheme=ev.scheme, step=ev.step, tolerance=ev.tolerance,
                                      max_step=ev.max_step, update=spec.update, on_step=on_step)

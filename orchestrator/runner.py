@@ -6,8 +6,8 @@ chunk with its own six FMU instances; the wear FMUs of a chunk amplify what they
 N) and give the updated profile.  Amplification is linear, so the chunks combine exactly: the
 new profile is ``wheel_dr + sum over chunks of (wheel_dr_new - wheel_dr)``
 (components.wear.profile.combine_chunks).  With profile update the next iteration's contact
-and wear instances start from it; without, from the new wheel again, while the wear is still
-accumulated.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
+and wear instances start from it; without, from the start profile again (the new wheel, or the
+measured ``[wheel] start_profile``), while the wear is still accumulated, counted from the start.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
 """
 
 from __future__ import annotations
@@ -191,6 +191,12 @@ class WheelState:
     profile: np.ndarray
     accumulated: np.ndarray
     grid: np.ndarray | None = None  # accumulated amplified wear on the tread grid (for out-of-roundness)
+
+
+def start_states(study: Study) -> dict[str, WheelState]:
+    """Each wheel at the start of a variant: on the study's start profile (the new wheel, or the
+    measured ``[wheel] start_profile``), no wear accumulated yet (the wear counts from it)."""
+    return {w: WheelState(study.start_profile(w), np.zeros(TREAD_POINTS)) for w in WHEELS}
 
 
 @dataclass
@@ -389,9 +395,9 @@ def chunk_specs(study: Study, variant: str, iteration: int, states: dict[str, Wh
 
 def study_system(study: Study) -> dict:
     """The system description of the study's first co-simulated chunk (first variant and
-    iteration, new wheels), as the runner steps it, with no wear grid file written
+    iteration, on the start profiles), as the runner steps it, with no wear grid file written
     (``output_path`` empty): what ``cranewear export-ssp`` writes."""
-    states = {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS}
+    states = start_states(study)
     with tempfile.TemporaryDirectory(prefix="cranewear-export-") as tmp:
         spec = chunk_specs(study, variants_of(study)[0], 0, states, Path(tmp), compare=study.study.compare_methods)[0]
     system = dict(spec.system)
@@ -527,7 +533,7 @@ def preflight(study: Study) -> None:
 
     root = scratch("check")
     try:
-        states = {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS}
+        states = start_states(study)
         spec = chunk_specs(study, (variants_of(study) or ["update"])[0], 0, states, root,
                            compare=study.study.compare_methods)[0]
         load_system(spec.system, where="system ")
@@ -677,15 +683,15 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     remove_stale_scratch()  # what a killed run left in TMPDIR
     preflight(study)
     variants = variants_of(study)
-    states = {v: {w: WheelState(np.zeros(TREAD_POINTS), np.zeros(TREAD_POINTS)) for w in WHEELS} for v in variants}
+    states = {v: start_states(study) for v in variants}
     y = profile_positions(study.wheel.tread_width)
     n_amp = amplification_factor(study)
     cycles = {v: 0 for v in variants}
     warned: set[tuple[str, str]] = set()
     iterations: list[dict] = []
     profiles: list[dict] = [
-        {"variant": v, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk), "wheel_dr": 0.0, "wear": 0.0}
-        for v in variants for w in WHEELS for yk in y
+        {"variant": v, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk), "wheel_dr": float(dr), "wear": 0.0}
+        for v in variants for w in WHEELS for yk, dr in zip(y, study.start_profile(w))
     ]
     first: dict[str, Any] = {}
     out = study.output
@@ -814,7 +820,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                             other = {"paper": "strip", "strip": "paper"}[study.wear.method]
                             names = [f"wear_{w}"] + ([f"wear_{w}_{other}"] if s.compare_methods else [])
                             for name in names:
-                                c = comb if name == f"wear_{w}" else _combine(study, mine, name, np.zeros(TREAD_POINTS))
+                                c = comb if name == f"wear_{w}" else _combine(study, mine, name, study.start_profile(w))
                                 first[name] = {**c, "amplified_n_amp": amplified_profile(study, c["grid"], seed, n_amp,
                                                                                          sigma_of(study, c))}
                 if write:
