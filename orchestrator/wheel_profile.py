@@ -75,6 +75,7 @@ def read_start_profile(path: str | Path, R0: float, tread_width: float) -> np.nd
     ys: list[float] = []  # y of every row whose y is a finite number, for the range
     rows: list[tuple[float, float]] = []  # (y, radius loss) of the rows without a problem
     last_y, last_line, n_rows = -math.inf, 0, 0
+    y_unknown = False  # a row's y could not be read: the range the file covers is not known
     for k in range(header + 1, len(lines)):
         line = lines[k].strip()
         if not line or line.startswith("#"):
@@ -83,6 +84,7 @@ def read_start_profile(path: str | Path, R0: float, tread_width: float) -> np.nd
         place = f"line {k + 1}"
         cells = [c.strip() for c in line.split(",")]
         if len(cells) != 2:
+            y_unknown = True
             problems.append(f"{place}: {len(cells)} cell{'' if len(cells) == 1 else 's'}, a row is "
                             f"{names[0]},{names[1]}: {line!r}")
             continue
@@ -97,6 +99,7 @@ def read_start_profile(path: str | Path, R0: float, tread_width: float) -> np.nd
                 problems.append(f"{place}: {name}: {cell!r} is not a finite number")
                 v = None
             values.append(v)
+        y_unknown |= values[0] is None
         y, value = values
         ok = None not in values
         if y is not None:
@@ -121,7 +124,7 @@ def read_start_profile(path: str | Path, R0: float, tread_width: float) -> np.nd
                 rows.append((y, loss))
     if n_rows < 2:
         problems.append(f"holds {n_rows} row{'' if n_rows == 1 else 's'} under its header, at least 2 are needed")
-    elif ys and (min(ys) > EDGE_TOLERANCE_MM or max(ys) < width_mm - EDGE_TOLERANCE_MM):
+    elif not y_unknown and (min(ys) > EDGE_TOLERANCE_MM or max(ys) < width_mm - EDGE_TOLERANCE_MM):
         problems.append(f"{Y_COLUMN} covers [{min(ys):g}, {max(ys):g}] mm, but the tread is [0, {width_mm:g}] mm "
                         "([wheel] tread_width); the profile must cover it")
     if problems:
