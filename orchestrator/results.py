@@ -3,7 +3,8 @@
 ``iterations.parquet``: one row per variant, iteration and wheel (real cycles, accumulated
 maximum depth and its lateral position, volume, wear rate, out-of-roundness).
 ``profiles.parquet``: variant, iteration, wheel, y, wheel_dr (the profile the next iteration
-starts from) and wear (accumulated mean wear).  ``first_iteration.parquet``: the unamplified
+starts from; iteration 0 the study's start profile) and wear (accumulated mean wear, counted
+from the start profile).  ``first_iteration.parquet``: the unamplified
 transverse wear of the first iteration per wear instance (Table 1, Fig. 6) and its amplified
 and linear forms (Fig. 7).  Each table's metadata says whether the study completed and the
 run it belongs to (``cranewear.run_id``; the grids file holds it as ``run_id``): a report
