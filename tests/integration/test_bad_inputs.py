@@ -95,6 +95,13 @@ def _with_crane_file(tmp: Path, text: str | None) -> str:
     return _study(tmp, extra='[crane]\nparameters = "mycrane.toml"\n')
 
 
+def _with_start_profile(tmp: Path, text: str | None) -> str:
+    """A study whose [wheel] start_profile is measured.csv beside it, holding ``text`` (None: no file)."""
+    if text is not None:
+        _file(tmp, text, "measured.csv")
+    return _study(tmp, ("R0 = 0.25", 'R0 = 0.25\nstart_profile = "measured.csv"'))
+
+
 def _holder(tmp: Path, what: str) -> list[str]:
     """A second process holding the lock of tmp/out until the test ends (killed by PID)."""
     code = textwrap.dedent(f"""
@@ -329,6 +336,17 @@ CASES = [
     Case("17.3 `crane show` with a crane parameter in the wrong unit",
          lambda t: ["crane", "show", _with_crane_file(t, 'm_mast = { value = 6.0, unit = "t" }\n')],
          "mycrane.toml: m_mast: unit 't', but m_mast is in 'kg'"),
+    Case("17.2 a start profile whose y does not increase",
+         lambda t: ["run", _with_start_profile(t, "y_mm,radius_loss_mm\n0,0\n30,0.01\n20,0.01\n60,0\n")],
+         "measured.csv: line 4: y_mm = 20 does not increase (line 3: 30)"),
+    Case("17.2 a start profile short of the tread and a cell not a number",
+         lambda t: ["run", _with_start_profile(t, "y_mm,radius_loss_mm\n5,0\n30,0.0x\n50,0\n")],
+         "study.toml: 2 problems:\n  - "),
+    Case("17.2 a start profile with a negative radius loss",
+         lambda t: ["run", _with_start_profile(t, "y_mm,radius_loss_mm\n0,0\n30,-0.01\n60,0\n")],
+         "measured.csv: line 3: a negative radius loss (-0.01 mm)"),
+    Case("17.2 a start profile file that is not there", lambda t: ["show", _with_start_profile(t, None)],
+         "[wheel] start_profile: no start profile file at"),
     Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
          "study.toml: 1 problem:\n  - the file sets nothing"),
