@@ -85,7 +85,7 @@ def evolve(rate: Callable[[dict[str, np.ndarray], float, int], Rate], p0: dict[s
     step's first evaluation, at its start; 2: the predictor's).
 
     ``update`` false: the profile the rate sees stays ``p0`` (the paper's variant without
-    profile update: the wear accumulates, the contact stays on the new wheel), so every step is
+    profile update: the wear accumulates, the contact stays on the start profile), so every step is
     exact and the adaptive one grows to ``max_step``.  ``on_step(accepted, p)`` sees each
     accepted step and the profile after it.  Returns the last profile, the cycles reached and
     why it stopped ("" at ``end``, else ``should_stop``'s reason).

@@ -7,7 +7,8 @@ N) and give the updated profile.  Amplification is linear, so the chunks combine
 new profile is ``wheel_dr + sum over chunks of (wheel_dr_new - wheel_dr)``
 (components.wear.profile.combine_chunks).  With profile update the next iteration's contact
 and wear instances start from it; without, from the start profile again (the new wheel, or the
-measured ``[wheel] start_profile``), while the wear is still accumulated, counted from the start.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
+measured ``[wheel] start_profile``), while the wear is still accumulated, counted from the
+start.  One iteration stands for ``cycles_per_iteration * N`` real cycles.
 """
 
 from __future__ import annotations
