@@ -103,6 +103,13 @@ def _with_duty_log(tmp: Path, text: str | None) -> str:
     return _study(tmp, ('mode = "double"', 'mode = "double"\nplacement = "log"\nlog = "logs/moves.csv"'))
 
 
+def _with_start_profile(tmp: Path, text: str | None) -> str:
+    """A study whose [wheel] start_profile is measured.csv beside it, holding ``text`` (None: no file)."""
+    if text is not None:
+        _file(tmp, text, "measured.csv")
+    return _study(tmp, ("R0 = 0.25", 'R0 = 0.25\nstart_profile = "measured.csv"'))
+
+
 def _holder(tmp: Path, what: str) -> list[str]:
     """A second process holding the lock of tmp/out until the test ends (killed by PID)."""
     code = textwrap.dedent(f"""
@@ -350,6 +357,17 @@ CASES = [
          "logs/moves.csv: the duty log holds no cycle (only its header at line 1)"),
     Case("17.4 a duty log that is not there", lambda t: ["run", _with_duty_log(t, None)],
          "[motion] log: no duty log at"),
+    Case("17.2 a start profile whose y does not increase",
+         lambda t: ["run", _with_start_profile(t, "y_mm,radius_loss_mm\n0,0\n30,0.01\n20,0.01\n60,0\n")],
+         "measured.csv: line 4: y_mm = 20 does not increase (line 3: 30)"),
+    Case("17.2 a start profile short of the tread and a cell not a number",
+         lambda t: ["run", _with_start_profile(t, "y_mm,radius_loss_mm\n5,0\n30,0.0x\n50,0\n")],
+         "study.toml: 2 problems:\n  - "),
+    Case("17.2 a start profile with a negative radius loss",
+         lambda t: ["run", _with_start_profile(t, "y_mm,radius_loss_mm\n0,0\n30,-0.01\n60,0\n")],
+         "measured.csv: line 3: a negative radius loss (-0.01 mm)"),
+    Case("17.2 a start profile file that is not there", lambda t: ["show", _with_start_profile(t, None)],
+         "[wheel] start_profile: no start profile file at"),
     Case("18.16 an empty study file", lambda t: ["run", _file(t, "")], "study.toml: 1 problem:\n  - the file sets nothing"),
     Case("18.16 a study file of empty sections", lambda t: ["run", _file(t, "# a study\n[study]\n\n[wear]\n")],
          "study.toml: 1 problem:\n  - the file sets nothing"),
