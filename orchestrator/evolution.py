@@ -67,6 +67,18 @@ class Accepted:
     k2: Rate | None
     weights: tuple[float, float]  # the share of h carried by k1 and k2 (Euler: 1, 0; Heun, RKC: 1/2, 1/2)
     stages: int = 1               # evaluations of the step besides k1 (Euler 0, Heun 1, RKC s)
+    after: Controller | None = None  # where the integration stands after the step
+
+
+@dataclass
+class Controller:
+    """Where an integration stands after an accepted step and what its step control carries to
+    the next: enough to go on from it exactly (``evolve(start=...)``, a resumed life)."""
+
+    n: float = 0.0        # real cycles reached
+    h: float = math.nan   # the next step, real cycles (before it is cut to the end)
+    error: float = math.nan  # adaptive: the step's error estimate, the PI controller's est_prev
+    rho: float = 0.0      # rkc: the estimate of dr/dp's spectral radius (0: none yet)
 
 
 def _add(p: dict[str, np.ndarray], dp: dict[str, np.ndarray], h: float) -> dict[str, np.ndarray]:
@@ -80,9 +92,11 @@ def _norm(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> float:
 def evolve(rate: Callable[[dict[str, np.ndarray], float, int], Rate], p0: dict[str, np.ndarray], end: float, *,
            scheme: str, step: float, tolerance: float = 0.0, max_step: float = math.inf, update: bool = True,
            on_step: Callable[[Accepted, dict[str, np.ndarray]], None] | None = None,
-           should_stop: Callable[[], str] | None = None) -> tuple[dict[str, np.ndarray], float, str]:
+           should_stop: Callable[[], str] | None = None,
+           start: Controller | None = None) -> tuple[dict[str, np.ndarray], float, str]:
     """Integrate dp/dn = rate(p, n, stage) from n = 0 to ``end`` real cycles (stage 1: the
-    step's first evaluation, at its start; 2: the predictor's).
+    step's first evaluation, at its start; 2: the predictor's).  ``start``: go on from an
+    accepted step's ``after`` instead, ``p0`` the profile after that step.
 
     ``update`` false: the profile the rate sees stays ``p0`` (the paper's variant without
     profile update: the wear accumulates, the contact stays on the new wheel), so every step is
@@ -90,14 +104,15 @@ def evolve(rate: Callable[[dict[str, np.ndarray], float, int], Rate], p0: dict[s
     accepted step and the profile after it.  Returns the last profile, the cycles reached and
     why it stopped ("" at ``end``, else ``should_stop``'s reason).
     """
+    start = start or Controller(0.0, float(step), tolerance)
     if scheme == "rkc":
-        return _rkc(rate, p0, end, step=step, tolerance=tolerance, max_step=max_step, update=update, on_step=on_step,
+        return _rkc(rate, p0, end, start=start, tolerance=tolerance, max_step=max_step, update=update, on_step=on_step,
                     should_stop=should_stop)
     if scheme not in ("fixed", "adaptive"):
         raise ValueError(f"scheme = {scheme!r}: fixed, adaptive or rkc")
     p = {w: np.array(v, dtype=float) for w, v in p0.items()}
-    n, h = 0.0, float(step)
-    est_prev = tolerance
+    n, h = start.n, start.h
+    est_prev = start.error
     rejected = 0
     while n < end * (1.0 - 1e-12):
         reason = should_stop() if should_stop else ""
@@ -120,13 +135,14 @@ def evolve(rate: Callable[[dict[str, np.ndarray], float, int], Rate], p0: dict[s
         if update:
             p = {w: p[w] + acc.change[w] for w in p}
         n += h
-        if on_step is not None:
-            on_step(acc, p)
         if scheme == "adaptive":
             est = max(acc.error, 1e-300)
             fac = SAFETY * (tolerance / est) ** ALPHA * (est_prev / tolerance) ** BETA
             est_prev = est
             h = min(max_step, max(1.0, h * min(FAC_MAX, max(FAC_MIN, fac))))
+        acc.after = Controller(n, h, est_prev)
+        if on_step is not None:
+            on_step(acc, p)
     return p, n, ""
 
 
@@ -172,12 +188,12 @@ def rkc_bound(s: int) -> float:
     return (1.0 + w0) * ddT[s] / dT[s]
 
 
-def _rkc(rate, p0, end, *, step, tolerance, max_step, update, on_step, should_stop):
+def _rkc(rate, p0, end, *, start, tolerance, max_step, update, on_step, should_stop):
     """The ``rkc`` scheme: damped RKC with its own error estimate and step control (module
     docstring); ``update`` false: the rate is frozen on ``p0`` and one stage per step is exact."""
     p = {w: np.array(v, dtype=float) for w, v in p0.items()}
-    n, h = 0.0, float(step)
-    rho = 0.0
+    n, h = start.n, start.h
+    rho = start.rho
     rejected = 0
     while n < end * (1.0 - 1e-12):
         reason = should_stop() if should_stop else ""
@@ -188,9 +204,10 @@ def _rkc(rate, p0, end, *, step, tolerance, max_step, update, on_step, should_st
         if not update:
             acc = Accepted(n, h, {w: h * f0.dp[w] for w in p}, 0.0, 0, f0, None, (1.0, 0.0))
             n += h
+            h = min(max_step, 2.0 * h)
+            acc.after = Controller(n, h, rho=rho)
             if on_step is not None:
                 on_step(acc, p)
-            h = min(max_step, 2.0 * h)
             continue
         if rho == 0.0:  # a first estimate of the spectral radius: one difference along r itself
             v = max(_norm(f0.dp, {w: 0.0 * f0.dp[w] for w in p}), 1e-300)
@@ -225,9 +242,10 @@ def _rkc(rate, p0, end, *, step, tolerance, max_step, update, on_step, should_st
         rejected = 0
         p = y_prev
         n += h
+        h = min(max_step, max(1.0, h * min(10.0, max(0.1, 0.8 * (tolerance / max(est, 1e-300)) ** (1.0 / 3.0)))))
+        acc.after = Controller(n, h, rho=rho)
         if on_step is not None:
             on_step(acc, p)
-        h = min(max_step, max(1.0, h * min(10.0, max(0.1, 0.8 * (tolerance / max(est, 1e-300)) ** (1.0 / 3.0)))))
     return p, n, ""
 
 
@@ -248,4 +266,4 @@ def roll_sum(grid: np.ndarray, shift: float, count: float, phase: float) -> np.n
     return np.fft.irfft(spectrum, n=n_x, axis=0)
 
 
-__all__ = ["evolve", "Rate", "Accepted", "roll_sum"]
+__all__ = ["evolve", "Rate", "Accepted", "Controller", "roll_sum"]

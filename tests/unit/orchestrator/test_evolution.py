@@ -97,6 +97,30 @@ def test_should_stop_ends_the_run_with_its_reason():
     assert why == "enough" and n == pytest.approx(30.0)
 
 
+@pytest.mark.parametrize("scheme, update", [("fixed", True), ("adaptive", True), ("adaptive", False), ("rkc", True),
+                                            ("rkc", False)])
+def test_going_on_from_an_accepted_step_repeats_the_rest_exactly(scheme, update):
+    """``start=`` an accepted step's ``after`` (its n, next step, the PI controller's error
+    estimate, RKC's spectral radius), from the profile after it: the same evaluations, steps and
+    profiles after it, bit for bit (a resumed life, orchestrator.life)."""
+    kw = dict(scheme=scheme, step=7.0, tolerance=2e-6, max_step=800.0, update=update)
+    calls: list = []
+    whole = []
+    evolve(linear(3e-3, 1e-3, calls), {"w": np.zeros(1)}, 3000.0,
+           on_step=lambda a, q: whole.append((a, q["w"].copy(), len(calls))), **kw)
+    assert len(whole) > 6 and (scheme == "fixed" or len({a.h for a, *_ in whole}) > 3)  # the controller at work
+    for k in (1, len(whole) // 2, len(whole) - 1):
+        a, q, made = whole[k - 1]
+        again: list = []
+        rest = []
+        evolve(linear(3e-3, 1e-3, again), {"w": q}, 3000.0, on_step=lambda a, q: rest.append((a, q["w"].copy())),
+               start=a.after, **kw)
+        assert again == calls[made:]
+        assert [(b.n, b.h, b.error, b.rejected, b.after) for b, _ in rest] == \
+               [(b.n, b.h, b.error, b.rejected, b.after) for b, *_ in whole[k:]]
+        assert all(np.array_equal(x, y) for (_, x), (_, y, _) in zip(rest, whole[k:]))
+
+
 def test_unknown_scheme_is_refused():
     with pytest.raises(ValueError, match="scheme"):
         evolve(linear(1.0, 1.0), {"w": np.zeros(1)}, 10.0, scheme="paper", step=1.0)
