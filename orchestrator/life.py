@@ -12,6 +12,10 @@ multi-rate split.
 With ``resimulate = 0`` every evaluation is co-simulated (the brute force's model).  The
 rows have the columns of the paper scheme's iterations (orchestrator.results) and, per
 accepted step, its size, error estimate, rejections and what evaluated it.
+
+After each accepted step the life's state (``LifeState``) replaces the one before in its file
+(``LifeSpec.state``); ``run_life(start=...)`` goes on from it as the life would have, and a
+finished life's state gives its rows without running anything (``cranewear run --resume``).
 """
 
 from __future__ import annotations
@@ -27,9 +31,9 @@ from components.variables import TREAD_POINTS
 from components.wear.grid import profile_positions
 
 from .crane_system import WHEELS
-from .cycles import CraneRun, CycleWear, Replayer
+from .cycles import CraneRun, CycleWear, Kinematics, Replayer
 from .engine.errors import SimulationError
-from .evolution import Accepted, Rate, evolve, roll_sum
+from .evolution import Accepted, Controller, Rate, evolve, roll_sum
 from .study import Study
 
 
@@ -41,6 +45,35 @@ class LifeSpec:
     update: bool
     sigma: float           # eq. (7)'s spread on each step's increment, m (0: none)
     scratch: str = ""
+    state: str = ""        # the file its LifeState is written to after each accepted step ("": none)
+    run_id: str = ""
+
+
+@dataclass
+class LifeState:
+    """A life after its last accepted step: what it goes on from exactly, and its rows so far.
+    No crane state: with ``warm_probe = 0`` every co-simulation starts from rest (DESIGN 10.2)."""
+
+    variant: str
+    step: int                            # accepted steps
+    controller: Controller               # real cycles reached, the next step, the controller's memory
+    profile: dict[str, np.ndarray]       # the profile the next step starts from (the new wheel's without update)
+    depth: dict[str, np.ndarray]         # accumulated wear at the profile points, m
+    grids: dict[str, np.ndarray]         # accumulated wear on the tread grid, m
+    phase: dict[str, float]              # where the next cycle starts round the wheel, grid cells
+    kinematics: Kinematics | None        # the last co-simulated cycle's record, replayed until the next
+    last_cosim: float                    # real cycles at that co-simulation
+    at_cosim: dict[str, np.ndarray] | None  # the profile it was made on
+    resimulate_depth: float              # the interval in profile change, as adapted, m
+    mismatch: float
+    cosimulated_cycles: int
+    sim_time: float
+    evaluations: dict[str, int]
+    wall_time: float                     # s, the life's own so far
+    iterations: list[dict]               # the rows of its steps
+    profiles: list[dict]                 # the profile rows of its steps (iteration 0's are the new wheel's)
+    finished: bool = False               # at [evolution] cycles, or stopped by a failing FMU (error)
+    error: str = ""
 
 
 @dataclass
@@ -142,14 +175,30 @@ def _stats(cw: CycleWear, wheel: str, wearing_time: float) -> dict:
     return {**s, "volume_region": [s[f"volume_region[{k}]"] for k in range(4)], "wearing_time": wearing_time}
 
 
-def run_life(study: Study, spec: LifeSpec) -> LifeResult:
+def _new_wheel_rows(study: Study, variant: str) -> list[dict]:
+    return [{"variant": variant, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk), "wheel_dr": 0.0,
+             "wear": 0.0} for w in WHEELS for yk in profile_positions(study.wheel.tread_width)]
+
+
+def _finished(study: Study, spec: LifeSpec, state: LifeState) -> LifeResult:
+    """The result of a life whose state says it finished, from its state alone."""
+    return LifeResult(spec, list(state.iterations), _new_wheel_rows(study, spec.variant) + list(state.profiles),
+                      dict(state.grids), state.controller.n, state.error, state.wall_time, state.cosimulated_cycles,
+                      state.sim_time, dict(state.evaluations))
+
+
+def run_life(study: Study, spec: LifeSpec, start: LifeState | None = None) -> LifeResult:
     """Integrate one variant to ``[evolution] cycles`` real cycles; an FMU failing stops it with
-    its message, the steps before it kept."""
+    its message, the steps before it kept.  ``start``: go on from that state (a finished one
+    is the result, nothing run)."""
     from components.wear.profile import UPDATE_LIMIT
 
+    from . import results as results_io
     from .results import contact_statistics
 
-    t0 = time.perf_counter()
+    if start is not None and start.finished:
+        return _finished(study, spec, start)
+    t0 = time.perf_counter() - (start.wall_time if start else 0.0)
     ev = study.evolution
     result = LifeResult(spec)
     rates = _Rates(study, spec, result)
@@ -159,8 +208,32 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
     phase = {w: 0.0 for w in WHEELS}
     result.grids = {w: np.zeros(grid.shape) for w in WHEELS}
     step_no = [0]
-    result.profiles += [{"variant": spec.variant, "iteration": 0, "wheel": w, "real_cycles": 0, "y": float(yk),
-                         "wheel_dr": 0.0, "wear": 0.0} for w in WHEELS for yk in y]
+    result.profiles += _new_wheel_rows(study, spec.variant)
+    new_wheel = len(result.profiles)
+    p0 = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
+    where = [Controller(0.0, float(ev.step), ev.tolerance), p0]  # the last accepted step's controller and profile
+    if start is not None:
+        where = [start.controller, {w: np.array(v, dtype=float) for w, v in start.profile.items()}]
+        acc = {w: np.array(v, dtype=float) for w, v in start.depth.items()}
+        phase = dict(start.phase)
+        result.grids = {w: np.array(g, dtype=float) for w, g in start.grids.items()}
+        step_no[0] = start.step
+        result.iterations += start.iterations
+        result.profiles += start.profiles
+        result.cosimulated_cycles, result.sim_time = start.cosimulated_cycles, start.sim_time
+        result.evaluations = dict(start.evaluations)
+        rates.kinematics, rates.last_cosim, rates.at_cosim = start.kinematics, start.last_cosim, start.at_cosim
+        rates.depth, rates.mismatch = start.resimulate_depth, start.mismatch
+
+    def save(finished: bool = False, error: str = "") -> None:
+        """The life's state after its last accepted step into its file (atomically replaced)."""
+        if not spec.state:
+            return
+        state = LifeState(spec.variant, step_no[0], where[0], where[1], acc, result.grids, phase, rates.kinematics,
+                          rates.last_cosim, rates.at_cosim, rates.depth, rates.mismatch, result.cosimulated_cycles,
+                          result.sim_time, result.evaluations, time.perf_counter() - t0, result.iterations,
+                          result.profiles[new_wheel:], finished, error)
+        results_io.write_life_state(spec.state, state, spec.run_id)
 
     def on_step(a: Accepted, p: dict[str, np.ndarray]) -> None:
         step_no[0] += 1
@@ -202,19 +275,22 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
                                 for i, yk in enumerate(y)]
         if cw1.path == "cosim":
             rates.mismatch = math.nan  # reported once, with the step it was measured at
+        where[:] = [a.after, p]
+        save()
 
     def apply(g: np.ndarray) -> np.ndarray:
         from components.wear.amplify import apply_kernel
 
         return apply_kernel(g, rates.kernel)
 
-    p0 = {w: np.zeros(TREAD_POINTS) for w in WHEELS}
     try:
-        _, result.cycles, _ = evolve(rates, p0, ev.cycles, scheme=ev.scheme, step=ev.step, tolerance=ev.tolerance,
-                                     max_step=ev.max_step, update=spec.update, on_step=on_step)
+        _, result.cycles, _ = evolve(rates, where[1], ev.cycles, scheme=ev.scheme, step=ev.step, tolerance=ev.tolerance,
+                                     max_step=ev.max_step, update=spec.update, on_step=on_step, start=where[0])
+        save(finished=True)
     except SimulationError as e:
         result.cycles = result.iterations[-1]["real_cycles"] if result.iterations else 0.0
         result.error = f"variant {spec.variant} stopped at {result.cycles:,.0f} real cycles: {e}"
+        save(finished=True, error=result.error)
     finally:
         rates.replay.close()
         rates.crane.close()
@@ -222,4 +298,4 @@ def run_life(study: Study, spec: LifeSpec) -> LifeResult:
     return result
 
 
-__all__ = ["LifeSpec", "LifeResult", "run_life"]
+__all__ = ["LifeSpec", "LifeState", "LifeResult", "run_life"]
