@@ -553,6 +553,7 @@ class ResumePoint:
     states: dict[str, dict[str, WheelState]]
     cycles: dict[str, int]
     stopped: dict[str, str]  # variant -> why a failing FMU stopped it (cranewear.stopped): it stays stopped
+    lives: dict = field(default_factory=dict)  # life variant -> its LifeState (orchestrator.life); none: from the start
 
 
 def _comparable(config: dict) -> dict:
@@ -587,9 +588,10 @@ def _differences(was, now, place: str = "") -> list[str]:
 def resume_point(study: Study) -> ResumePoint:
     """The state of the study folder ``study.output`` after its last finished iteration, checked
     against the study: the same run in every table and the state file, the same configuration
-    (but RESUMABLE_CHANGES) and FMUs, iterations left to run.  Anything else is a ConfigError
-    naming each problem (nothing is written).  A variant a failing FMU stopped keeps its state
-    after its own last finished iteration."""
+    (but RESUMABLE_CHANGES) and FMUs, iterations or lives left to run.  Anything else is a
+    ConfigError naming each problem (nothing is written).  A variant a failing FMU stopped keeps
+    its state after its own last finished iteration.  Each life goes on from its state file
+    (results.life_state_file) and its rows come from there, not from the tables."""
     import json
 
     import pandas as pd
@@ -632,18 +634,35 @@ def resume_point(study: Study) -> ResumePoint:
     changed = sorted(k for k in set(fmus_then) | set(fmus_now) if fmus_then.get(k) != fmus_now.get(k))
     if changed:
         problems.append(f"--resume: the FMUs {', '.join(changed)} are not those the run in {out} used (rebuilt since)")
-    if not problems and done >= study.study.iterations:
+    lives = {}
+    for spec in life_variants(study):
+        path = out / results_io.life_state_file(spec.variant)
+        if not path.is_file():
+            continue  # not started: from the new wheel
+        life_run, lives[spec.variant] = read(path, results_io.read_life_state)
+        life = lives[spec.variant]
+        if life_run != run_id or life.variant != spec.variant:
+            problems.append(f"{out}: {path.name} is not of the run of iterations.parquet")
+        elif study.evolution.warm_probe and life.step and not life.finished:
+            problems.append(f"--resume: life {spec.variant} stopped after {life.step} steps, and with [evolution] "
+                            f"warm_probe = {study.evolution.warm_probe} each co-simulation goes on from the crane's "
+                            "state at the end of the one before (DESIGN 10.2), which no file keeps: the life cannot go "
+                            "on where it stopped; run it again with --overwrite (or into a fresh folder, --out)")
+    finished = {v for v, life in lives.items() if life.finished}
+    unfinished = [spec.variant for spec in life_variants(study) if spec.variant not in finished]
+    if not problems and done >= study.study.iterations and not unfinished:
         problems.append(f"--resume: the run in {out} has finished {done} of [study] iterations = "
-                        f"{study.study.iterations}: nothing to resume")
+                        f"{study.study.iterations}{' and its lives' if lives else ''}: nothing to resume")
     if problems:
         raise ConfigError(problems, study.source)
     ran = prof[(prof["iteration"] == done) & prof["variant"].isin(variants_of(study))] if done else prof.iloc[:0]
     lost = sorted(set(zip(ran["variant"], ran["wheel"])) - set(grids))  # a variant has its grids from iteration 1 on
     if lost:  # an entry hidden by a damaged ZIP directory
         raise damaged(needed[2], f"no tread grid of {', '.join(f'{v} {w}' for v, w in lost)}")
-    table = table[table["iteration"] <= done]  # a run killed between the tables and the state: the state's iteration
-    prof = prof[prof["iteration"] <= done]
     variants = variants_of(study)
+    # a run killed between the tables and the state: the state's iteration; the lives' rows are in their states
+    table = table[table["variant"].isin(variants) & (table["iteration"] <= done)]
+    prof = prof[prof["variant"].isin(variants) & (prof["iteration"] <= done)]
     stopped = {v: why for v, why in json.loads(meta.get("cranewear.stopped", "{}")).items() if v in variants}
     states: dict[str, dict[str, WheelState]] = {}
     cycles = {v: 0 for v in variants}
@@ -655,7 +674,7 @@ def resume_point(study: Study) -> ResumePoint:
             states[v][w] = WheelState(last["wheel_dr"].to_numpy(), last["wear"].to_numpy(), grids.get((v, w)))
         rows = table[(table["variant"] == v) & (table["iteration"] == at)]
         cycles[v] = int(rows["real_cycles"].iloc[0]) if len(rows) else 0
-    return ResumePoint(run_id, done, table.to_dict("records"), prof.to_dict("records"), states, cycles, stopped)
+    return ResumePoint(run_id, done, table.to_dict("records"), prof.to_dict("records"), states, cycles, stopped, lives)
 
 
 def run_study(study: Study, progress: bool = True, scheduler: str | None = None, write: bool = True,
@@ -692,6 +711,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
     run_id = uuid.uuid4().hex
     done = 0
     stopped: dict[str, str] = {}  # variant -> why it stopped (a failing FMU); the other variants go on
+    life_starts: dict = {}  # life variant -> the LifeState it goes on from (resume)
     if resume and not write:
         raise ValueError("resume needs write: the state is the output folder")
     executor = _Executor(s.workers, scheduler, study.source)
@@ -705,12 +725,14 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                 point = resume_point(study)
                 run_id, done, iterations, profiles, states, cycles = (point.run_id, point.done, point.iterations,
                                                                        point.profiles, point.states, point.cycles)
-                stopped = dict(point.stopped)
+                stopped, life_starts = dict(point.stopped), point.lives
             else:
                 prepare_folder(out, overwrite)
                 # a run killed before its first iteration ends leaves these, marked as not finished
                 results_io.write_tables(study, [], profiles, complete=False,
                                         error="not finished (killed, or still running)", run_id=run_id)
+                if life_variants(study):  # its lives resume from their own states, whatever iteration came first
+                    results_io.write_state(study, {}, 0, run_id)
         except BaseException:
             executor.close()
             if lock is not None:
@@ -726,8 +748,14 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
 
         bar = tqdm(total=s.iterations, initial=done, desc=f"{s.name}: iterations", unit="it")
     # the first life (the longest: update) starts now, beside the paper scheme's iterations; the others after them
-    life_specs = [replace(spec, scratch=str(grid_root)) for spec in life_variants(study)]
-    lives = [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[:1]]
+    life_specs = [replace(spec, scratch=str(grid_root), run_id=run_id,
+                          state=str((out / results_io.life_state_file(spec.variant)).absolute()) if write else "")
+                  for spec in life_variants(study)]
+
+    def submit_life(spec):  # from the new wheel, or on from its state
+        return spec, executor.submit(run_life, study, spec, life_starts.get(spec.variant))
+
+    lives = [submit_life(spec) for spec in life_specs[:1]]
     try:
         # on dask, SIGINT and SIGTERM act only where the executor waits (_Executor._results)
         with signals_deferred() if executor.client is not None else contextlib.nullcontext(lambda: None) as act:
@@ -826,7 +854,7 @@ def run_study(study: Study, progress: bool = True, scheduler: str | None = None,
                                            run_id)
                 if bar is not None:
                     bar.update(1)
-            lives += [(spec, executor.submit(run_life, study, spec)) for spec in life_specs[1:]]
+            lives += [submit_life(spec) for spec in life_specs[1:]]
             for spec, result in lives:
                 life = result()
                 iterations += life.iterations
