@@ -24,6 +24,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -173,6 +174,44 @@ class _Rates:
 def _stats(cw: CycleWear, wheel: str, wearing_time: float) -> dict:
     s = cw.stats[wheel]
     return {**s, "volume_region": [s[f"volume_region[{k}]"] for k in range(4)], "wearing_time": wearing_time}
+
+
+def read_life_state(path: str | Path):
+    """(run id, LifeState) of a life's state file (orchestrator.results.write_life_state writes it;
+    read here, beside LifeState, so that results does not import life); a ValueError for an entry
+    that ``write_life_state`` does not write, a KeyError for one it does that is missing."""
+    from .cycles import Kinematics
+    from .results import _rows
+
+    scalars = ("run_id", "variant", "step", "n", "h", "error_estimate", "rho", "last_cosim", "resimulate_depth",
+               "mismatch", "cosimulated_cycles", "sim_time", "wall_time", "finished", "error", "kinematics_h",
+               "kinematics_cycles")
+    keyed = ("profile", "depth", "grids", "phase", "at_cosim", "evaluations", "kinematics_profile", "iterations",
+             "profiles")
+    with np.load(path) as f:
+        one: dict[str, Any] = {}
+        by: dict[str, dict] = {k: {} for k in (*keyed, "kinematics")}
+        for name in f.files:
+            kind, *key = name.split("__")
+            if name in scalars:
+                one[name] = f[name].item()
+            elif kind in keyed and len(key) == 1:
+                by[kind][key[0]] = f[name]
+            elif kind == "kinematics" and len(key) == 2:
+                by[kind].setdefault(key[0], {})[key[1]] = f[name]
+            else:
+                raise ValueError(f"an entry {name!r} that no life state holds")
+    kin = None
+    if by["kinematics"]:
+        kin = Kinematics(one["kinematics_h"], one["kinematics_cycles"], by["kinematics"],
+                         by["kinematics_profile"] or None)
+    state = LifeState(
+        one["variant"], one["step"], Controller(one["n"], one["h"], one["error_estimate"], one["rho"]),
+        by["profile"], by["depth"], by["grids"], {w: v.item() for w, v in by["phase"].items()}, kin, one["last_cosim"],
+        by["at_cosim"] or None, one["resimulate_depth"], one["mismatch"], one["cosimulated_cycles"], one["sim_time"],
+        {k: v.item() for k, v in by["evaluations"].items()}, one["wall_time"], _rows(by["iterations"]),
+        _rows(by["profiles"]), one["finished"], one["error"])
+    return one["run_id"], state
 
 
 def _new_wheel_rows(study: Study, variant: str) -> list[dict]:

@@ -32,7 +32,7 @@ from components.wear.profile import UPDATE_LIMIT
 
 from .crane_system import WHEELS, crane_system
 from .engine.errors import ConfigError, SimulationError
-from .life import run_life
+from .life import read_life_state, run_life
 from .results import contact_statistics
 from .study import AMPLIFICATIONS, Study
 SERIES = ["crane.N_front", "crane.N_rear", "crane.Fx_law_front", "crane.V_front", "crane.dy_front", "crane.dy_rear",
@@ -646,7 +646,7 @@ def resume_point(study: Study) -> ResumePoint:
         path = out / results_io.life_state_file(spec.variant)
         if not path.is_file():
             continue  # not started: from the new wheel
-        life_run, lives[spec.variant] = read(path, results_io.read_life_state)
+        life_run, lives[spec.variant] = read(path, read_life_state)
         life = lives[spec.variant]
         if life_run != run_id or life.variant != spec.variant:
             problems.append(f"{out}: {path.name} is not of the run of iterations.parquet")
