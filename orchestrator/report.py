@@ -249,7 +249,7 @@ def write_report(folder: str | Path, wall_time: float | None = None, sim_time: f
     lines += _tread_map(folder, plt, config)
 
     lines += _evolution_section(it, config, meta, folder, plt)
-    paper_rows = it[it["scheme"].fillna("paper") == "paper"] if "scheme" in it.columns else it
+    paper_rows = it[it["scheme"].astype(object).fillna("paper") == "paper"] if "scheme" in it.columns else it
     lines += _jump_check(paper_rows, config)
     lines += ["## Iterations", "", _iteration_table(paper_rows), ""]
     it_all, it = it, paper_rows
@@ -385,6 +385,12 @@ def _evolution_section(it: pd.DataFrame, config: dict, meta: dict, folder: Path,
     return lines
 
 
+#: Stages whose rates all lie within this factor of each other are one regime: an inflection point of
+#: the fourth-degree fit alone marks none (any curve has them); the paper's Table 2 rates (0.73,
+#: 2.8, 0.56 mm per 1e4 cycles) differ by factors of 3.8 and 5.
+REGIME_RATIO = 1.5
+
+
 def _stage_cells(rates, k: int) -> str:
     if k >= len(rates):
         return "- | -"
@@ -406,9 +412,14 @@ def table2_rows(wheel: str, variant: str, cycles: np.ndarray, depth: np.ndarray,
         found = curve_stage_bounds(cycles, depth)
         by_curve = stage_wear_rates(cycles, depth, found)
         inner = found[1:-1]
+        rates = [r.rate_mm_per_1e4_cycles for r in by_curve]
+        alike = len(rates) > 1 and min(rates) > 0.0 and max(rates) < REGIME_RATIO * min(rates)
         note = (f"- {wheel}, {variant}: the fit has {len(inner)} inflection point{'' if len(inner) == 1 else 's'} inside "
                 f"0 - {cycles[-1]:,.0f} real cycles, at {', '.join(f'{x:,.0f}' for x in inner)}: {len(inner) + 1} stages"
-                + (" as the paper's three regimes" if len(inner) == 2 else "")
+                + (f", but their rates ({', '.join(f'{r:.3g}' for r in rates)} mm per 1e4 cycles) differ by at most "
+                   f"{(max(rates) / min(rates) - 1.0) * 100:.0f} %: one regime, not the paper's three (whose rates "
+                   "differ by factors of 3.8 and 5)" if alike else
+                   " as the paper's three regimes" if len(inner) == 2 else "")
                 if inner else
                 f"- {wheel}, {variant}: the fit has no inflection point inside 0 - {cycles[-1]:,.0f} real cycles: "
                 "one regime (the rate rises or falls throughout), not the paper's three.")

@@ -64,3 +64,20 @@ def test_inflection_points_off_the_paper_bounds_give_other_stages(tmp_path):
     bounds = [_numbers(r[5]) for r in rows]
     assert bounds[0][1] == pytest.approx(4.5e4, rel=1e-4) and bounds[1] == pytest.approx([4.5e4, 11e4], rel=1e-4)
     assert [_numbers(r[3]) for r in rows] == [[0.0, 3e4], [3e4, 7e4], [7e4, 15e4]]
+
+
+def test_inflection_points_of_a_nearly_straight_curve_are_one_regime(tmp_path):
+    """The converged life's curve (stage rates within a few per cent) has inflection points too;
+    they are not the paper's regimes, whose rates differ by factors of 3.8 and 5."""
+    curves = {"update": _quartic(3.0, 7.0, a=-2e-7), "no_update": _quartic(3.0, 7.0, a=5e-5, b=1e-4)}
+    report = write_report(_folder(tmp_path, curves)).read_text()
+    f = curves["update"]
+    rates = [(f(hi) - f(lo)) * 1e3 / (hi - lo) for lo, hi in [(0, 3), (3, 7), (7, 15)]]
+    assert max(rates) / min(rates) < 1.05  # a known, nearly straight curve
+    line = next(x for x in report.splitlines() if x.startswith("- front, update: the fit has 2 inflection points"))
+    assert "one regime, not the paper's three" in line and "as the paper's three regimes" not in line
+    g = curves["no_update"]
+    steep = [(g(hi) - g(lo)) * 1e3 / (hi - lo) for lo, hi in [(0, 3), (3, 7), (7, 15)]]
+    assert max(steep) / min(steep) > 4.0  # 1.04, 1.18, 5.18 mm per 1e4 cycles
+    line = next(x for x in report.splitlines() if x.startswith("- front, no_update: the fit has 2 inflection points"))
+    assert line.endswith("as the paper's three regimes")
