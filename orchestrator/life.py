@@ -35,6 +35,7 @@ from .crane_system import WHEELS
 from .cycles import CraneRun, CycleWear, Kinematics, Replayer
 from .engine.errors import SimulationError
 from .evolution import Accepted, Controller, Rate, evolve, roll_sum
+from .outdir import atomic
 from .study import Study
 
 
@@ -176,13 +177,44 @@ def _stats(cw: CycleWear, wheel: str, wearing_time: float) -> dict:
     return {**s, "volume_region": [s[f"volume_region[{k}]"] for k in range(4)], "wearing_time": wearing_time}
 
 
-def read_life_state(path: str | Path):
-    """(run id, LifeState) of a life's state file (orchestrator.results.write_life_state writes it;
-    read here, beside LifeState, so that results does not import life); a ValueError for an entry
-    that ``write_life_state`` does not write, a KeyError for one it does that is missing."""
-    from .cycles import Kinematics
-    from .results import _rows
+def _columns(rows: list[dict], kind: str) -> dict[str, np.ndarray]:
+    """Rows as one array per column: a column's Python floats, ints, bools or strings come back
+    as they were (``_rows``)."""
+    return {f"{kind}__{k}": np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
 
+
+def _rows(arrays: dict[str, np.ndarray]) -> list[dict]:
+    columns = {k: v.tolist() for k, v in arrays.items()}
+    return [dict(zip(columns, values)) for values in zip(*columns.values())]
+
+
+def write_life_state(path: str | Path, state, run_id: str) -> None:
+    """A life's state into ``path``, replacing the one before (``read_life_state`` reads it)."""
+    arrays = {"run_id": np.array(run_id), "variant": np.array(state.variant), "step": np.array(state.step),
+              "n": np.array(state.controller.n), "h": np.array(state.controller.h),
+              "error_estimate": np.array(state.controller.error), "rho": np.array(state.controller.rho),
+              "last_cosim": np.array(state.last_cosim), "resimulate_depth": np.array(state.resimulate_depth),
+              "mismatch": np.array(state.mismatch), "cosimulated_cycles": np.array(state.cosimulated_cycles),
+              "sim_time": np.array(state.sim_time), "wall_time": np.array(state.wall_time),
+              "finished": np.array(state.finished), "error": np.array(state.error)}
+    for name in ("profile", "depth", "grids", "phase", "at_cosim"):
+        arrays.update({f"{name}__{w}": np.asarray(v) for w, v in (getattr(state, name) or {}).items()})
+    arrays.update({f"evaluations__{k}": np.array(v) for k, v in state.evaluations.items()})
+    kin = state.kinematics
+    if kin is not None:
+        arrays.update({"kinematics_h": np.array(kin.h), "kinematics_cycles": np.array(kin.cycles)})
+        arrays.update({f"kinematics__{w}__{k}": v for w, sig in kin.signals.items() for k, v in sig.items()})
+        arrays.update({f"kinematics_profile__{w}": v for w, v in (kin.profile or {}).items()})
+    arrays.update(_columns(state.iterations, "iterations"))
+    arrays.update(_columns(state.profiles, "profiles"))
+    with atomic(path) as tmp:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+
+def read_life_state(path: str | Path):
+    """(run id, LifeState) of a life's state file; a ValueError for an entry that
+    ``write_life_state`` does not write, a KeyError for one it does that is missing."""
     scalars = ("run_id", "variant", "step", "n", "h", "error_estimate", "rho", "last_cosim", "resimulate_depth",
                "mismatch", "cosimulated_cycles", "sim_time", "wall_time", "finished", "error", "kinematics_h",
                "kinematics_cycles")
@@ -234,7 +266,6 @@ def run_life(study: Study, spec: LifeSpec, start: LifeState | None = None) -> Li
     is the result, nothing run)."""
     from components.wear.profile import UPDATE_LIMIT
 
-    from . import results as results_io
     from .results import contact_statistics
 
     if start is not None and start.finished:
@@ -274,7 +305,7 @@ def run_life(study: Study, spec: LifeSpec, start: LifeState | None = None) -> Li
                           rates.last_cosim, rates.at_cosim, rates.depth, rates.mismatch, result.cosimulated_cycles,
                           result.sim_time, result.evaluations, time.perf_counter() - t0, result.iterations,
                           result.profiles[new_wheel:], finished, error)
-        results_io.write_life_state(spec.state, state, spec.run_id)
+        write_life_state(spec.state, state, spec.run_id)
 
     def on_step(a: Accepted, p: dict[str, np.ndarray]) -> None:
         step_no[0] += 1

@@ -184,41 +184,6 @@ def life_state_file(variant: str) -> str:
     return f"life_state_{variant}.npz"
 
 
-def _columns(rows: list[dict], kind: str) -> dict[str, np.ndarray]:
-    """Rows as one array per column: a column's Python floats, ints, bools or strings come back
-    as they were (``_rows``)."""
-    return {f"{kind}__{k}": np.array([r[k] for r in rows]) for k in (rows[0] if rows else {})}
-
-
-def _rows(arrays: dict[str, np.ndarray]) -> list[dict]:
-    columns = {k: v.tolist() for k, v in arrays.items()}
-    return [dict(zip(columns, values)) for values in zip(*columns.values())]
-
-
-def write_life_state(path: str | Path, state, run_id: str) -> None:
-    """A life's state (orchestrator.life.LifeState) into ``path``, replacing the one before."""
-    arrays = {"run_id": np.array(run_id), "variant": np.array(state.variant), "step": np.array(state.step),
-              "n": np.array(state.controller.n), "h": np.array(state.controller.h),
-              "error_estimate": np.array(state.controller.error), "rho": np.array(state.controller.rho),
-              "last_cosim": np.array(state.last_cosim), "resimulate_depth": np.array(state.resimulate_depth),
-              "mismatch": np.array(state.mismatch), "cosimulated_cycles": np.array(state.cosimulated_cycles),
-              "sim_time": np.array(state.sim_time), "wall_time": np.array(state.wall_time),
-              "finished": np.array(state.finished), "error": np.array(state.error)}
-    for name in ("profile", "depth", "grids", "phase", "at_cosim"):
-        arrays.update({f"{name}__{w}": np.asarray(v) for w, v in (getattr(state, name) or {}).items()})
-    arrays.update({f"evaluations__{k}": np.array(v) for k, v in state.evaluations.items()})
-    kin = state.kinematics
-    if kin is not None:
-        arrays.update({"kinematics_h": np.array(kin.h), "kinematics_cycles": np.array(kin.cycles)})
-        arrays.update({f"kinematics__{w}__{k}": v for w, sig in kin.signals.items() for k, v in sig.items()})
-        arrays.update({f"kinematics_profile__{w}": v for w, v in (kin.profile or {}).items()})
-    arrays.update(_columns(state.iterations, "iterations"))
-    arrays.update(_columns(state.profiles, "profiles"))
-    with atomic(path) as tmp:
-        with open(tmp, "wb") as f:
-            np.savez(f, **arrays)
-
-
 def run_id_of(path: str | Path) -> str | None:
     """The run a results file belongs to (None: the file is missing, unreadable or older than run ids)."""
     path = Path(path)
